@@ -1,0 +1,91 @@
+//! fracsim's message contract (DESIGN §9).
+//!
+//! Every message is a fixed-size `#[repr(C)]` `Copy` struct that can travel over iceoryx2 shared
+//! memory as it is (`ZeroCopySend`, with an explicit type name so the type id does not depend on
+//! the crate path) and over ROS 2 as CDR (serde, fields in declaration order). Each type carries
+//! its ROS 2 type name, its default topic and its `.msg` definition (the files in `msg/`, which
+//! also make this directory a ROS 2 interface package).
+#![forbid(unsafe_code)]
+
+mod time;
+mod types;
+
+pub use time::Time;
+pub use types::*;
+
+/// A type with a ROS 2 identity: its `pkg/msg/Name` type name and `.msg` definition text.
+pub trait RosMessage {
+    /// ROS 2 type name, `pkg/msg/Name`.
+    const ROS_TYPE: &'static str;
+    /// The `.msg` definition of this type (comments included), exactly as shipped in `msg/`.
+    const MSG_DEFINITION: &'static str;
+    /// ROS 2 types this definition refers to, in the order a `ros2msg` schema lists them.
+    const DEPENDENCIES: &'static [(&'static str, &'static str)] = &[(Time::ROS_TYPE, Time::MSG_DEFINITION)];
+}
+
+/// A fracsim message: it starts with the simulation time stamp and the tick index it belongs to.
+pub trait Message:
+    RosMessage
+    + Copy
+    + Default
+    + core::fmt::Debug
+    + PartialEq
+    + serde::Serialize
+    + serde::de::DeserializeOwned
+    + iceoryx2::prelude::ZeroCopySend
+    + Send
+    + Sync
+    + 'static
+{
+    /// Default ROS 2 topic name (with the leading slash).
+    const TOPIC: &'static str;
+    /// Simulation time of the sample.
+    fn stamp(&self) -> Time;
+    /// Tick index of the sample.
+    fn seq(&self) -> u64;
+    /// Sets stamp and tick index.
+    fn set_header(&mut self, stamp: Time, seq: u64);
+}
+
+/// ROS 2 topic name of the simulation clock.
+pub const CLOCK_TOPIC: &str = "/clock";
+/// ROS 2 package name of our interfaces.
+pub const PACKAGE: &str = "fracsim_msgs";
+
+/// iceoryx2 service name for a ROS 2 topic: the topic without its leading slash.
+pub fn service_name(topic: &str) -> &str {
+    topic.strip_prefix('/').unwrap_or(topic)
+}
+
+/// DDS topic name for a ROS 2 topic: `/x/y` → `rt/x/y`.
+pub fn dds_topic_name(topic: &str) -> String {
+    format!("rt/{}", service_name(topic))
+}
+
+/// DDS type name for a ROS 2 type: `pkg/msg/Name` → `pkg::msg::dds_::Name_`.
+/// Returns `None` if the name is not of the form `pkg/msg/Name`.
+pub fn dds_type_name(ros_type: &str) -> Option<String> {
+    let mut parts = ros_type.split('/');
+    let (pkg, kind, name) = (parts.next()?, parts.next()?, parts.next()?);
+    if parts.next().is_some() || pkg.is_empty() || kind.is_empty() || name.is_empty() {
+        return None;
+    }
+    Some(format!("{pkg}::{kind}::dds_::{name}_"))
+}
+
+/// The full `ros2msg` schema text of a type as MCAP and rosbag2 expect it: the definition, then
+/// each dependency after a line of 80 `=` and `MSG: pkg/msg/Dep`.
+pub fn ros2msg_schema<M: RosMessage>() -> String {
+    let mut text = M::MSG_DEFINITION.trim_end().to_string();
+    text.push('\n');
+    for (name, definition) in M::DEPENDENCIES {
+        text.push_str(&"=".repeat(80));
+        text.push('\n');
+        text.push_str("MSG: ");
+        text.push_str(name);
+        text.push('\n');
+        text.push_str(definition.trim_end());
+        text.push('\n');
+    }
+    text
+}

@@ -1,0 +1,413 @@
+//! The message types of DESIGN §9, one fixed-size struct each.
+
+use iceoryx2::prelude::ZeroCopySend;
+use serde::{Deserialize, Serialize};
+
+use crate::{Message, RosMessage, Time};
+
+/// `SimStatus.flags` bit: no command arrived within the timeout; the safe force is applied.
+pub const STATUS_FLAG_COMMAND_TIMEOUT: u32 = 1;
+/// `SimStatus.flags` bit: the state became non-finite or left its bound; the run stopped.
+pub const STATUS_FLAG_DIVERGED: u32 = 1 << 1;
+/// `SimStatus.flags` bit: the run reached its configured duration.
+pub const STATUS_FLAG_FINISHED: u32 = 1 << 2;
+
+/// Road displacements under the front and rear wheels (m) and their rates (m/s).
+#[derive(Debug, Clone, Copy, Default, PartialEq, Serialize, Deserialize, ZeroCopySend)]
+#[type_name("fracsim_msgs::RoadInput")]
+#[repr(C)]
+pub struct RoadInput {
+    /// Simulation time of the sample.
+    pub stamp: Time,
+    /// Tick index of the sample.
+    pub seq: u64,
+    /// Front road displacement (m).
+    pub u1: f64,
+    /// Rear road displacement (m).
+    pub u2: f64,
+    /// Front road rate (m/s).
+    pub du1: f64,
+    /// Rear road rate (m/s).
+    pub du2: f64,
+}
+
+impl RosMessage for RoadInput {
+    const ROS_TYPE: &'static str = "fracsim_msgs/msg/RoadInput";
+    const MSG_DEFINITION: &'static str = include_str!("../msg/RoadInput.msg");
+}
+
+impl Message for RoadInput {
+    const TOPIC: &'static str = "/fracsim/road";
+    fn stamp(&self) -> Time {
+        self.stamp
+    }
+    fn seq(&self) -> u64 {
+        self.seq
+    }
+    fn set_header(&mut self, stamp: Time, seq: u64) {
+        self.stamp = stamp;
+        self.seq = seq;
+    }
+}
+
+/// Half-car (4 DOF, fractional tyre damping) state.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Serialize, Deserialize, ZeroCopySend)]
+#[type_name("fracsim_msgs::HalfCarState")]
+#[repr(C)]
+pub struct HalfCarState {
+    /// Simulation time of the sample.
+    pub stamp: Time,
+    /// Tick index of the sample.
+    pub seq: u64,
+    /// Body bounce at the centre of mass (m).
+    pub y_c: f64,
+    /// Body pitch (rad).
+    pub phi: f64,
+    /// Front wheel displacement (m).
+    pub y1: f64,
+    /// Rear wheel displacement (m).
+    pub y2: f64,
+    /// Bounce rate (m/s).
+    pub dy_c: f64,
+    /// Pitch rate (rad/s).
+    pub dphi: f64,
+    /// Front wheel rate (m/s).
+    pub dy1: f64,
+    /// Rear wheel rate (m/s).
+    pub dy2: f64,
+    /// Body acceleration (m/s²).
+    pub ddy_c: f64,
+    /// Front road input (m).
+    pub u1: f64,
+    /// Rear road input (m).
+    pub u2: f64,
+    /// Front actuator force (N).
+    pub f1: f64,
+    /// Rear actuator force (N).
+    pub f2: f64,
+}
+
+impl RosMessage for HalfCarState {
+    const ROS_TYPE: &'static str = "fracsim_msgs/msg/HalfCarState";
+    const MSG_DEFINITION: &'static str = include_str!("../msg/HalfCarState.msg");
+}
+
+impl Message for HalfCarState {
+    const TOPIC: &'static str = "/fracsim/half_car/state";
+    fn stamp(&self) -> Time {
+        self.stamp
+    }
+    fn seq(&self) -> u64 {
+        self.seq
+    }
+    fn set_header(&mut self, stamp: Time, seq: u64) {
+        self.stamp = stamp;
+        self.seq = seq;
+    }
+}
+
+/// Quarter-car (2 DOF) state.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Serialize, Deserialize, ZeroCopySend)]
+#[type_name("fracsim_msgs::QuarterCarState")]
+#[repr(C)]
+pub struct QuarterCarState {
+    /// Simulation time of the sample.
+    pub stamp: Time,
+    /// Tick index of the sample.
+    pub seq: u64,
+    /// Sprung mass displacement (m).
+    pub z_s: f64,
+    /// Unsprung mass displacement (m).
+    pub z_u: f64,
+    /// Sprung mass rate (m/s).
+    pub dz_s: f64,
+    /// Unsprung mass rate (m/s).
+    pub dz_u: f64,
+    /// Sprung mass acceleration (m/s²).
+    pub ddz_s: f64,
+    /// Road input (m).
+    pub u: f64,
+    /// Actuator force (N).
+    pub f: f64,
+}
+
+impl RosMessage for QuarterCarState {
+    const ROS_TYPE: &'static str = "fracsim_msgs/msg/QuarterCarState";
+    const MSG_DEFINITION: &'static str = include_str!("../msg/QuarterCarState.msg");
+}
+
+impl Message for QuarterCarState {
+    const TOPIC: &'static str = "/fracsim/quarter_car/state";
+    fn stamp(&self) -> Time {
+        self.stamp
+    }
+    fn seq(&self) -> u64 {
+        self.seq
+    }
+    fn set_header(&mut self, stamp: Time, seq: u64) {
+        self.stamp = stamp;
+        self.seq = seq;
+    }
+}
+
+/// Mass–spring–damper state (seed 001).
+#[derive(Debug, Clone, Copy, Default, PartialEq, Serialize, Deserialize, ZeroCopySend)]
+#[type_name("fracsim_msgs::MsdState")]
+#[repr(C)]
+pub struct MsdState {
+    /// Simulation time of the sample.
+    pub stamp: Time,
+    /// Tick index of the sample.
+    pub seq: u64,
+    /// Position (m).
+    pub y: f64,
+    /// Velocity (m/s).
+    pub dy: f64,
+    /// Applied force (N).
+    pub u: f64,
+    /// Reference position (m).
+    pub r: f64,
+}
+
+impl RosMessage for MsdState {
+    const ROS_TYPE: &'static str = "fracsim_msgs/msg/MsdState";
+    const MSG_DEFINITION: &'static str = include_str!("../msg/MsdState.msg");
+}
+
+impl Message for MsdState {
+    const TOPIC: &'static str = "/fracsim/msd/state";
+    fn stamp(&self) -> Time {
+        self.stamp
+    }
+    fn seq(&self) -> u64 {
+        self.seq
+    }
+    fn set_header(&mut self, stamp: Time, seq: u64) {
+        self.stamp = stamp;
+        self.seq = seq;
+    }
+}
+
+/// Fractional Van der Pol oscillator state (seed 002).
+#[derive(Debug, Clone, Copy, Default, PartialEq, Serialize, Deserialize, ZeroCopySend)]
+#[type_name("fracsim_msgs::VdpState")]
+#[repr(C)]
+pub struct VdpState {
+    /// Simulation time of the sample.
+    pub stamp: Time,
+    /// Tick index of the sample.
+    pub seq: u64,
+    /// First state x.
+    pub x: f64,
+    /// Second state y.
+    pub y: f64,
+}
+
+impl RosMessage for VdpState {
+    const ROS_TYPE: &'static str = "fracsim_msgs/msg/VdpState";
+    const MSG_DEFINITION: &'static str = include_str!("../msg/VdpState.msg");
+}
+
+impl Message for VdpState {
+    const TOPIC: &'static str = "/fracsim/vdp/state";
+    fn stamp(&self) -> Time {
+        self.stamp
+    }
+    fn seq(&self) -> u64 {
+        self.seq
+    }
+    fn set_header(&mut self, stamp: Time, seq: u64) {
+        self.stamp = stamp;
+        self.seq = seq;
+    }
+}
+
+/// Van der Pol state as the paper's 12-bit, 0–3.3 V DAC would output it.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Serialize, Deserialize, ZeroCopySend)]
+#[type_name("fracsim_msgs::DacOutput")]
+#[repr(C)]
+pub struct DacOutput {
+    /// Simulation time of the sample.
+    pub stamp: Time,
+    /// Tick index of the sample.
+    pub seq: u64,
+    /// DAC code of x (0..=4095).
+    pub code_x: u16,
+    /// DAC code of y (0..=4095).
+    pub code_y: u16,
+    /// Output voltage of x (V).
+    pub volts_x: f64,
+    /// Output voltage of y (V).
+    pub volts_y: f64,
+    /// Samples clamped to the DAC range since start.
+    pub clipped: u32,
+}
+
+impl RosMessage for DacOutput {
+    const ROS_TYPE: &'static str = "fracsim_msgs/msg/DacOutput";
+    const MSG_DEFINITION: &'static str = include_str!("../msg/DacOutput.msg");
+}
+
+impl Message for DacOutput {
+    const TOPIC: &'static str = "/fracsim/vdp/dac";
+    fn stamp(&self) -> Time {
+        self.stamp
+    }
+    fn seq(&self) -> u64 {
+        self.seq
+    }
+    fn set_header(&mut self, stamp: Time, seq: u64) {
+        self.stamp = stamp;
+        self.seq = seq;
+    }
+}
+
+/// Third-order parametric oscillator state (seed 003).
+#[derive(Debug, Clone, Copy, Default, PartialEq, Serialize, Deserialize, ZeroCopySend)]
+#[type_name("fracsim_msgs::ThirdOrderState")]
+#[repr(C)]
+pub struct ThirdOrderState {
+    /// Simulation time of the sample.
+    pub stamp: Time,
+    /// Tick index of the sample.
+    pub seq: u64,
+    /// Displacement x.
+    pub x: f64,
+    /// First derivative x'.
+    pub dx: f64,
+    /// Second derivative x''.
+    pub ddx: f64,
+}
+
+impl RosMessage for ThirdOrderState {
+    const ROS_TYPE: &'static str = "fracsim_msgs/msg/ThirdOrderState";
+    const MSG_DEFINITION: &'static str = include_str!("../msg/ThirdOrderState.msg");
+}
+
+impl Message for ThirdOrderState {
+    const TOPIC: &'static str = "/fracsim/third_order/state";
+    fn stamp(&self) -> Time {
+        self.stamp
+    }
+    fn seq(&self) -> u64 {
+        self.seq
+    }
+    fn set_header(&mut self, stamp: Time, seq: u64) {
+        self.stamp = stamp;
+        self.seq = seq;
+    }
+}
+
+/// Actuator forces from the controller (N); single-input plants use u1.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Serialize, Deserialize, ZeroCopySend)]
+#[type_name("fracsim_msgs::Command")]
+#[repr(C)]
+pub struct Command {
+    /// Simulation time of the sample.
+    pub stamp: Time,
+    /// Tick index of the sample.
+    pub seq: u64,
+    /// First (front) actuator force (N).
+    pub u1: f64,
+    /// Second (rear) actuator force (N).
+    pub u2: f64,
+}
+
+impl RosMessage for Command {
+    const ROS_TYPE: &'static str = "fracsim_msgs/msg/Command";
+    const MSG_DEFINITION: &'static str = include_str!("../msg/Command.msg");
+}
+
+impl Message for Command {
+    const TOPIC: &'static str = "/fracsim/command";
+    fn stamp(&self) -> Time {
+        self.stamp
+    }
+    fn seq(&self) -> u64 {
+        self.seq
+    }
+    fn set_header(&mut self, stamp: Time, seq: u64) {
+        self.stamp = stamp;
+        self.seq = seq;
+    }
+}
+
+/// Reference position for the controller (m).
+#[derive(Debug, Clone, Copy, Default, PartialEq, Serialize, Deserialize, ZeroCopySend)]
+#[type_name("fracsim_msgs::Reference")]
+#[repr(C)]
+pub struct Reference {
+    /// Simulation time of the sample.
+    pub stamp: Time,
+    /// Tick index of the sample.
+    pub seq: u64,
+    /// Reference (m).
+    pub r: f64,
+}
+
+impl RosMessage for Reference {
+    const ROS_TYPE: &'static str = "fracsim_msgs/msg/Reference";
+    const MSG_DEFINITION: &'static str = include_str!("../msg/Reference.msg");
+}
+
+impl Message for Reference {
+    const TOPIC: &'static str = "/fracsim/reference";
+    fn stamp(&self) -> Time {
+        self.stamp
+    }
+    fn seq(&self) -> u64 {
+        self.seq
+    }
+    fn set_header(&mut self, stamp: Time, seq: u64) {
+        self.stamp = stamp;
+        self.seq = seq;
+    }
+}
+
+/// Health of the sim node's fixed-rate loop, published at 10 Hz.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Serialize, Deserialize, ZeroCopySend)]
+#[type_name("fracsim_msgs::SimStatus")]
+#[repr(C)]
+pub struct SimStatus {
+    /// Simulation time of the sample.
+    pub stamp: Time,
+    /// Tick index of the sample.
+    pub seq: u64,
+    /// Ticks that started after their deadline.
+    pub overruns: u64,
+    /// Median tick start lateness (µs).
+    pub lateness_p50_us: f64,
+    /// 99th percentile tick start lateness (µs).
+    pub lateness_p99_us: f64,
+    /// Largest tick start lateness (µs).
+    pub lateness_max_us: f64,
+    /// Mean cost of one model step (µs).
+    pub step_cost_us: f64,
+    /// Real-time factor (simulated / wall time).
+    pub rtf: f64,
+    /// Ticks that used an input older than one tick.
+    pub stale_inputs: u64,
+    /// Samples dropped on the way to slow consumers.
+    pub dropped: u64,
+    /// Bit flags, see the `STATUS_FLAG_*` constants.
+    pub flags: u32,
+}
+
+impl RosMessage for SimStatus {
+    const ROS_TYPE: &'static str = "fracsim_msgs/msg/SimStatus";
+    const MSG_DEFINITION: &'static str = include_str!("../msg/SimStatus.msg");
+}
+
+impl Message for SimStatus {
+    const TOPIC: &'static str = "/fracsim/status";
+    fn stamp(&self) -> Time {
+        self.stamp
+    }
+    fn seq(&self) -> u64 {
+        self.seq
+    }
+    fn set_header(&mut self, stamp: Time, seq: u64) {
+        self.stamp = stamp;
+        self.seq = seq;
+    }
+}

@@ -1,0 +1,2 @@
+//! Response analysis: step metrics, steady-state amplitudes, stability bounds, and seed 003's
+//! amplitude–frequency equation.

@@ -1,0 +1,1 @@
+//! Control design: controllability, Ackermann pole placement, reference scaling, LQR, PID.

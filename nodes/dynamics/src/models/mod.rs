@@ -1,0 +1,2 @@
+//! The papers' models: parameter structs with the papers' defaults, `validate()`, and a
+//! one-tick-at-a-time `step`.

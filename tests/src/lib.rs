@@ -1,0 +1,2 @@
+//! Shared helpers for fracsim's end-to-end tests.
+#![forbid(unsafe_code)]
