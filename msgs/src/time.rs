@@ -9,7 +9,9 @@ use crate::RosMessage;
 pub const NANOS_PER_SECOND: u64 = 1_000_000_000;
 
 /// `builtin_interfaces/Time`: seconds and nanoseconds since the start of simulation time.
-#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, PartialOrd, Ord, Hash, Serialize, Deserialize, ZeroCopySend)]
+#[derive(
+    Debug, Clone, Copy, Default, PartialEq, Eq, PartialOrd, Ord, Hash, Serialize, Deserialize, ZeroCopySend,
+)]
 #[type_name("fracsim_msgs::Time")]
 #[repr(C)]
 pub struct Time {

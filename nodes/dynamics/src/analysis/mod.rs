@@ -1,2 +1,6 @@
 //! Response analysis: step metrics, steady-state amplitudes, stability bounds, and seed 003's
 //! amplitude–frequency equation.
+
+pub mod amplitude;
+
+pub use amplitude::steady_state_amplitude;

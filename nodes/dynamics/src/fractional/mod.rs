@@ -80,6 +80,9 @@ pub struct OperatorParams {
 impl OperatorParams {
     /// Validates α ∈ (0, 1) and h > 0 (both finite); `owner` names the configuration section.
     pub fn new(owner: &'static str, alpha: f64, h: f64) -> Result<Self, ParamError> {
-        Ok(Self { alpha: require_fractional_order(owner, "alpha", alpha)?, h: require_positive(owner, "h", h)? })
+        Ok(Self {
+            alpha: require_fractional_order(owner, "alpha", alpha)?,
+            h: require_positive(owner, "h", h)?,
+        })
     }
 }
