@@ -1,0 +1,57 @@
+//! Transport errors: each names the topic (and, for lockstep, the tick) it concerns.
+
+/// What can go wrong opening or using a port.
+#[derive(Debug, thiserror::Error)]
+pub enum TransportError {
+    /// The topic exists with another payload type (iceoryx2 `IncompatibleTypes`, or a ROS 2 type
+    /// clash).
+    #[error("topic {topic}: another payload type is already using it (we use {our_type})")]
+    IncompatibleTypes {
+        /// Topic name.
+        topic: String,
+        /// Our type name.
+        our_type: &'static str,
+    },
+    /// A port could not be opened.
+    #[error("topic {topic}: cannot open {what}: {detail}")]
+    Open {
+        /// Topic name.
+        topic: String,
+        /// What was being opened (service, publisher, subscriber, node).
+        what: &'static str,
+        /// The transport's own error text.
+        detail: String,
+    },
+    /// Sending failed.
+    #[error("topic {topic}: send failed: {detail}")]
+    Send {
+        /// Topic name.
+        topic: String,
+        /// The transport's own error text.
+        detail: String,
+    },
+    /// Receiving failed.
+    #[error("topic {topic}: receive failed: {detail}")]
+    Receive {
+        /// Topic name.
+        topic: String,
+        /// The transport's own error text.
+        detail: String,
+    },
+    /// Lockstep: the sample for a tick did not arrive in time.
+    #[error("topic {topic}: no sample for tick {tick} within {timeout_ms} ms")]
+    Timeout {
+        /// Topic name.
+        topic: String,
+        /// The tick waited for.
+        tick: u64,
+        /// The timeout (ms).
+        timeout_ms: u64,
+    },
+    /// The other side went away (channel closed, node shut down).
+    #[error("topic {topic}: disconnected")]
+    Disconnected {
+        /// Topic name.
+        topic: String,
+    },
+}
