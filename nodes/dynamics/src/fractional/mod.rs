@@ -8,9 +8,15 @@
 //! Which definition each operator computes is stated on it and returned by
 //! [`FractionalOperator::definition`]: Caputo and Riemann–Liouville agree when f(0) = 0.
 
+mod grunwald;
+mod kind;
 mod l1;
+mod trapezoid;
 
+pub use grunwald::GrunwaldLetnikov;
+pub use kind::{build_operator, OperatorKind};
 pub use l1::L1Caputo;
+pub use trapezoid::{Seed000Trapezoid, TrapezoidVariant};
 
 use crate::error::{require_fractional_order, require_positive, ParamError};
 

@@ -1,0 +1,35 @@
+//! Choosing a fractional operator from configuration.
+
+use serde::{Deserialize, Serialize};
+
+use super::{
+    FractionalOperator, GrunwaldLetnikov, L1Caputo, OperatorParams, Seed000Trapezoid, TrapezoidVariant,
+};
+
+/// Which fractional derivative operator to build; the configuration spelling is snake_case
+/// (`operator = "l1"`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum OperatorKind {
+    /// [`Seed000Trapezoid`] with the corrected sum (f̈ in eq. 7), Riemann–Liouville, order 2 − α.
+    Trapezoid,
+    /// [`Seed000Trapezoid`] exactly as printed in seed 000 (ḟ in the sum). Wrong; for verbatim
+    /// reproduction of the paper only.
+    TrapezoidPrinted,
+    /// [`GrunwaldLetnikov`], Riemann–Liouville, order 1.
+    GrunwaldLetnikov,
+    /// [`L1Caputo`], Caputo, order 2 − α.
+    L1,
+}
+
+/// Builds the operator `kind` of order `params.alpha` on step `params.h`, with empty history.
+pub fn build_operator(kind: OperatorKind, params: OperatorParams) -> Box<dyn FractionalOperator> {
+    match kind {
+        OperatorKind::Trapezoid => Box::new(Seed000Trapezoid::new(params, TrapezoidVariant::Corrected)),
+        OperatorKind::TrapezoidPrinted => {
+            Box::new(Seed000Trapezoid::new(params, TrapezoidVariant::AsPrinted))
+        }
+        OperatorKind::GrunwaldLetnikov => Box::new(GrunwaldLetnikov::new(params)),
+        OperatorKind::L1 => Box::new(L1Caputo::new(params)),
+    }
+}
