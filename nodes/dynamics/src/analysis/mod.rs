@@ -2,5 +2,7 @@
 //! amplitude–frequency equation.
 
 pub mod amplitude;
+pub mod step_metrics;
 
 pub use amplitude::steady_state_amplitude;
+pub use step_metrics::{step_metrics, step_metrics_with, StepMetrics, StepMetricsError, StepMetricsOptions};

@@ -1,0 +1,84 @@
+//! Controllability and stabilisability tests.
+//!
+//! The rank of the controllability matrix [B, AB, …, Aⁿ⁻¹B] is computed from its singular values
+//! after scaling every column to unit length. The Krylov columns of stiff plants (the half-car has
+//! ‖A‖ ≈ 10⁴, so A⁷B is ≈ 10²⁸ times B) would otherwise make any relative tolerance meaningless;
+//! column scaling does not change the exact rank. Stabilisability uses the
+//! Popov–Belevitch–Hautus test rank [A − λI, B] = n on every eigenvalue with Re λ ≥ 0.
+
+use nalgebra::{Complex, DMatrix};
+
+use super::error::ControlError;
+use super::state_space::{check_system, eigenvalues};
+
+/// Default relative rank tolerance: singular values below `DEFAULT_RANK_RTOL · σ_max` of the
+/// column-scaled matrix count as zero (about 10⁶ ulps, far above rounding for n ≤ 10).
+pub const DEFAULT_RANK_RTOL: f64 = 1e-9;
+
+/// The controllability matrix 𝒞 = [B, AB, A²B, …, Aⁿ⁻¹B] (n × n·m).
+pub fn controllability_matrix(a: &DMatrix<f64>, b: &DMatrix<f64>) -> Result<DMatrix<f64>, ControlError> {
+    let n = check_system(a, b)?;
+    let m = b.ncols();
+    let mut ctrb = DMatrix::zeros(n, n * m);
+    let mut block = b.clone();
+    for i in 0..n {
+        ctrb.view_mut((0, i * m), (n, m)).copy_from(&block);
+        block = a * &block;
+    }
+    Ok(ctrb)
+}
+
+/// Numerical rank of 𝒞 with relative tolerance `rel_tol` (see the module notes on scaling).
+pub fn controllability_rank(a: &DMatrix<f64>, b: &DMatrix<f64>, rel_tol: f64) -> Result<usize, ControlError> {
+    let ctrb = controllability_matrix(a, b)?;
+    Ok(scaled_rank(ctrb, rel_tol))
+}
+
+/// Whether (A, B) is controllable: rank 𝒞 = n at relative tolerance `rel_tol`.
+pub fn is_controllable(a: &DMatrix<f64>, b: &DMatrix<f64>, rel_tol: f64) -> Result<bool, ControlError> {
+    Ok(controllability_rank(a, b, rel_tol)? == a.nrows())
+}
+
+/// PBH stabilisability test: `Ok(())` if every eigenvalue λ of A with Re λ ≥ 0 has
+/// rank [A − λI, B] = n, else [`ControlError::NotStabilisable`] naming the first failing mode.
+pub fn check_stabilisable(a: &DMatrix<f64>, b: &DMatrix<f64>, rel_tol: f64) -> Result<(), ControlError> {
+    let n = check_system(a, b)?;
+    let m = b.ncols();
+    for lambda in eigenvalues("A", a)? {
+        if lambda.re < 0.0 {
+            continue;
+        }
+        let mut pbh = DMatrix::<Complex<f64>>::zeros(n, n + m);
+        for i in 0..n {
+            for j in 0..n {
+                pbh[(i, j)] = Complex::new(a[(i, j)], 0.0) - if i == j { lambda } else { Complex::new(0.0, 0.0) };
+            }
+            for j in 0..m {
+                pbh[(i, n + j)] = Complex::new(b[(i, j)], 0.0);
+            }
+        }
+        let sv = pbh.singular_values();
+        let max = sv.iter().fold(0.0_f64, |acc, &s| acc.max(s));
+        let rank = sv.iter().filter(|&&s| s > rel_tol * max).count();
+        if rank < n {
+            return Err(ControlError::NotStabilisable { re: lambda.re, im: lambda.im });
+        }
+    }
+    Ok(())
+}
+
+/// Rank of `m` after scaling each non-zero column to unit Euclidean length.
+fn scaled_rank(mut m: DMatrix<f64>, rel_tol: f64) -> usize {
+    for mut col in m.column_iter_mut() {
+        let norm = col.norm();
+        if norm > 0.0 {
+            col /= norm;
+        }
+    }
+    let sv = m.singular_values();
+    let max = sv.iter().fold(0.0_f64, |acc, &s| acc.max(s));
+    if max == 0.0 {
+        return 0;
+    }
+    sv.iter().filter(|&&s| s > rel_tol * max).count()
+}
