@@ -104,7 +104,10 @@ pub fn step_metrics_with(
     };
 
     let (i_peak, s_peak) =
-        s.iter().copied().enumerate().fold((0, f64::NEG_INFINITY), |acc, (i, v)| if v > acc.1 { (i, v) } else { acc });
+        s.iter()
+            .copied()
+            .enumerate()
+            .fold((0, f64::NEG_INFINITY), |acc, (i, v)| if v > acc.1 { (i, v) } else { acc });
     let overshoot_pct = 100.0 * (s_peak - 1.0).max(0.0);
 
     let band = opts.settling_band;
@@ -216,8 +219,14 @@ mod tests {
         assert!((m.settling_time_s.unwrap() - 0.98).abs() < 1e-9);
         assert!(matches!(step_metrics(&t, &y[1..], 0.0), Err(StepMetricsError::LengthMismatch { .. })));
         assert!(matches!(step_metrics(&[0.0], &[0.0], 1.0), Err(StepMetricsError::TooShort(1))));
-        assert!(matches!(step_metrics(&[0.0, 0.0], &[0.0, 1.0], 1.0), Err(StepMetricsError::NotIncreasing(1))));
-        assert!(matches!(step_metrics(&[0.0, 1.0], &[0.0, f64::NAN], 1.0), Err(StepMetricsError::NonFinite { .. })));
+        assert!(matches!(
+            step_metrics(&[0.0, 0.0], &[0.0, 1.0], 1.0),
+            Err(StepMetricsError::NotIncreasing(1))
+        ));
+        assert!(matches!(
+            step_metrics(&[0.0, 1.0], &[0.0, f64::NAN], 1.0),
+            Err(StepMetricsError::NonFinite { .. })
+        ));
         assert!(matches!(step_metrics(&[0.0, 1.0], &[1.0, 1.0], 1.0), Err(StepMetricsError::ZeroStep(_))));
     }
 }

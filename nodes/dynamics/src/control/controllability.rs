@@ -15,6 +15,9 @@ use super::state_space::{check_system, eigenvalues};
 /// column-scaled matrix count as zero (about 10⁶ ulps, far above rounding for n ≤ 10).
 pub const DEFAULT_RANK_RTOL: f64 = 1e-9;
 
+/// SVD sweeps allowed before a rank computation gives up.
+const SVD_MAX_ITERATIONS: usize = 10_000;
+
 /// The controllability matrix 𝒞 = [B, AB, A²B, …, Aⁿ⁻¹B] (n × n·m).
 pub fn controllability_matrix(a: &DMatrix<f64>, b: &DMatrix<f64>) -> Result<DMatrix<f64>, ControlError> {
     let n = check_system(a, b)?;
@@ -31,7 +34,7 @@ pub fn controllability_matrix(a: &DMatrix<f64>, b: &DMatrix<f64>) -> Result<DMat
 /// Numerical rank of 𝒞 with relative tolerance `rel_tol` (see the module notes on scaling).
 pub fn controllability_rank(a: &DMatrix<f64>, b: &DMatrix<f64>, rel_tol: f64) -> Result<usize, ControlError> {
     let ctrb = controllability_matrix(a, b)?;
-    Ok(scaled_rank(ctrb, rel_tol))
+    scaled_rank(ctrb, rel_tol)
 }
 
 /// Whether (A, B) is controllable: rank 𝒞 = n at relative tolerance `rel_tol`.
@@ -51,13 +54,17 @@ pub fn check_stabilisable(a: &DMatrix<f64>, b: &DMatrix<f64>, rel_tol: f64) -> R
         let mut pbh = DMatrix::<Complex<f64>>::zeros(n, n + m);
         for i in 0..n {
             for j in 0..n {
-                pbh[(i, j)] = Complex::new(a[(i, j)], 0.0) - if i == j { lambda } else { Complex::new(0.0, 0.0) };
+                pbh[(i, j)] =
+                    Complex::new(a[(i, j)], 0.0) - if i == j { lambda } else { Complex::new(0.0, 0.0) };
             }
             for j in 0..m {
                 pbh[(i, n + j)] = Complex::new(b[(i, j)], 0.0);
             }
         }
-        let sv = pbh.singular_values();
+        let sv = pbh
+            .try_svd(false, false, f64::EPSILON, SVD_MAX_ITERATIONS)
+            .ok_or(ControlError::Singular { what: "PBH matrix (SVD did not converge)" })?
+            .singular_values;
         let max = sv.iter().fold(0.0_f64, |acc, &s| acc.max(s));
         let rank = sv.iter().filter(|&&s| s > rel_tol * max).count();
         if rank < n {
@@ -68,17 +75,20 @@ pub fn check_stabilisable(a: &DMatrix<f64>, b: &DMatrix<f64>, rel_tol: f64) -> R
 }
 
 /// Rank of `m` after scaling each non-zero column to unit Euclidean length.
-fn scaled_rank(mut m: DMatrix<f64>, rel_tol: f64) -> usize {
+fn scaled_rank(mut m: DMatrix<f64>, rel_tol: f64) -> Result<usize, ControlError> {
     for mut col in m.column_iter_mut() {
         let norm = col.norm();
         if norm > 0.0 {
             col /= norm;
         }
     }
-    let sv = m.singular_values();
+    let sv = m
+        .try_svd(false, false, f64::EPSILON, SVD_MAX_ITERATIONS)
+        .ok_or(ControlError::Singular { what: "controllability matrix (SVD did not converge)" })?
+        .singular_values;
     let max = sv.iter().fold(0.0_f64, |acc, &s| acc.max(s));
     if max == 0.0 {
-        return 0;
+        return Ok(0);
     }
-    sv.iter().filter(|&&s| s > rel_tol * max).count()
+    Ok(sv.iter().filter(|&&s| s > rel_tol * max).count())
 }

@@ -32,6 +32,8 @@ pub const SIGN_MAX_ITERATIONS: usize = 100;
 pub const NEWTON_MAX_ITERATIONS: usize = 20;
 /// Largest accepted relative Riccati residual.
 pub const RESIDUAL_RTOL: f64 = 1e-10;
+/// Sweeps allowed in the inner symmetric-eigenvalue and SVD iterations.
+const ITERATION_LIMIT: usize = 10_000;
 /// Relative tolerance on the symmetry of Q and R and on negative eigenvalues of Q.
 pub const WEIGHT_SYMMETRY_RTOL: f64 = 1e-12;
 
@@ -77,7 +79,12 @@ pub fn lqr(
         return Err(ControlError::QNotPositiveSemiDefinite);
     }
     let q = symmetrise(q);
-    let q_min = q.clone().symmetric_eigen().eigenvalues.min();
+    let q_min = q
+        .clone()
+        .try_symmetric_eigen(f64::EPSILON, ITERATION_LIMIT)
+        .ok_or(ControlError::EigenvaluesFailed { what: "Q" })?
+        .eigenvalues
+        .min();
     if q_min < -WEIGHT_SYMMETRY_RTOL * q.norm().max(f64::MIN_POSITIVE) {
         return Err(ControlError::QNotPositiveSemiDefinite);
     }
@@ -96,14 +103,15 @@ pub fn lqr(
         let rhs = &q + k.transpose() * r * &k;
         let Ok(p_next) = solve_lyapunov(&a_k, &rhs) else { break };
         let res_next = relative_residual(a, &g, &q, &p_next);
-        if !(res_next < res) {
+        // NaN or no progress both stop the refinement.
+        if res_next.partial_cmp(&res) != Some(std::cmp::Ordering::Less) {
             break;
         }
         p = p_next;
         res = res_next;
         newton_iterations += 1;
     }
-    if !(res <= RESIDUAL_RTOL) {
+    if res.is_nan() || res > RESIDUAL_RTOL {
         return Err(ControlError::RiccatiNotConverged {
             stage: "Newton-Kleinman",
             iterations: newton_iterations,
@@ -212,7 +220,9 @@ fn sign_function_solution(
     let mut rhs = DMatrix::<f64>::zeros(2 * n, n);
     rhs.view_mut((0, 0), (n, n)).copy_from(&(-(z.view((0, 0), (n, n)) + &eye)));
     rhs.view_mut((n, 0), (n, n)).copy_from(&(-z.view((n, 0), (n, n))));
-    let svd = lhs.svd(true, true);
+    let svd = lhs
+        .try_svd(true, true, f64::EPSILON, ITERATION_LIMIT)
+        .ok_or(ControlError::Singular { what: "sign-function subspace (SVD did not converge)" })?;
     let eps = f64::EPSILON * 2.0 * n as f64 * svd.singular_values.max();
     let p = svd.solve(&rhs, eps).map_err(|_| ControlError::Singular { what: "sign-function subspace" })?;
     if p.iter().any(|v| !v.is_finite()) {

@@ -1,7 +1,7 @@
 //! Discrete PID controller with a filtered derivative, output limits and anti-windup — the
 //! seed-001 baseline (Kp = 10, Ki = 5, Kd = 2).
 //!
-//! Continuous form (Simulink's parallel PID block, "ideal" in the parallel sense):
+//! Continuous form (parallel, as Simulink's PID block):
 //! u = Kp e + Ki ∫e dt + Kd · N s/(s + N) · e, with derivative filter coefficient N (1/s,
 //! Simulink's default 100). Discretised per tick of length h:
 //! - integral term I (held as Ki∫e, so retuning Ki does not jump the output): forward Euler,
@@ -132,7 +132,14 @@ impl Pid {
     /// A controller at rest (integral 0, derivative filter 0) after validating `params`.
     pub fn new(params: PidParams) -> Result<Self, ParamError> {
         params.validate()?;
-        Ok(Self { params, integral: 0.0, derivative: 0.0, prev_signal: 0.0, last_output: 0.0, saturated: false })
+        Ok(Self {
+            params,
+            integral: 0.0,
+            derivative: 0.0,
+            prev_signal: 0.0,
+            last_output: 0.0,
+            saturated: false,
+        })
     }
 
     /// The parameters.

@@ -31,7 +31,11 @@ enum Factor {
 /// Errors: shape or finiteness ([`ControlError::DimensionMismatch`], [`ControlError::NonFinite`]),
 /// more than one input, wrong pole count, a complex pole without its conjugate, or (A, B)
 /// uncontrollable at [`DEFAULT_RANK_RTOL`].
-pub fn ackermann(a: &DMatrix<f64>, b: &DMatrix<f64>, poles: &[Complex<f64>]) -> Result<DMatrix<f64>, ControlError> {
+pub fn ackermann(
+    a: &DMatrix<f64>,
+    b: &DMatrix<f64>,
+    poles: &[Complex<f64>],
+) -> Result<DMatrix<f64>, ControlError> {
     let n = check_system(a, b)?;
     if b.ncols() != 1 {
         return Err(ControlError::NotSingleInput { inputs: b.ncols() });
@@ -59,11 +63,8 @@ pub fn ackermann(a: &DMatrix<f64>, b: &DMatrix<f64>, poles: &[Complex<f64>]) -> 
     let ctrb = controllability_matrix(a, b)?;
     let mut e_n = DMatrix::<f64>::zeros(n, 1);
     e_n[(n - 1, 0)] = 1.0;
-    let w = ctrb
-        .transpose()
-        .lu()
-        .solve(&e_n)
-        .ok_or(ControlError::Singular { what: "controllability matrix" })?;
+    let w =
+        ctrb.transpose().lu().solve(&e_n).ok_or(ControlError::Singular { what: "controllability matrix" })?;
     Ok(w.transpose() * phi)
 }
 
