@@ -112,7 +112,8 @@ fn state_feedback_step_matches_closed_form() {
     let ratio = rise_errors[0] / rise_errors[1];
     assert!((8.0..12.0).contains(&ratio), "error ratio {ratio}");
     // The paper's Simulink numbers (0.344 s, 0.59 s) differ from the exact closed form by 2.4 %
-    // and 1.1 % (Simulink's variable-step output sampling); 5 % covers that.
+    // and 1.1 % (presumably the coarse output samples of Simulink's variable-step solver read off
+    // a plot); 5 % covers that.
     assert!((rise_cf / PAPER_SF_RISE_S - 1.0).abs() < 0.05);
     assert!((settle_cf / PAPER_SF_SETTLING_S - 1.0).abs() < 0.05);
     // The closed form itself: 10→90 % of (1 + t/τ)e^{−t/τ} is 3.3577 τ (solved independently by

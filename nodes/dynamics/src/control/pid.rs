@@ -52,7 +52,7 @@ pub enum AntiWindup {
 
 /// PID parameters.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
+#[serde(default, deny_unknown_fields)]
 pub struct PidParams {
     /// Proportional gain Kp.
     pub kp: f64,

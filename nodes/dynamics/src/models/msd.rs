@@ -16,7 +16,7 @@ const OWNER: &str = "msd";
 
 /// Physical parameters (SI units).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
+#[serde(default, deny_unknown_fields)]
 pub struct MsdParams {
     /// Mass m (kg), > 0.
     pub m: f64,
