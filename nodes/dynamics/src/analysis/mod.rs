@@ -2,5 +2,6 @@
 //! amplitude–frequency equation.
 
 pub mod amplitude;
+pub mod stability;
 
 pub use amplitude::steady_state_amplitude;

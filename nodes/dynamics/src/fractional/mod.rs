@@ -8,8 +8,10 @@
 //! Which definition each operator computes is stated on it and returned by
 //! [`FractionalOperator::definition`]: Caputo and Riemann–Liouville agree when f(0) = 0.
 
+pub mod cfe;
 mod l1;
 
+pub use cfe::{CfeAlAlaoui, CfeCoefficientSet, CfeCoefficients, FirstOrderFilter};
 pub use l1::L1Caputo;
 
 use crate::error::{require_fractional_order, require_positive, ParamError};
