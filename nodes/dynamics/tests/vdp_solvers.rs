@@ -163,3 +163,27 @@ fn gl_variants_reach_the_same_limit_cycle() {
     println!("GL amplitude: Caputo {base:.4}, as printed {printed:.4}, explicit sweep {explicit:.4}");
     assert!((printed / base - 1.0).abs() < 1e-3 && (explicit / base - 1.0).abs() < 1e-2);
 }
+
+/// Memory: the CFE realisation is O(1); the full-memory solvers grow by their per-step history
+/// (GL: one [f64; 2] state + one f64 weight = 24 B; PC: one [f64; 2] f value + two f64 weights
+/// = 32 B), up to Vec over-allocation (≤ 2×).
+#[test]
+fn memory_cfe_constant_full_memory_linear() {
+    use fracsim_dynamics::models::vdp::Vdp;
+    let steps = 4000;
+    let grow = |solver: VdpSolverKind| {
+        let mut v = Vdp::new(VdpParams::with_solver(solver)).unwrap();
+        v.step();
+        let before = v.memory_bytes();
+        for _ in 0..steps {
+            v.step();
+        }
+        assert!((v.time() - (steps + 1) as f64 * solver.paper_step_s()).abs() < 1e-9);
+        (v.memory_bytes() - before) as f64 / steps as f64
+    };
+    assert_eq!(grow(VdpSolverKind::Cfe(CfeCoefficientSet::Consistent)), 0.0);
+    let gl = grow(VdpSolverKind::GrunwaldLetnikov);
+    let pc = grow(VdpSolverKind::PredictorCorrector);
+    println!("bytes per step: GL {gl:.1}, PC {pc:.1}");
+    assert!((24.0..=48.0).contains(&gl) && (32.0..=64.0).contains(&pc), "{gl} {pc}");
+}
