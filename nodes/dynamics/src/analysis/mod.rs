@@ -2,6 +2,7 @@
 //! amplitude–frequency equation.
 
 pub mod amplitude;
+pub mod stability;
 pub mod step_metrics;
 
 pub use amplitude::steady_state_amplitude;

@@ -3,7 +3,8 @@
 use serde::{Deserialize, Serialize};
 
 use super::{
-    FractionalOperator, GrunwaldLetnikov, L1Caputo, OperatorParams, Seed000Trapezoid, TrapezoidVariant,
+    CfeAlAlaoui, CfeCoefficientSet, FractionalOperator, GrunwaldLetnikov, L1Caputo, OperatorParams,
+    Seed000Trapezoid, TrapezoidVariant,
 };
 
 /// Which fractional derivative operator to build; the configuration spelling is snake_case
@@ -20,6 +21,11 @@ pub enum OperatorKind {
     GrunwaldLetnikov,
     /// [`L1Caputo`], Caputo, order 2 − α.
     L1,
+    /// [`CfeAlAlaoui`] with the consistent coefficients (DESIGN erratum 2): seed 002's O(1)
+    /// first-order filter, Caputo, accurate only in a band around 1 rad/s.
+    CfeAlAlaoui,
+    /// [`CfeAlAlaoui`] with the coefficients as printed in seed 002 (a Tustin transform at T/4).
+    CfeAlAlaouiPrinted,
 }
 
 /// Builds the operator `kind` of order `params.alpha` on step `params.h`, with empty history.
@@ -31,5 +37,7 @@ pub fn build_operator(kind: OperatorKind, params: OperatorParams) -> Box<dyn Fra
         }
         OperatorKind::GrunwaldLetnikov => Box::new(GrunwaldLetnikov::new(params)),
         OperatorKind::L1 => Box::new(L1Caputo::new(params)),
+        OperatorKind::CfeAlAlaoui => Box::new(CfeAlAlaoui::new(params, CfeCoefficientSet::Consistent)),
+        OperatorKind::CfeAlAlaouiPrinted => Box::new(CfeAlAlaoui::new(params, CfeCoefficientSet::Printed)),
     }
 }

@@ -8,11 +8,13 @@
 //! Which definition each operator computes is stated on it and returned by
 //! [`FractionalOperator::definition`]: Caputo and Riemann–Liouville agree when f(0) = 0.
 
+pub mod cfe;
 mod grunwald;
 mod kind;
 mod l1;
 mod trapezoid;
 
+pub use cfe::{CfeAlAlaoui, CfeCoefficientSet, CfeCoefficients, FirstOrderFilter};
 pub use grunwald::GrunwaldLetnikov;
 pub use kind::{build_operator, OperatorKind};
 pub use l1::L1Caputo;

@@ -4,3 +4,5 @@
 pub mod msd;
 
 pub use msd::{Msd, MsdParams};
+pub mod dac;
+pub mod vdp;
