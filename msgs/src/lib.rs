@@ -6,6 +6,7 @@
 //! its ROS 2 type name, its default topic and its `.msg` definition (the files in `msg/`, which
 //! also make this directory a ROS 2 interface package).
 #![forbid(unsafe_code)]
+#![cfg_attr(not(test), deny(clippy::unwrap_used, clippy::expect_used, clippy::panic))]
 
 mod time;
 mod types;

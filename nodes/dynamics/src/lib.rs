@@ -2,6 +2,7 @@
 //! and response analysis. No I/O, no threads, no transport: everything steps one tick at a time
 //! and is driven by the nodes.
 #![forbid(unsafe_code)]
+#![cfg_attr(not(test), deny(clippy::unwrap_used, clippy::expect_used, clippy::panic))]
 
 pub mod analysis;
 pub mod control;
