@@ -15,6 +15,12 @@
 
 use super::{Definition, FractionalOperator, OperatorParams, Sample};
 
+/// The ratio b_j / b_{j−1} = 1 − (1+α)/j of the Grünwald–Letnikov weights (seed 002, eq. 5),
+/// j ≥ 1; shared by this operator and the commensurate GL solver.
+pub fn grunwald_weight_ratio(order: f64, j: usize) -> f64 {
+    1.0 - (1.0 + order) / j as f64
+}
+
 /// Grünwald–Letnikov approximation of the Riemann–Liouville derivative with full memory.
 #[derive(Debug, Clone)]
 pub struct GrunwaldLetnikov {
@@ -90,9 +96,9 @@ impl FractionalOperator for GrunwaldLetnikov {
 
     fn push(&mut self, sample: Sample) {
         self.values.push(sample.value);
-        let j = self.weights.len() as f64;
+        let j = self.weights.len();
         let previous = self.weights[self.weights.len() - 1];
-        self.weights.push((1.0 - (1.0 + self.params.alpha) / j) * previous);
+        self.weights.push(grunwald_weight_ratio(self.params.alpha, j) * previous);
     }
 
     fn reset(&mut self) {

@@ -15,7 +15,7 @@ mod l1;
 mod trapezoid;
 
 pub use cfe::{CfeAlAlaoui, CfeCoefficientSet, CfeCoefficients, FirstOrderFilter};
-pub use grunwald::GrunwaldLetnikov;
+pub use grunwald::{grunwald_weight_ratio, GrunwaldLetnikov};
 pub use kind::{build_operator, OperatorKind};
 pub use l1::L1Caputo;
 pub use trapezoid::{Seed000Trapezoid, TrapezoidVariant};

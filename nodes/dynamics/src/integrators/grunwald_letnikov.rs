@@ -18,7 +18,7 @@
 //! Order 1 in h; O(n) per step and O(n) memory (the history and the weight table).
 
 use super::CommensurateSolver;
-use crate::fractional::OperatorParams;
+use crate::fractional::{grunwald_weight_ratio, OperatorParams};
 
 /// How f is evaluated inside one step.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, serde::Deserialize, serde::Serialize)]
@@ -42,18 +42,13 @@ pub enum GlInitialCondition {
     AsPrinted,
 }
 
-/// The ratio b_j / b_{j−1} = 1 − (1+γ)/j of eq. 5, j ≥ 1.
-fn weight_ratio(gamma: f64, j: usize) -> f64 {
-    1.0 - (1.0 + gamma) / j as f64
-}
-
 /// Grünwald–Letnikov weights b_j = (−1)^j C(γ, j), j = 0..len, by eq. 5's recursion.
 pub fn grunwald_weights(gamma: f64, len: usize) -> Vec<f64> {
     let mut weights = Vec::with_capacity(len);
     let mut b = 1.0;
     for j in 0..len {
         if j > 0 {
-            b *= weight_ratio(gamma, j);
+            b *= grunwald_weight_ratio(gamma, j);
         }
         weights.push(b);
     }
@@ -125,7 +120,7 @@ impl<const N: usize> CommensurateSolver<N> for GrunwaldLetnikovSolver<N> {
     fn step(&mut self, rhs: &mut dyn FnMut(f64, &[f64; N]) -> [f64; N]) {
         let n = self.history.len();
         let j = self.weights.len();
-        let next_weight = self.weights[j - 1] * weight_ratio(self.params.alpha, j);
+        let next_weight = self.weights[j - 1] * grunwald_weight_ratio(self.params.alpha, j);
         self.weights.push(next_weight);
         // memory[k] = Σ_{j=1}^{n} b_j (x_{n−j} − offset)_k
         let mut memory = [0.0; N];
