@@ -2,5 +2,7 @@
 //! amplitude–frequency equation.
 
 pub mod amplitude;
+pub mod amplitude_frequency;
+pub mod frequency_response;
 
 pub use amplitude::steady_state_amplitude;
