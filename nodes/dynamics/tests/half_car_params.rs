@@ -71,8 +71,12 @@ fn viscous_state_space_structure_and_undamped_modes() {
     assert!((ss.a[(6, 2)] + (p.k1 + p.k2) / p.m1).abs() < 1e-9);
     assert!((ss.a[(0, 4)] - 1.0).abs() < 1e-15);
     // The actuator pushes the body up and the front wheel down.
-    assert!((ss.b_force[(4, 0)] - 1.0 / p.m).abs() < 1e-15 && (ss.b_force[(6, 0)] + 1.0 / p.m1).abs() < 1e-15);
-    assert!((ss.b_road[(6, 0)] - p.k2 / p.m1).abs() < 1e-9 && (ss.b_road[(7, 3)] - p.c4 / p.m2).abs() < 1e-12);
+    assert!(
+        (ss.b_force[(4, 0)] - 1.0 / p.m).abs() < 1e-15 && (ss.b_force[(6, 0)] + 1.0 / p.m1).abs() < 1e-15
+    );
+    assert!(
+        (ss.b_road[(6, 0)] - p.k2 / p.m1).abs() < 1e-9 && (ss.b_road[(7, 3)] - p.c4 / p.m2).abs() < 1e-12
+    );
 
     let undamped = HalfCarParams { c1: 0.0, c2: 0.0, c3: 0.0, c4: 0.0, ..p };
     let mut hz: Vec<f64> = undamped

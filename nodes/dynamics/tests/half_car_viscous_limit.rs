@@ -2,7 +2,7 @@
 
 use fracsim_dynamics::analysis::frequency_response::half_car_response_with_order;
 use fracsim_dynamics::analysis::steady_state_amplitude;
-use fracsim_dynamics::fractional::{Definition, FractionalOperator, OperatorParams, Sample};
+use fracsim_dynamics::fractional::{Definition, FractionalOperator, Sample};
 use fracsim_dynamics::models::{HalfCar, HalfCarParams, HarmonicRoad};
 
 const STEP_S: f64 = 1e-3;
@@ -54,7 +54,10 @@ fn run(car: &mut HalfCar, road: &HarmonicRoad) -> (f64, f64) {
         y1.push(car.state()[2]);
     }
     let window = (3.0 / road.period_s()).floor() * road.period_s();
-    (steady_state_amplitude(&y_c, STEP_S, window).unwrap(), steady_state_amplitude(&y1, STEP_S, window).unwrap())
+    (
+        steady_state_amplitude(&y_c, STEP_S, window).unwrap(),
+        steady_state_amplitude(&y1, STEP_S, window).unwrap(),
+    )
 }
 
 #[test]
@@ -71,7 +74,8 @@ fn alpha_near_one_approaches_the_viscous_tyre() {
     let (sims_frac, sims_visc) = std::thread::scope(|s| {
         let frac = s.spawn(|| run(&mut HalfCar::with_l1(params, STEP_S).unwrap(), &road));
         let visc = s.spawn(|| {
-            let mut car = HalfCar::new(params, STEP_S, |p| Box::new(FirstDerivative { h: p.h, len: 0 })).unwrap();
+            let mut car =
+                HalfCar::new(params, STEP_S, |p| Box::new(FirstDerivative { h: p.h, len: 0 })).unwrap();
             run(&mut car, &road)
         });
         (frac.join().unwrap(), visc.join().unwrap())

@@ -21,7 +21,10 @@ fn simulate(params: QuarterCarParams, road: &HarmonicRoad) -> (f64, f64) {
         zu.push(car.state()[1]);
     }
     let window = (3.0 / road.period_s()).floor() * road.period_s();
-    (steady_state_amplitude(&zs, STEP_S, window).unwrap(), steady_state_amplitude(&zu, STEP_S, window).unwrap())
+    (
+        steady_state_amplitude(&zs, STEP_S, window).unwrap(),
+        steady_state_amplitude(&zu, STEP_S, window).unwrap(),
+    )
 }
 
 #[test]
