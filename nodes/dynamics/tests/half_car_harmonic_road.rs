@@ -7,8 +7,9 @@ use fracsim_dynamics::models::{HalfCar, HalfCarParams, HarmonicRoad};
 
 /// 1 kHz, the sim node's default rate.
 const STEP_S: f64 = 1e-3;
-/// Run length: the slowest mode (bounce, ζω ≈ 1.2 1/s) has decayed by e^(−12) ≈ 6e-6 when
-/// the measuring window opens at ≥ 10 s. (Full-memory L1 makes the cost grow as n².)
+/// Run length: the slowest mode (bounce, decay rate ≈ 1 1/s, measured in half_car_actuator)
+/// has decayed by e^(−10) ≈ 5e-5 when the measuring window opens at ≥ 10 s. (Full-memory L1
+/// makes the cost grow as n².)
 const DURATION_S: f64 = 16.0;
 /// The window is the largest whole number of road periods within the last 6 s.
 const WINDOW_MAX_S: f64 = 6.0;
@@ -58,8 +59,8 @@ fn steady_state_amplitudes_match_frequency_response_and_paper() {
             100.0 * (phi / paper_phi - 1.0)
         );
         // Simulation vs FR: RK4 is O(h⁴), L1 O(h^1.5) on a tyre term c₂(iω)^α that is 1e-4 of
-        // k₂, peak sampling costs (ωh)²/8 < 1e-5 and the transient is < 1e-5, so the expected
-        // gap is ~1e-5 (measured ≤ 2e-5); 1e-3 (tighter than the 0.5 % asked) keeps margin.
+        // k₂, peak sampling costs (ωh)²/8 < 1e-5 and the transient is ≤ 5e-5, so the expected
+        // gap is a few 1e-5 (measured ≤ 2e-5); 1e-3 (tighter than the 0.5 % asked) keeps margin.
         assert!((y_c / fr.y_c - 1.0).abs() < 1e-3, "y_C at {v} km/h: {y_c} vs FR {}", fr.y_c);
         assert!((phi / fr.phi - 1.0).abs() < 1e-3, "phi at {v} km/h: {phi} vs FR {}", fr.phi);
         // Paper: the road profile is reconstructed (the figure is missing) and the paper's

@@ -6,7 +6,7 @@ use fracsim_dynamics::fractional::{Definition, FractionalOperator, Sample};
 use fracsim_dynamics::models::{HalfCar, HalfCarParams, HarmonicRoad};
 
 const STEP_S: f64 = 1e-3;
-/// Bounce decays as e^(−1.2 t) (more with the stiffer tyre damping): e^(−9) at the window.
+/// Bounce decays at ≈ 1 1/s: e^(−9) ≈ 1e-4 of the start-up motion when the window opens.
 const DURATION_S: f64 = 12.0;
 
 /// The order-1 "operator": D¹f = ḟ, read from the sample's rate — the viscous reference.

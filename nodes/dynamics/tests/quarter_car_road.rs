@@ -6,7 +6,7 @@ use fracsim_dynamics::analysis::steady_state_amplitude;
 use fracsim_dynamics::models::{HarmonicRoad, QuarterCar, QuarterCarParams};
 
 const STEP_S: f64 = 1e-3;
-/// Body mode ≈ 1.3 Hz with ζ ≈ 0.26: decays as e^(−2.2 t); e^(−20) when the window opens.
+/// Body mode ≈ 7.8 rad/s with ζ ≈ 0.18: decays as e^(−1.4 t); e^(−12) when the window opens.
 const DURATION_S: f64 = 12.0;
 
 /// (z_s, z_u) amplitudes on the front road of `road` (half peak-to-peak over whole periods).
@@ -54,7 +54,7 @@ fn steady_state_matches_frequency_response() {
             zu / fr.z_u - 1.0
         );
         // L1 (order 1.5) on c_t(iω)^α: (ωh)^1.5 ≈ 6e-3 of a term that is ≤ 3 % of k_t, i.e.
-        // ≤ 2e-4; peak sampling (ωh)²/8 ≤ 2e-4; transient e^(−13) or less: 0.5 % holds easily.
+        // ≤ 2e-4; peak sampling (ωh)²/8 ≤ 2e-4; transient e^(−12): 0.5 % holds easily.
         assert!((zs / fr.z_s - 1.0).abs() < 5e-3, "z_s {zs} vs FR {}", fr.z_s);
         assert!((zu / fr.z_u - 1.0).abs() < 5e-3, "z_u {zu} vs FR {}", fr.z_u);
     }

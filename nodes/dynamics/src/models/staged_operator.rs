@@ -37,11 +37,13 @@ impl StagedOperator {
         !self.op.is_empty()
     }
 
-    /// Commits the first sample (t = 0); D^α there is taken as the operator's θ = 0 value.
+    /// Commits the first sample (t = 0). D^α there is taken as 0 — the Caputo value for a
+    /// smooth f (a Riemann–Liouville operator is singular at t = 0 unless f(0) = 0, and is not
+    /// asked to evaluate there).
     pub(crate) fn start(&mut self, sample: Sample) {
         self.op.push(sample);
         self.last_accel = sample.accel;
-        self.at_committed = self.op.evaluate(0.0, sample);
+        self.at_committed = 0.0;
     }
 
     /// D^α f at t_i + θh for the stage value `value` and rate `rate`.
