@@ -2,6 +2,8 @@
 //! amplitude–frequency equation.
 
 pub mod amplitude;
+pub mod amplitude_frequency;
+pub mod frequency_response;
 pub mod stability;
 pub mod step_metrics;
 

@@ -8,6 +8,9 @@ pub mod predictor_corrector;
 pub use cfe_solver::{CfeSolver, ImplicitStage, NewtonStage, VdpCubicStage};
 pub use grunwald_letnikov::{GlInitialCondition, GlSweep, GrunwaldLetnikovSolver};
 pub use predictor_corrector::PredictorCorrector;
+pub mod rk4;
+
+pub use rk4::{rk4_step, Rk4State, RK4_STAGE_THETAS};
 
 /// A solver for the commensurate-order system D^γ x = f(t, x), x ∈ ℝᴺ (Caputo, 0 < γ < 1) with
 /// a given x(0), advanced one fixed step h at a time. Implementations differ in scheme
