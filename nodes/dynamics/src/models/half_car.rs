@@ -15,7 +15,7 @@ const OWNER: &str = "half_car";
 
 /// Half-car parameters; `Default` gives seed 000's Table 1 with α = 0.5.
 #[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
-#[serde(deny_unknown_fields)]
+#[serde(default, deny_unknown_fields)]
 pub struct HalfCarParams {
     /// Body mass m (kg).
     pub m: f64,

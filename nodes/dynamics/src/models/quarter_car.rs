@@ -16,7 +16,7 @@ const OWNER: &str = "quarter_car";
 
 /// Quarter-car parameters; `Default` is the front corner of seed 000's Table 1.
 #[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
-#[serde(deny_unknown_fields)]
+#[serde(default, deny_unknown_fields)]
 pub struct QuarterCarParams {
     /// Sprung mass m_s (kg).
     pub m_s: f64,

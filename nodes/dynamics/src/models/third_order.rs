@@ -22,7 +22,7 @@ const OWNER: &str = "third_order";
 /// Parameters of seed 003's oscillator; `Default` is the paper's Section 4 set with η = 1
 /// (and h₂ = 0.01 as stated, not eq. 51's 0.001 — DESIGN erratum 3).
 #[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
-#[serde(deny_unknown_fields)]
+#[serde(default, deny_unknown_fields)]
 pub struct ThirdOrderParams {
     /// Natural frequency ω (rad/s).
     pub omega: f64,
