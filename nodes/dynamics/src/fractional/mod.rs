@@ -8,8 +8,11 @@
 //! Which definition each operator computes is stated on it and returned by
 //! [`FractionalOperator::definition`]: Caputo and Riemann–Liouville agree when f(0) = 0.
 
+pub mod fast_l1;
 mod l1;
+pub mod soe;
 
+pub use fast_l1::FastL1;
 pub use l1::L1Caputo;
 
 use crate::error::{require_fractional_order, require_positive, ParamError};

@@ -1,6 +1,8 @@
 //! Time integrators: RK4 with fractional terms (seed 000) and solvers for commensurate-order
 //! systems D^γ x = f(t, x) (seed 002).
 
+pub mod fast_l1_solver;
+
 /// A solver for the commensurate-order system D^γ x = f(t, x), x ∈ ℝᴺ (Caputo, 0 < γ < 1) with
 /// a given x(0), advanced one fixed step h at a time. Implementations differ in scheme
 /// (Grünwald–Letnikov, predictor–corrector, CFE filter) and in how they hold the history

@@ -1,0 +1,163 @@
+//! The fast (sum-of-exponentials) L1 operator against the full-memory L1 it accelerates, on the
+//! exact problems of DESIGN §5, over 10⁵ steps; bounded memory; parameter validation.
+
+use fracsim_dynamics::fractional::soe::{SoeConfig, SoeKernel};
+use fracsim_dynamics::fractional::{
+    Definition, FastL1, FractionalOperator, L1Caputo, OperatorParams, Sample,
+};
+use fracsim_dynamics::special::gamma;
+
+const STEPS: usize = 100_000;
+const CHECK_EVERY: usize = 997;
+/// θ values an RK4 stage uses (0, ½, 1) and one general offset.
+const THETAS: [f64; 4] = [0.0, 0.37, 0.5, 1.0];
+
+/// Feeds f on t_i = i·h to both operators for `STEPS` steps; at every `CHECK_EVERY`-th step
+/// (and the last) compares them at each θ. Returns the largest |fast − full| divided by the
+/// running magnitude of the derivative, max over earlier checks of |full|.
+fn max_relative_difference(alpha: f64, h: f64, f: impl Fn(f64) -> f64, definition: Definition) -> f64 {
+    let params = OperatorParams::new("test", alpha, h).unwrap();
+    let mut fast = FastL1::new(params, definition, SoeConfig::default()).unwrap();
+    let mut full = L1Caputo::new(params);
+    let rl = 1.0 / gamma(1.0 - alpha);
+    let (mut magnitude, mut worst) = (0.0_f64, 0.0_f64);
+    for i in 0..=STEPS {
+        let s = Sample::value(f(i as f64 * h));
+        fast.push(s);
+        full.push(s);
+        if i == 0 || (i % CHECK_EVERY != 0 && i != STEPS) {
+            continue;
+        }
+        for theta in THETAS {
+            let t = (i as f64 + theta) * h;
+            let at = Sample::value(f(t));
+            let mut reference = full.evaluate(theta, at);
+            if definition == Definition::RiemannLiouville {
+                reference += f(0.0) * rl * t.powf(-alpha);
+            }
+            magnitude = magnitude.max(reference.abs());
+            worst = worst.max((fast.evaluate(theta, at) - reference).abs() / magnitude);
+        }
+    }
+    worst
+}
+
+/// f = t², D^α t² = 2t^(2−α)/Γ(3−α) (monotone, so the running magnitude is the value itself).
+/// The kernel's relative error is ε = 1e-8 and every history weight is positive, so the fast
+/// history differs from the exact-kernel one by ≤ ε·|history| ≤ ε·|D^α f|: assert 1e-6 with
+/// 100× margin for round-off, and 20·ε to show it is the kernel error and nothing else.
+#[test]
+fn fast_matches_full_l1_on_t_squared_over_1e5_steps() {
+    let worst = max_relative_difference(0.5, 1e-3, |t| t * t, Definition::Caputo);
+    println!("t², α = 0.5, h = 1e-3, 1e5 steps: max relative difference {worst:.3e}");
+    assert!(worst <= 1e-6 && worst <= 20.0 * 1e-8, "{worst:e}");
+    // And L1 itself is right: D^α t² at t = 100 against the closed form, L1 error O(h^(2−α)).
+    let (alpha, h) = (0.5, 1e-3);
+    let params = OperatorParams::new("test", alpha, h).unwrap();
+    let mut fast = FastL1::caputo(params, SoeConfig::default()).unwrap();
+    for i in 0..=STEPS {
+        fast.push(Sample::value((i as f64 * h).powi(2)));
+    }
+    let t = STEPS as f64 * h;
+    let exact = 2.0 * t.powf(2.0 - alpha) / gamma(3.0 - alpha);
+    let rel = (fast.evaluate(0.0, Sample::value(t * t)) - exact).abs() / exact;
+    assert!(rel < 1e-6, "fast L1 vs closed form at t = 100: {rel:e}");
+}
+
+/// f = sin t (D^α sin t = t^(1−α) E_{2,2−α}(−t²), of size ~1, crossing zero), α = 0.3 and 0.8:
+/// the difference is relative to the running magnitude since the value itself passes 0. The
+/// history of an oscillating f cancels, so |history| can exceed |D^α f| by a factor ~1/α…
+/// allow 100·ε (still ≪ 1e-6).
+#[test]
+fn fast_matches_full_l1_on_sine_over_1e5_steps() {
+    for alpha in [0.3, 0.8] {
+        let worst = max_relative_difference(alpha, 1e-3, f64::sin, Definition::Caputo);
+        println!("sin t, α = {alpha}, h = 1e-3, 1e5 steps: max relative difference {worst:.3e}");
+        assert!(worst <= 1e-6 && worst <= 100.0 * 1e-8, "alpha {alpha}: {worst:e}");
+    }
+}
+
+/// The Riemann–Liouville flavour is Caputo + f(0)t^(−α)/Γ(1−α) (seed 000's definition); with
+/// f(0) = 1 (cos t) it must still match the full L1 plus that term to the kernel error.
+#[test]
+fn riemann_liouville_flavour_adds_the_initial_value_term() {
+    let worst = max_relative_difference(0.5, 1e-3, f64::cos, Definition::RiemannLiouville);
+    println!("RL, cos t, α = 0.5: max relative difference {worst:.3e}");
+    assert!(worst <= 1e-6, "{worst:e}");
+    let params = OperatorParams::new("test", 0.5, 0.1).unwrap();
+    let mut op = FastL1::riemann_liouville(params, SoeConfig::default()).unwrap();
+    op.push(Sample::value(1.0));
+    // Only f(0) = 1 committed, θ = 0 → t = 0: the singular term is left out.
+    assert_eq!(op.evaluate(0.0, Sample::value(1.0)), 0.0);
+    // A constant: Caputo part 0, RL = t^(−α)/Γ(1−α) exactly.
+    op.push(Sample::value(1.0));
+    let want = 0.1_f64.powf(-0.5) / gamma(0.5);
+    assert!((op.evaluate(0.0, Sample::value(1.0)) - want).abs() < 1e-14 * want);
+    assert_eq!(op.definition(), Definition::RiemannLiouville);
+}
+
+/// Memory is fixed at construction: the same bytes after 10³ and 10⁵ pushes, and after reset.
+#[test]
+fn memory_does_not_grow_with_history() {
+    let params = OperatorParams::new("test", 0.5, 1e-3).unwrap();
+    let mut op = FastL1::caputo(params, SoeConfig::default()).unwrap();
+    let mut at_1e3 = 0;
+    for i in 0..100_000 {
+        op.push(Sample::value((i as f64 * 1e-3).sin()));
+        if i + 1 == 1_000 {
+            at_1e3 = op.memory_bytes();
+        }
+    }
+    assert_eq!(op.len(), 100_000);
+    assert_eq!(op.memory_bytes(), at_1e3);
+    op.reset();
+    assert_eq!((op.len(), op.memory_bytes()), (0, at_1e3));
+    // ~6 vectors of N_exp f64 plus the struct: a few kB, against 24 bytes per step for full L1.
+    assert!(at_1e3 < 64 * op.n_exp() + 512, "{at_1e3} bytes for N_exp = {}", op.n_exp());
+}
+
+/// ε, T_max and h out of range are rejected with an error naming the field.
+#[test]
+fn invalid_settings_name_the_field() {
+    let params = OperatorParams::new("test", 0.5, 1e-3).unwrap();
+    for (epsilon, t_max_s, field) in [
+        (0.0, 10.0, "epsilon"),
+        (0.1, 10.0, "epsilon"),
+        (f64::NAN, 10.0, "epsilon"),
+        (-1e-8, 10.0, "epsilon"),
+        (1e-8, 1e-3, "t_max_s"),
+        (1e-8, f64::INFINITY, "t_max_s"),
+        (1e-8, -5.0, "t_max_s"),
+    ] {
+        let err = FastL1::caputo(params, SoeConfig { epsilon, t_max_s }).unwrap_err();
+        assert_eq!((err.owner, err.field), ("fast_l1", field), "{err}");
+    }
+    for h in [0.0, -1e-3, f64::NAN] {
+        let err = SoeKernel::derivative_kernel("soe", 0.5, h, SoeConfig::default()).unwrap_err();
+        assert_eq!(err.field, "h", "{err}");
+    }
+    for power in [0.0, 1.0, f64::NAN] {
+        let err = SoeKernel::new("soe", power, 1.0, 1e-3, SoeConfig::default()).unwrap_err();
+        assert_eq!(err.field, "power", "{err}");
+    }
+}
+
+/// N_exp for the defaults and ε = 1e-6 (h = 1e-3, T_max = 24 h), for the report; DESIGN §5
+/// expects ~50–150.
+#[test]
+fn n_exp_for_the_documented_settings() {
+    let h = 1e-3;
+    for (epsilon, low, high) in [(1e-8, 50, 150), (1e-6, 40, 120)] {
+        let cfg = SoeConfig { epsilon, ..SoeConfig::default() };
+        let derivative = SoeKernel::derivative_kernel("soe", 0.5, h, cfg).unwrap();
+        let integral = SoeKernel::integral_kernel("soe", 0.98, h, cfg).unwrap();
+        println!(
+            "eps {epsilon:e}: N_exp = {} (t^-0.5/Γ(0.5)), {} (t^-0.02/Γ(0.98))",
+            derivative.n_exp(),
+            integral.n_exp()
+        );
+        for k in [derivative, integral] {
+            assert!((low..=high).contains(&k.n_exp()), "eps {epsilon}: {}", k.n_exp());
+        }
+    }
+}
