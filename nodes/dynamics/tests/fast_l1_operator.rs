@@ -7,6 +7,8 @@ use fracsim_dynamics::fractional::{
 };
 use fracsim_dynamics::special::gamma;
 
+/// The default relative kernel error the operators below are built with.
+const EPSILON: f64 = fracsim_dynamics::fractional::soe::DEFAULT_EPSILON;
 const STEPS: usize = 100_000;
 const CHECK_EVERY: usize = 997;
 /// θ values an RK4 stage uses (0, ½, 1) and one general offset.
@@ -50,7 +52,8 @@ fn max_relative_difference(alpha: f64, h: f64, f: impl Fn(f64) -> f64, definitio
 fn fast_matches_full_l1_on_t_squared_over_1e5_steps() {
     let worst = max_relative_difference(0.5, 1e-3, |t| t * t, Definition::Caputo);
     println!("t², α = 0.5, h = 1e-3, 1e5 steps: max relative difference {worst:.3e}");
-    assert!(worst <= 1e-6 && worst <= 20.0 * 1e-8, "{worst:e}");
+    // 20·ε = 2e-7, inside the 1e-6.
+    assert!(worst <= 20.0 * EPSILON, "{worst:e}");
     // And L1 itself is right: D^α t² at t = 100 against the closed form, L1 error O(h^(2−α)).
     let (alpha, h) = (0.5, 1e-3);
     let params = OperatorParams::new("test", alpha, h).unwrap();
@@ -73,7 +76,8 @@ fn fast_matches_full_l1_on_sine_over_1e5_steps() {
     for alpha in [0.3, 0.8] {
         let worst = max_relative_difference(alpha, 1e-3, f64::sin, Definition::Caputo);
         println!("sin t, α = {alpha}, h = 1e-3, 1e5 steps: max relative difference {worst:.3e}");
-        assert!(worst <= 1e-6 && worst <= 100.0 * 1e-8, "alpha {alpha}: {worst:e}");
+        // 100·ε = 1e-6, the bound.
+        assert!(worst <= 100.0 * EPSILON, "alpha {alpha}: {worst:e}");
     }
 }
 

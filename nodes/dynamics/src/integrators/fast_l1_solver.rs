@@ -146,7 +146,7 @@ impl<const N: usize, H: FractionalOperator + Clone> CommensurateSolver<N> for L1
                 size = size.max(delta[k].abs());
                 norm = norm.max(z[k].abs());
             }
-            if !(size > NEWTON_TOLERANCE * (1.0 + norm)) {
+            if size.is_nan() || size <= NEWTON_TOLERANCE * (1.0 + norm) {
                 break;
             }
             f_z = rhs(t_next, &z);
@@ -188,11 +188,12 @@ impl<const N: usize> Lu<N> {
             }
             a.swap(col, best);
             pivot[col] = best;
-            for row in col + 1..N {
-                let factor = a[row][col] / p;
-                a[row][col] = factor;
-                for k in col + 1..N {
-                    a[row][k] -= factor * a[col][k];
+            let pivot_row = a[col];
+            for row in a.iter_mut().skip(col + 1) {
+                let factor = row[col] / p;
+                row[col] = factor;
+                for (x, p) in row.iter_mut().zip(&pivot_row).skip(col + 1) {
+                    *x -= factor * p;
                 }
             }
         }
