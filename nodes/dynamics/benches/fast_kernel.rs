@@ -15,7 +15,7 @@ use fracsim_dynamics::fractional::soe::SoeConfig;
 use fracsim_dynamics::fractional::{FastL1, FractionalOperator, L1Caputo, OperatorParams, Sample};
 use fracsim_dynamics::integrators::fast_l1_solver::FastL1Solver;
 use fracsim_dynamics::integrators::CommensurateSolver;
-use std::cell::Cell;
+use std::cell::RefCell;
 use std::fmt::Write as _;
 use std::path::PathBuf;
 use std::time::{Duration, Instant};
@@ -29,24 +29,39 @@ const SHARED_LENGTHS: [usize; 4] = [1_000, 10_000, 100_000, 1_000_000];
 /// History length measured for the fast operator only.
 const FAST_ONLY_LENGTH: usize = 10_000_000;
 
-/// Total (time, iterations) a benchmark spent, accumulated from criterion's `iter_custom` calls.
+/// Every (time, iterations) batch criterion's `iter_custom` ran for one benchmark (warm-up
+/// included).
 #[derive(Default)]
 struct Tally {
-    time: Cell<Duration>,
-    iterations: Cell<u64>,
+    batches: RefCell<Vec<(Duration, u64)>>,
 }
 
 impl Tally {
     fn add(&self, time: Duration, iterations: u64) {
-        self.time.set(self.time.get() + time);
-        self.iterations.set(self.iterations.get() + iterations);
+        self.batches.borrow_mut().push((time, iterations));
     }
 
-    /// Mean time per iteration (ns), if enough iterations ran to mean anything (not under
+    /// Median time per iteration (ns), each batch weighted by its iteration count — robust to
+    /// the stalls of a shared VM. `None` if fewer than 10 iterations ran (as under
     /// `cargo test --benches`, where criterion runs each benchmark once).
-    fn mean_ns(&self) -> Option<f64> {
-        let n = self.iterations.get();
-        (n >= 10).then(|| self.time.get().as_secs_f64() * 1e9 / n as f64)
+    fn median_ns(&self) -> Option<f64> {
+        let mut batches: Vec<(f64, u64)> = self
+            .batches
+            .borrow()
+            .iter()
+            .filter(|(_, n)| *n > 0)
+            .map(|(t, n)| (t.as_secs_f64() * 1e9 / *n as f64, *n))
+            .collect();
+        let total: u64 = batches.iter().map(|(_, n)| n).sum();
+        if total < 10 {
+            return None;
+        }
+        batches.sort_by(|a, b| a.0.total_cmp(&b.0));
+        let mut seen = 0;
+        batches.into_iter().find_map(|(ns, n)| {
+            seen += n;
+            (2 * seen >= total).then_some(ns)
+        })
     }
 }
 
@@ -58,8 +73,16 @@ struct Row {
     full: Option<(Tally, usize)>,
 }
 
+/// Samples cycled through inside the timed loops, so that no loop pays for `sin` of a large
+/// argument (whose cost grows with t and would blur the n-dependence being measured).
+const SIGNAL_PERIOD: usize = 4096;
+
 fn signal(i: usize) -> f64 {
-    (i as f64 * STEP_S).sin()
+    ((i % SIGNAL_PERIOD) as f64 * STEP_S).sin()
+}
+
+fn signal_table() -> Vec<f64> {
+    (0..SIGNAL_PERIOD).map(signal).collect()
 }
 
 fn prefilled<O: FractionalOperator>(mut op: O, n: usize) -> O {
@@ -79,11 +102,12 @@ fn bench_operators(c: &mut Criterion, rows: &mut [Row]) {
         let mut fast = prefilled(fast, row.n);
         row.fast_bytes = fast.memory_bytes();
         let tally = &row.fast;
+        let values = signal_table();
         group.bench_function(format!("fast/{}", row.n), |b| {
             b.iter_custom(|iters| {
                 let start = Instant::now();
                 for i in 0..iters {
-                    let x = Sample::value(signal(row.n + i as usize));
+                    let x = Sample::value(values[(row.n + i as usize) % SIGNAL_PERIOD]);
                     black_box(fast.evaluate(1.0, black_box(x)));
                     fast.push(x);
                 }
@@ -149,13 +173,13 @@ fn table(rows: &[Row], solver: &Tally, n_exp: usize) -> String {
         out,
         "Fast (SOE, ε = 1e-8, T_max = 24 h, N_exp = {n_exp}) vs full-memory L1, α = {ALPHA}, h = {STEP_S} s"
     );
-    let _ = writeln!(out, "(fast step = evaluate + push; full = evaluate only, its O(n) part).\n");
+    let _ = writeln!(out, "(weighted median time per step; fast step = evaluate + push; full = evaluate only, its O(n) part).\n");
     let _ = writeln!(out, "| n | fast step | full-memory evaluate | speed-up | fast bytes | full bytes |");
     let _ = writeln!(out, "|---:|---:|---:|---:|---:|---:|");
     for row in rows {
-        let fast = row.fast.mean_ns();
+        let fast = row.fast.median_ns();
         let (full, full_bytes) = match &row.full {
-            Some((t, b)) => (t.mean_ns(), b.to_string()),
+            Some((t, b)) => (t.median_ns(), b.to_string()),
             None => (None, "–".to_owned()),
         };
         let speedup = fast.zip(full).map_or_else(|| "–".to_owned(), |(f, g)| format!("{:.0}×", g / f));
@@ -168,13 +192,13 @@ fn table(rows: &[Row], solver: &Tally, n_exp: usize) -> String {
             row.fast_bytes
         );
     }
-    let at = |n: usize| rows.iter().find(|r| r.n == n).and_then(|r| r.fast.mean_ns());
+    let at = |n: usize| rows.iter().find(|r| r.n == n).and_then(|r| r.fast.median_ns());
     if let (Some(a), Some(b)) = (at(FAST_ONLY_LENGTH), at(10_000)) {
         let _ = writeln!(out, "\nfast cost(1e7)/cost(1e4) = {:.2} (target ≤ 1.2)", a / b);
     }
     if let Some(r) = rows.iter().find(|r| r.n == 1_000_000) {
-        if let (Some(f), Some((t, _))) = (r.fast.mean_ns(), &r.full) {
-            if let Some(g) = t.mean_ns() {
+        if let (Some(f), Some((t, _))) = (r.fast.median_ns(), &r.full) {
+            if let Some(g) = t.median_ns() {
                 let _ = writeln!(out, "speed-up at n = 1e6: {:.0}× (target ≥ 1000×)", g / f);
             }
         }
@@ -183,7 +207,7 @@ fn table(rows: &[Row], solver: &Tally, n_exp: usize) -> String {
     if let (Some(a), Some(b)) = first_last {
         let _ = writeln!(out, "fast bytes at n = 1e3: {a}, at n = 1e7: {b} (equal: {})", a == b);
     }
-    let _ = writeln!(out, "VdP fast L1 solver step (N = 2, γ = 0.98): {}", format_ns(solver.mean_ns()));
+    let _ = writeln!(out, "VdP fast L1 solver step (N = 2, γ = 0.98): {}", format_ns(solver.median_ns()));
     out
 }
 
@@ -211,7 +235,7 @@ fn main() {
     c.final_summary();
     let n_exp = FastL1::caputo(OperatorParams { alpha: ALPHA, h: STEP_S }, SoeConfig::default())
         .map_or(0, |op| op.n_exp());
-    if rows.iter().all(|r| r.fast.mean_ns().is_none()) {
+    if rows.iter().all(|r| r.fast.median_ns().is_none()) {
         return; // `cargo test --benches` or a filter that matched nothing: no table.
     }
     let md = table(&rows, &solver, n_exp);

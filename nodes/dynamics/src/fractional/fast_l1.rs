@@ -123,9 +123,9 @@ impl FastL1 {
         if theta == 0.0 {
             self.history.iter().sum()
         } else if theta == 1.0 {
-            self.history.iter().zip(&self.decay).map(|(v, e)| v * e).sum()
+            dot(&self.history, &self.decay)
         } else if theta == 0.5 {
-            self.history.iter().zip(&self.decay_half).map(|(v, e)| v * e).sum()
+            dot(&self.history, &self.decay_half)
         } else {
             let th = theta * self.params.h;
             self.history.iter().zip(&self.rates).map(|(v, s)| v * (-s * th).exp()).sum()
@@ -215,6 +215,21 @@ impl FractionalOperator for FastL1 {
                 + self.inject.capacity()
                 + self.history.capacity())
     }
+}
+
+/// Σ aᵢbᵢ with four independent partial sums, so the compiler can vectorise it and the adds do
+/// not form one long latency chain (the evaluation's cost is this dot product).
+fn dot(a: &[f64], b: &[f64]) -> f64 {
+    const LANES: usize = 4;
+    let mut acc = [0.0; LANES];
+    let (chunks_a, chunks_b) = (a.chunks_exact(LANES), b.chunks_exact(LANES));
+    let tail: f64 = chunks_a.remainder().iter().zip(chunks_b.remainder()).map(|(x, y)| x * y).sum();
+    for (ca, cb) in chunks_a.zip(chunks_b) {
+        for ((s, x), y) in acc.iter_mut().zip(ca).zip(cb) {
+            *s += x * y;
+        }
+    }
+    (acc[0] + acc[1]) + (acc[2] + acc[3]) + tail
 }
 
 #[cfg(test)]
