@@ -14,9 +14,10 @@ const CHECK_EVERY: usize = 997;
 /// θ values an RK4 stage uses (0, ½, 1) and one general offset.
 const THETAS: [f64; 4] = [0.0, 0.37, 0.5, 1.0];
 
-/// Feeds f on t_i = i·h to both operators for `STEPS` steps; at every `CHECK_EVERY`-th step
-/// (and the last) compares them at each θ. Returns the largest |fast − full| divided by the
-/// running magnitude of the derivative, max over earlier checks of |full|.
+/// Feeds f on t_i = i·h to both operators for `STEPS` steps; at the first 6, every
+/// `CHECK_EVERY`-th and the last compares them at each θ. Returns the largest |fast − full|
+/// divided by the running magnitude of the Caputo derivative (max over checks so far of the full
+/// L1's |D^α f|; the Riemann–Liouville term is exact in both and singular at 0, so not in it).
 fn max_relative_difference(alpha: f64, h: f64, f: impl Fn(f64) -> f64, definition: Definition) -> f64 {
     let params = OperatorParams::new("test", alpha, h).unwrap();
     let mut fast = FastL1::new(params, definition, SoeConfig::default()).unwrap();
@@ -27,18 +28,27 @@ fn max_relative_difference(alpha: f64, h: f64, f: impl Fn(f64) -> f64, definitio
         let s = Sample::value(f(i as f64 * h));
         fast.push(s);
         full.push(s);
-        if i == 0 || (i % CHECK_EVERY != 0 && i != STEPS) {
+        // The first steps (no history yet / one mode update) and every CHECK_EVERY-th.
+        if i > 5 && i % CHECK_EVERY != 0 && i != STEPS {
             continue;
         }
         for theta in THETAS {
             let t = (i as f64 + theta) * h;
             let at = Sample::value(f(t));
-            let mut reference = full.evaluate(theta, at);
-            if definition == Definition::RiemannLiouville {
+            let caputo = full.evaluate(theta, at);
+            let mut reference = caputo;
+            // Riemann–Liouville: + f(0)t^(−α)/Γ(1−α), left out at t = 0 where it is singular.
+            if definition == Definition::RiemannLiouville && t > 0.0 {
                 reference += f(0.0) * rl * t.powf(-alpha);
             }
-            magnitude = magnitude.max(reference.abs());
-            worst = worst.max((fast.evaluate(theta, at) - reference).abs() / magnitude);
+            magnitude = magnitude.max(caputo.abs());
+            let difference = (fast.evaluate(theta, at) - reference).abs();
+            assert!(difference.is_finite(), "step {i} theta {theta}: {difference}");
+            if magnitude > 0.0 {
+                worst = worst.max(difference / magnitude);
+            } else {
+                assert_eq!(difference, 0.0, "step {i} theta {theta}");
+            }
         }
     }
     worst

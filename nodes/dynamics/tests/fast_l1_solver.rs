@@ -43,6 +43,7 @@ fn fast_matches_full_memory_on_van_der_pol_over_1e5_steps() {
         worst_abs[0],
         worst_abs[1]
     );
+    assert!(fast.state().iter().chain(&full.state()).all(|x| x.is_finite()));
     assert!((fast.time() - 1000.0).abs() < 1e-9 && (full.time() - fast.time()).abs() < 1e-12);
     // It did reach the limit cycle (amplitude ~2 for μ = 1), so the comparison is not trivial.
     assert!(magnitude[0] > 1.8, "{magnitude:?}");

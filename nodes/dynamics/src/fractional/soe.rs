@@ -37,7 +37,7 @@ pub struct SoeConfig {
     /// Relative kernel error ε ∈ (0, 0.1) on [h, T_max].
     pub epsilon: f64,
     /// Longest time span T_max (s) the kernel must be accurate over; T_max > h. Past it the
-    /// accuracy degrades gradually (the slowest modes forget too early).
+    /// accuracy degrades gradually, about ε·(t/T_max)²/4 relative (the lumped slowest mode).
     pub t_max_s: f64,
 }
 
@@ -250,5 +250,20 @@ mod tests {
         let coarse_cfg = SoeConfig { epsilon: 1e-6, ..SoeConfig::default() };
         let coarse = SoeKernel::derivative_kernel("test", 0.5, 1e-3, coarse_cfg).unwrap();
         assert!(fine.n_exp() <= 150 && coarse.n_exp() < fine.n_exp(), "{} {}", fine.n_exp(), coarse.n_exp());
+    }
+
+    /// Past T_max only the lumped low-rate mode is off, by ≲ (sT_max·t/T_max)²/4 = ε(t/T_max)²/4
+    /// relative: the accuracy degrades gradually, not at a cliff. Assert half that growth law.
+    #[test]
+    fn degrades_gradually_past_t_max() {
+        let cfg = SoeConfig { epsilon: 1e-8, t_max_s: 100.0 };
+        for beta in [0.02, 0.5, 0.9] {
+            let k = SoeKernel::new("test", beta, 1.0, 1e-3, cfg).unwrap();
+            for ratio in [1.0_f64, 2.0, 10.0, 100.0] {
+                let t = ratio * cfg.t_max_s;
+                let err = ((k.eval(t) - k.exact(t)) / k.exact(t)).abs();
+                assert!(err <= cfg.epsilon * ratio * ratio / 2.0, "beta {beta} t/T {ratio}: {err:e}");
+            }
+        }
     }
 }
