@@ -4,6 +4,7 @@
 mod common;
 
 use common::{d_sin, d_square, feed, orders, sci, sine, square};
+use fracsim_dynamics::fractional::soe::SoeConfig;
 use fracsim_dynamics::fractional::{build_operator, OperatorKind, OperatorParams, Sample};
 
 const ALPHAS: [f64; 3] = [0.3, 0.5, 0.7];
@@ -40,7 +41,9 @@ fn errors(
         .iter()
         .map(|&steps| {
             let h = 1.0 / steps as f64;
-            let mut op = build_operator(kind, OperatorParams::new("test", alpha, h).unwrap());
+            let mut op =
+                build_operator(kind, OperatorParams::new("test", alpha, h).unwrap(), &SoeConfig::default())
+                    .unwrap();
             feed(op.as_mut(), f, steps);
             let t = 1.0 + theta * h;
             (op.evaluate(theta, f(t)) - exact(alpha, t)).abs()
@@ -121,7 +124,9 @@ fn off_grid_errors_are_within_the_grid_error_bound() {
                 _ => (0.65, 2.0 - alpha),
             };
             let bound = constant * h.powf(p);
-            let mut op = build_operator(kind, OperatorParams::new("test", alpha, h).unwrap());
+            let mut op =
+                build_operator(kind, OperatorParams::new("test", alpha, h).unwrap(), &SoeConfig::default())
+                    .unwrap();
             feed(op.as_mut(), sine, steps);
             for theta in [0.0, 0.25, 0.5, 0.75, 1.0] {
                 let t = 1.0 + theta * h;

@@ -4,6 +4,7 @@
 mod common;
 
 use common::{d_sin, d_square, feed, sine, square};
+use fracsim_dynamics::fractional::soe::SoeConfig;
 use fracsim_dynamics::fractional::{build_operator, Definition, OperatorKind, OperatorParams, Sample};
 use fracsim_dynamics::special::gamma;
 
@@ -13,7 +14,8 @@ const TIMES_S: [f64; 2] = [1.0, 2.0];
 /// D^α f(t) from `kind` on step h = 1/steps_per_s (t on the grid; θ = 0 at the last sample).
 fn grid_derivative(kind: OperatorKind, alpha: f64, steps_per_s: usize, f: fn(f64) -> Sample, t: f64) -> f64 {
     let h = 1.0 / steps_per_s as f64;
-    let mut op = build_operator(kind, OperatorParams::new("test", alpha, h).unwrap());
+    let mut op =
+        build_operator(kind, OperatorParams::new("test", alpha, h).unwrap(), &SoeConfig::default()).unwrap();
     feed(op.as_mut(), f, (t * steps_per_s as f64).round() as usize);
     op.evaluate(0.0, f(t))
 }
@@ -115,7 +117,9 @@ fn operators_compute_the_definition_they_state() {
         (OperatorKind::GrunwaldLetnikov, Definition::RiemannLiouville, rl, h),
         (OperatorKind::L1, Definition::Caputo, caputo, 1e-12),
     ] {
-        let mut op = build_operator(kind, OperatorParams::new("test", alpha, h).unwrap());
+        let mut op =
+            build_operator(kind, OperatorParams::new("test", alpha, h).unwrap(), &SoeConfig::default())
+                .unwrap();
         assert_eq!(op.definition(), definition, "{kind:?}");
         let n = (t * steps_per_s as f64).round() as usize;
         for i in 0..=n {

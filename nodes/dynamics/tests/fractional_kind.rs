@@ -1,5 +1,6 @@
 //! Operator selection from configuration, and parameter validation.
 
+use fracsim_dynamics::fractional::soe::SoeConfig;
 use fracsim_dynamics::fractional::{build_operator, Definition, OperatorKind, OperatorParams, Sample};
 use serde::de::value::{Error as ValueError, StrDeserializer};
 use serde::de::IntoDeserializer;
@@ -35,7 +36,7 @@ fn build_operator_honours_kind_and_params() {
         (OperatorKind::CfeAlAlaoui, Definition::Caputo),
         (OperatorKind::CfeAlAlaouiPrinted, Definition::Caputo),
     ] {
-        let mut op = build_operator(kind, params);
+        let mut op = build_operator(kind, params, &SoeConfig::default()).unwrap();
         assert_eq!((op.order(), op.step_size(), op.definition()), (0.45, 1e-3, definition), "{kind:?}");
         assert!(op.is_empty());
         assert_eq!(op.evaluate(0.5, Sample::value(1.0)), 0.0, "{kind:?}: empty history gives 0");

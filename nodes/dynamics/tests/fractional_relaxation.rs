@@ -14,6 +14,7 @@
 mod common;
 
 use common::{d_sin, exp_erfc, mittag_leffler, orders, sci};
+use fracsim_dynamics::fractional::soe::SoeConfig;
 use fracsim_dynamics::fractional::{
     build_operator, FractionalOperator, OperatorKind, OperatorParams, Sample,
 };
@@ -43,7 +44,8 @@ fn mittag_leffler_series_matches_erfc_closed_form() {
 /// Max errors of the implicit relaxation solve over [0, T_END_S] and over [1 s, T_END_S].
 fn relaxation_errors(kind: OperatorKind, alpha: f64, steps_per_s: usize) -> (f64, f64) {
     let h = 1.0 / steps_per_s as f64;
-    let mut op = build_operator(kind, OperatorParams::new("test", alpha, h).unwrap());
+    let mut op =
+        build_operator(kind, OperatorParams::new("test", alpha, h).unwrap(), &SoeConfig::default()).unwrap();
     // The operator acts on w = y − shift with w(0) = 1 − shift.
     let shift = match op.definition() {
         fracsim_dynamics::fractional::Definition::Caputo => 0.0,
@@ -110,7 +112,8 @@ fn relaxation_matches_mittag_leffler() {
 /// RK4 with the operator evaluated at the stage candidates (θ = 0, ½, ½, 1), as in seed 000.
 fn oscillator_error(kind: OperatorKind, alpha: f64, steps_per_s: usize) -> f64 {
     let h = 1.0 / steps_per_s as f64;
-    let mut op = build_operator(kind, OperatorParams::new("test", alpha, h).unwrap());
+    let mut op =
+        build_operator(kind, OperatorParams::new("test", alpha, h).unwrap(), &SoeConfig::default()).unwrap();
     // ÿ at (t_n + θh, y, ẏ) with D^α y from the operator.
     let accel = |op: &dyn FractionalOperator, t: f64, theta: f64, y: f64, v: f64| {
         d_sin(alpha, t + theta * h) - op.evaluate(theta, Sample { value: y, rate: v, accel: 0.0 }) - y

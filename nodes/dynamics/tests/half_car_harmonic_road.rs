@@ -3,6 +3,7 @@
 
 use fracsim_dynamics::analysis::frequency_response::half_car_response;
 use fracsim_dynamics::analysis::steady_state_amplitude;
+use fracsim_dynamics::fractional::soe::SoeConfig;
 use fracsim_dynamics::fractional::{build_operator, OperatorKind};
 use fracsim_dynamics::models::{HalfCar, HalfCarParams, HarmonicRoad};
 
@@ -18,7 +19,8 @@ const WINDOW_MAX_S: f64 = 6.0;
 /// Simulated (y_C, φ) amplitudes at `speed_km_h` (half peak-to-peak over whole road periods).
 fn simulate(params: HalfCarParams, speed_km_h: f64, operator: OperatorKind) -> (f64, f64) {
     let road = HarmonicRoad::new(speed_km_h, params.wheelbase_m()).unwrap();
-    let mut car = HalfCar::new(params, STEP_S, |p| build_operator(operator, p)).unwrap();
+    let mut car =
+        HalfCar::new(params, STEP_S, |p| build_operator(operator, p, &SoeConfig::default())).unwrap();
     let n = (DURATION_S / STEP_S).round() as usize;
     let (mut y_c, mut phi) = (Vec::with_capacity(n), Vec::with_capacity(n));
     for i in 0..n {

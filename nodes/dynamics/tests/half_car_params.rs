@@ -1,6 +1,7 @@
 //! Half-car parameters: validation names the offending field; the viscous state space has the
 //! paper's structure and DESIGN §4.1's undamped modes.
 
+use fracsim_dynamics::fractional::FractionalOperator;
 use fracsim_dynamics::models::{HalfCar, HalfCarParams};
 
 fn with(field: &str, v: f64) -> HalfCarParams {
@@ -53,7 +54,7 @@ fn validate_rejects_bad_values_naming_the_field() {
     let mut q0 = [0.0; 8];
     q0[5] = f64::NAN;
     let err = HalfCar::with_state(HalfCarParams::default(), 1e-3, q0, |p| {
-        Box::new(fracsim_dynamics::fractional::L1Caputo::new(p))
+        Ok(Box::new(fracsim_dynamics::fractional::L1Caputo::new(p)) as Box<dyn FractionalOperator>)
     })
     .unwrap_err();
     assert_eq!(err.field, "dphi");

@@ -74,8 +74,10 @@ fn alpha_near_one_approaches_the_viscous_tyre() {
     let (sims_frac, sims_visc) = std::thread::scope(|s| {
         let frac = s.spawn(|| run(&mut HalfCar::with_l1(params, STEP_S).unwrap(), &road));
         let visc = s.spawn(|| {
-            let mut car =
-                HalfCar::new(params, STEP_S, |p| Box::new(FirstDerivative { h: p.h, len: 0 })).unwrap();
+            let mut car = HalfCar::new(params, STEP_S, |p| {
+                Ok(Box::new(FirstDerivative { h: p.h, len: 0 }) as Box<dyn FractionalOperator>)
+            })
+            .unwrap();
             run(&mut car, &road)
         });
         (frac.join().unwrap(), visc.join().unwrap())

@@ -9,12 +9,15 @@
 //! [`FractionalOperator::definition`]: Caputo and Riemann–Liouville agree when f(0) = 0.
 
 pub mod cfe;
+pub mod fast_l1;
 mod grunwald;
 mod kind;
 mod l1;
+pub mod soe;
 mod trapezoid;
 
 pub use cfe::{CfeAlAlaoui, CfeCoefficientSet, CfeCoefficients, FirstOrderFilter};
+pub use fast_l1::FastL1;
 pub use grunwald::{grunwald_weight_ratio, GrunwaldLetnikov};
 pub use kind::{build_operator, OperatorKind};
 pub use l1::L1Caputo;

@@ -193,14 +193,14 @@ impl HalfCar {
     pub fn new(
         params: HalfCarParams,
         h: f64,
-        make_operator: impl FnMut(OperatorParams) -> Box<dyn FractionalOperator>,
+        make_operator: impl FnMut(OperatorParams) -> Result<Box<dyn FractionalOperator>, ParamError>,
     ) -> Result<Self, ParamError> {
         Self::with_state(params, h, [0.0; 8], make_operator)
     }
 
     /// As [`HalfCar::new`] with the full-memory [`L1Caputo`] operator on both tyres.
     pub fn with_l1(params: HalfCarParams, h: f64) -> Result<Self, ParamError> {
-        Self::new(params, h, |p| Box::new(L1Caputo::new(p)))
+        Self::new(params, h, |p| Ok(Box::new(L1Caputo::new(p)) as Box<dyn FractionalOperator>))
     }
 
     /// As [`HalfCar::new`] starting from state `q0` = [y_C, φ, y₁, y₂, ẏ_C, φ̇, ẏ₁, ẏ₂].
@@ -208,7 +208,7 @@ impl HalfCar {
         params: HalfCarParams,
         h: f64,
         q0: [f64; 8],
-        mut make_operator: impl FnMut(OperatorParams) -> Box<dyn FractionalOperator>,
+        mut make_operator: impl FnMut(OperatorParams) -> Result<Box<dyn FractionalOperator>, ParamError>,
     ) -> Result<Self, ParamError> {
         params.validate()?;
         let op_params = OperatorParams::new(OWNER, params.alpha, h)?;
@@ -217,8 +217,8 @@ impl HalfCar {
                 return Err(ParamError::new(OWNER, STATE_FIELDS[i], *v, "initial state must be finite"));
             }
         }
-        let front = StagedOperator::new(make_operator(op_params), h, OWNER, "front_operator")?;
-        let rear = StagedOperator::new(make_operator(op_params), h, OWNER, "rear_operator")?;
+        let front = StagedOperator::new(make_operator(op_params)?, h, OWNER, "front_operator")?;
+        let rear = StagedOperator::new(make_operator(op_params)?, h, OWNER, "rear_operator")?;
         Ok(Self {
             params,
             step_s: h,

@@ -143,11 +143,11 @@ impl QuarterCar {
     pub fn new(
         params: QuarterCarParams,
         h: f64,
-        make_operator: impl FnOnce(OperatorParams) -> Box<dyn FractionalOperator>,
+        make_operator: impl FnOnce(OperatorParams) -> Result<Box<dyn FractionalOperator>, ParamError>,
     ) -> Result<Self, ParamError> {
         params.validate()?;
         let op_params = OperatorParams::new(OWNER, params.alpha, h)?;
-        let tyre = StagedOperator::new(make_operator(op_params), h, OWNER, "operator")?;
+        let tyre = StagedOperator::new(make_operator(op_params)?, h, OWNER, "operator")?;
         Ok(Self {
             params,
             step_s: h,
@@ -162,7 +162,7 @@ impl QuarterCar {
 
     /// As [`QuarterCar::new`] with the full-memory [`L1Caputo`] operator.
     pub fn with_l1(params: QuarterCarParams, h: f64) -> Result<Self, ParamError> {
-        Self::new(params, h, |p| Box::new(L1Caputo::new(p)))
+        Self::new(params, h, |p| Ok(Box::new(L1Caputo::new(p)) as Box<dyn FractionalOperator>))
     }
 
     /// Advances one tick: road at t_i (`start`) and t_{i+1} (`end`), Hermite-interpolated

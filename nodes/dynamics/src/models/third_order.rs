@@ -120,21 +120,21 @@ impl ThirdOrder {
         params: ThirdOrderParams,
         h: f64,
         x0: [f64; 3],
-        make_operator: impl FnOnce(OperatorParams) -> Box<dyn FractionalOperator>,
+        make_operator: impl FnOnce(OperatorParams) -> Result<Box<dyn FractionalOperator>, ParamError>,
     ) -> Result<Self, ParamError> {
         params.validate()?;
         for (field, v) in [("x0", x0[0]), ("dx0", x0[1]), ("ddx0", x0[2])] {
             require_finite(OWNER, field, v)?;
         }
         let op_params = OperatorParams::new(OWNER, params.p, h)?;
-        let mut frac = StagedOperator::new(make_operator(op_params), h, OWNER, "operator")?;
+        let mut frac = StagedOperator::new(make_operator(op_params)?, h, OWNER, "operator")?;
         frac.start(Sample { value: x0[0], rate: x0[1], accel: x0[2] });
         Ok(Self { params, step_s: h, steps: 0, state: x0, frac })
     }
 
     /// As [`ThirdOrder::new`] with the full-memory [`L1Caputo`] operator.
     pub fn with_l1(params: ThirdOrderParams, h: f64, x0: [f64; 3]) -> Result<Self, ParamError> {
-        Self::new(params, h, x0, |p| Box::new(L1Caputo::new(p)))
+        Self::new(params, h, x0, |p| Ok(Box::new(L1Caputo::new(p)) as Box<dyn FractionalOperator>))
     }
 
     /// Advances one tick from t_i to t_i + h.

@@ -1,6 +1,7 @@
 //! Seed 002's fractional Van der Pol oscillator (DESIGN §4.4):
 //! x^(γ) = y, y^(γ) = μ(1 − x²)y − x (Caputo, 0 < γ < 1), stepped one tick at a time by a
-//! [`CommensurateSolver`] chosen in [`VdpParams::solver`].
+//! [`CommensurateSolver`] chosen in [`VdpParams::solver`] (default: the bounded-memory fast L1
+//! solver; the paper's GL and CFE schemes and the references are selectable).
 //!
 //! Defaults: μ = 1, γ = 0.98 — the paper's μ = 1 case (Figs. 2b, 4b, 6b: GL simulation, CFE
 //! simulation and the oscilloscope), chosen as the headline because it settles within a few
@@ -11,10 +12,11 @@
 //! [`VdpSolverKind::paper_step_s`]).
 
 use crate::error::{require_finite, require_fractional_order, require_non_negative, require_positive};
+use crate::fractional::soe::SoeConfig;
 use crate::fractional::{CfeCoefficientSet, OperatorParams};
 use crate::integrators::{
-    CfeSolver, CommensurateSolver, GlInitialCondition, GlSweep, GrunwaldLetnikovSolver, PredictorCorrector,
-    VdpCubicStage,
+    CfeSolver, CommensurateSolver, FastL1Solver, FullL1Solver, GlInitialCondition, GlSweep,
+    GrunwaldLetnikovSolver, PredictorCorrector, VdpCubicStage,
 };
 use crate::ParamError;
 
@@ -29,8 +31,14 @@ pub const PAPER_CFE_STEP_S: f64 = 0.01;
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, serde::Deserialize, serde::Serialize)]
 #[serde(rename_all = "snake_case")]
 pub enum VdpSolverKind {
-    /// Seed 002's Grünwald–Letnikov scheme (eqs. 4–5), Gauss–Seidel sweep, Caputo initial values.
+    /// Implicit L1 scheme with its far history in a sum of exponentials: bounded cost and memory
+    /// per step (the default for real-time and lockstep runs), within the kernel tolerance of
+    /// the same scheme with full memory ([`VdpSolverKind::L1`]).
     #[default]
+    FastL1,
+    /// The implicit L1 scheme with full memory (O(n) per step; the reference for `fast_l1`).
+    L1,
+    /// Seed 002's Grünwald–Letnikov scheme (eqs. 4–5), Gauss–Seidel sweep, Caputo initial values.
     GrunwaldLetnikov,
     /// Diethelm–Ford–Freed predictor–corrector (accurate reference, order ≈ 1 + γ).
     PredictorCorrector,
@@ -44,7 +52,7 @@ impl VdpSolverKind {
     /// uses the GL step).
     pub fn paper_step_s(&self) -> f64 {
         match self {
-            Self::GrunwaldLetnikov | Self::PredictorCorrector => PAPER_GL_STEP_S,
+            Self::FastL1 | Self::L1 | Self::GrunwaldLetnikov | Self::PredictorCorrector => PAPER_GL_STEP_S,
             Self::Cfe(_) => PAPER_CFE_STEP_S,
         }
     }
@@ -105,12 +113,20 @@ pub struct Vdp {
 }
 
 impl Vdp {
-    /// Validates `params` and builds the oscillator at t = 0.
+    /// Validates `params` and builds the oscillator at t = 0 (default kernel settings for the
+    /// fast solver).
     pub fn new(params: VdpParams) -> Result<Self, ParamError> {
+        Self::with_soe(params, &SoeConfig::default())
+    }
+
+    /// As [`Vdp::new`], with the kernel tolerance and horizon of the fast solver.
+    pub fn with_soe(params: VdpParams, soe: &SoeConfig) -> Result<Self, ParamError> {
         params.validate()?;
         let op = OperatorParams::new(VDP_OWNER, params.gamma, params.h)?;
         let x0 = [params.x0, params.y0];
         let solver: Box<dyn CommensurateSolver<2>> = match params.solver {
+            VdpSolverKind::FastL1 => Box::new(FastL1Solver::fast(params.gamma, params.h, x0, *soe)?),
+            VdpSolverKind::L1 => Box::new(FullL1Solver::full_memory(params.gamma, params.h, x0)?),
             VdpSolverKind::GrunwaldLetnikov => Box::new(GrunwaldLetnikovSolver::new(
                 op,
                 x0,
