@@ -9,6 +9,7 @@ pub mod error;
 pub mod fractional;
 pub mod integrators;
 pub mod models;
+pub mod road;
 pub mod special;
 
 pub use error::ParamError;
