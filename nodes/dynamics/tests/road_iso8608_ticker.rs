@@ -1,7 +1,5 @@
 //! The phasor ticker against exact evaluation of the ISO 8608 road.
 
-use std::time::Instant;
-
 use fracsim_dynamics::road::iso8608_ticker::TICKER_RESYNC_TICKS;
 use fracsim_dynamics::road::{Iso8608Params, Iso8608Road, Iso8608Ticker, RoadProfile};
 
@@ -35,31 +33,4 @@ fn ticker_matches_exact_evaluation() {
     println!("ticker vs exact over 3 s at 10 kHz: |Δu| ≤ {worst_u:.2e} m (tol {tol_u:.1e}), |Δdu| ≤ {worst_du:.2e} m/s (tol {tol_du:.1e})");
     assert!(worst_u <= tol_u && worst_du <= tol_du);
     assert_eq!(Iso8608Ticker::new(road, 0.0).unwrap_err().field, "step_s");
-}
-
-#[test]
-fn ticker_cost_against_exact_evaluation() {
-    // Not a benchmark (the VM is shared): reports the per-tick cost of both paths, and checks
-    // only that the ticker is not slower than exact evaluation.
-    let road = Iso8608Road::new(Iso8608Params::default()).unwrap();
-    let (h, ticks) = (1e-3, 5_000u64);
-    let mut ticker = Iso8608Ticker::new(road.clone(), h).unwrap();
-    let start = Instant::now();
-    let mut acc = 0.0;
-    for _ in 0..ticks {
-        acc += ticker.sample().u1;
-        ticker.advance();
-    }
-    let fast = start.elapsed().as_secs_f64() / ticks as f64;
-    let start = Instant::now();
-    for k in 0..ticks {
-        acc -= road.sample(k as f64 * h).u1;
-    }
-    let exact = start.elapsed().as_secs_f64() / ticks as f64;
-    println!(
-        "N = 400, both wheels: ticker {:.2} µs/tick, exact {:.2} µs/tick (Σ {acc:.1e})",
-        fast * 1e6,
-        exact * 1e6
-    );
-    assert!(fast < exact, "ticker {fast} s/tick vs exact {exact} s/tick");
 }

@@ -117,6 +117,17 @@ impl HarmonicRoad {
     }
 }
 
+impl crate::road::RoadProfile for HarmonicRoad {
+    fn front(&self, t_s: f64) -> (f64, f64) {
+        let p = HarmonicRoad::front(self, t_s);
+        (p.u, p.du)
+    }
+
+    fn rear_delay_s(&self) -> f64 {
+        HarmonicRoad::rear_delay_s(self)
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
