@@ -54,4 +54,24 @@ pub enum TransportError {
         /// Topic name.
         topic: String,
     },
+    /// A transport setting is out of range.
+    #[error("transport config: {field} = {value}: {reason}")]
+    InvalidConfig {
+        /// The setting (`section.field`).
+        field: &'static str,
+        /// The value given, as text.
+        value: String,
+        /// Why it is rejected.
+        reason: &'static str,
+    },
+    /// A transport was asked for in the config but is not available in this process.
+    #[error("topic {topic}: transport {transport} was selected but is not available: {detail}")]
+    Unavailable {
+        /// Topic name.
+        topic: String,
+        /// The transport (`iceoryx2`, `ros2`, `crossbeam`).
+        transport: &'static str,
+        /// Why it is not available.
+        detail: String,
+    },
 }

@@ -1,15 +1,33 @@
 //! fracsim transport: ports over iceoryx2, ROS 2 and crossbeam, and the fixed-rate clock.
 //!
 //! Every transport implements the same two small traits, [`Publisher`] and [`Subscriber`], for
-//! every message type of `fracsim-msgs`; nodes pick transports by configuration.
+//! every message type of `fracsim-msgs`; nodes pick transports by configuration
+//! ([`config::TransportConfig`]) and open fan-out publishers / merging subscribers through
+//! [`ports::Transports`].
 
 #![deny(unsafe_code)]
 
+pub mod clock;
+pub mod config;
 mod error;
+pub mod iox;
+pub mod local;
+pub mod lockstep;
+pub mod ports;
+mod seq_gap;
 
 pub use error::TransportError;
+pub use seq_gap::SeqGapCounter;
+
+use std::time::{Duration, Instant};
 
 use fracsim_msgs::Message;
+
+/// Polls this long with a spin hint before [`Subscriber::recv_timeout`]'s default falls back to
+/// yielding and short sleeps (a 1 kHz producer's sample usually lands within this window).
+pub const RECV_SPIN_US: u64 = 50;
+/// Longest sleep between polls in [`Subscriber::recv_timeout`]'s default implementation.
+pub const RECV_MAX_SLEEP_US: u64 = 100;
 
 /// Sends messages of one type on one topic.
 pub trait Publisher<M: Message>: Send {
@@ -26,4 +44,64 @@ pub trait Publisher<M: Message>: Send {
 pub trait Subscriber<M: Message>: Send {
     /// The next received sample, if any; never blocks.
     fn try_recv(&mut self) -> Result<Option<M>, TransportError>;
+
+    /// The next sample, waiting at most `timeout` for it (`Ok(None)` when none came).
+    ///
+    /// The default polls [`Subscriber::try_recv`]: spinning for [`RECV_SPIN_US`], then yielding
+    /// and sleeping at most [`RECV_MAX_SLEEP_US`] between polls. Transports with a blocking
+    /// receive override it.
+    fn recv_timeout(&mut self, timeout: Duration) -> Result<Option<M>, TransportError> {
+        poll_until(timeout, || self.try_recv())
+    }
+
+    /// Samples known to be lost before reaching this subscriber (gaps in `seq`, overwritten
+    /// buffer slots), counted since it was created. Transports that cannot tell return 0.
+    fn missed(&self) -> u64 {
+        0
+    }
+}
+
+/// Calls `try_recv` until it yields a sample or `timeout` passes: spinning for [`RECV_SPIN_US`],
+/// then sleeping at most [`RECV_MAX_SLEEP_US`] between calls.
+pub fn poll_until<M>(
+    timeout: Duration,
+    mut try_recv: impl FnMut() -> Result<Option<M>, TransportError>,
+) -> Result<Option<M>, TransportError> {
+    let start = Instant::now();
+    let spin = Duration::from_micros(RECV_SPIN_US);
+    loop {
+        if let Some(msg) = try_recv()? {
+            return Ok(Some(msg));
+        }
+        let waited = start.elapsed();
+        if waited >= timeout {
+            return Ok(None);
+        }
+        if waited < spin {
+            std::hint::spin_loop();
+        } else {
+            std::thread::sleep((timeout - waited).min(Duration::from_micros(RECV_MAX_SLEEP_US)));
+        }
+    }
+}
+
+impl<M: Message> Publisher<M> for Box<dyn Publisher<M>> {
+    fn publish(&mut self, msg: &M) -> Result<(), TransportError> {
+        (**self).publish(msg)
+    }
+    fn dropped(&self) -> u64 {
+        (**self).dropped()
+    }
+}
+
+impl<M: Message> Subscriber<M> for Box<dyn Subscriber<M>> {
+    fn try_recv(&mut self) -> Result<Option<M>, TransportError> {
+        (**self).try_recv()
+    }
+    fn recv_timeout(&mut self, timeout: Duration) -> Result<Option<M>, TransportError> {
+        (**self).recv_timeout(timeout)
+    }
+    fn missed(&self) -> u64 {
+        (**self).missed()
+    }
 }

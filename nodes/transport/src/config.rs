@@ -1,0 +1,238 @@
+//! Transport selection and settings, shared by every node's config (`[transport]` section).
+//!
+//! ```toml
+//! [transport]
+//! transports = ["iceoryx2", "ros2"]   # any subset of iceoryx2, ros2, crossbeam
+//! namespace = ""                      # prefixes every iceoryx2 service name: "<ns>/fracsim/road"
+//! [transport.iceoryx2]
+//! subscriber_buffer = 64
+//! ```
+
+use serde::{Deserialize, Serialize};
+
+use crate::TransportError;
+
+/// One transport a port can use.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum TransportKind {
+    /// iceoryx2 shared memory (zero-copy, between processes on this host).
+    Iceoryx2,
+    /// ROS 2 via ros2-client / RustDDS (CDR over DDS).
+    Ros2,
+    /// crossbeam channels inside one process.
+    Crossbeam,
+}
+
+impl TransportKind {
+    /// The name used in config files and errors.
+    pub const fn name(self) -> &'static str {
+        match self {
+            Self::Iceoryx2 => "iceoryx2",
+            Self::Ros2 => "ros2",
+            Self::Crossbeam => "crossbeam",
+        }
+    }
+}
+
+/// Default publishers per iceoryx2 service: the producing node, a replay node, and two spare
+/// (a test injector, a tool). iceoryx2's own default is 2.
+pub const DEFAULT_MAX_PUBLISHERS: usize = 4;
+/// Default subscribers per iceoryx2 service: sim, controller, recorder, ROS 2 bridge and tools.
+pub const DEFAULT_MAX_SUBSCRIBERS: usize = 8;
+/// Default nodes that may open one iceoryx2 service (publishers + subscribers + spares).
+pub const DEFAULT_MAX_NODES: usize = 16;
+/// Default subscriber queue depth (samples). iceoryx2's default of 2 loses samples whenever a
+/// 1 kHz consumer is descheduled for 2 ms; DESIGN §8 measured VM stalls of 12–28 ms, so 64
+/// covers a 64 ms stall at 1 kHz (6.4 ms at 10 kHz) for ≈70 kB of shared memory per publisher.
+pub const DEFAULT_SUBSCRIBER_BUFFER: usize = 64;
+/// Default in-process channel capacity (samples): 1 s at 1 kHz.
+pub const DEFAULT_CROSSBEAM_CAPACITY: usize = 1024;
+/// Default depth of the bounded queue feeding the ROS 2 publishing thread (samples).
+pub const DEFAULT_ROS2_QUEUE: usize = 256;
+
+/// iceoryx2 service capacities and file prefix.
+#[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct Iceoryx2Config {
+    /// Publishers per service.
+    pub max_publishers: usize,
+    /// Subscribers per service.
+    pub max_subscribers: usize,
+    /// Nodes per service.
+    pub max_nodes: usize,
+    /// Samples each subscriber queues before the oldest is overwritten.
+    pub subscriber_buffer: usize,
+    /// Samples a late-joining subscriber gets replayed (0: volatile, like ROS 2's default).
+    pub history: usize,
+    /// Prefix of every file iceoryx2 creates (`/dev/shm/<prefix>…`); `None` keeps `iox2_`.
+    /// Processes only see each other with the same prefix; tests use it for isolation.
+    pub file_prefix: Option<String>,
+}
+
+impl Default for Iceoryx2Config {
+    fn default() -> Self {
+        Self {
+            max_publishers: DEFAULT_MAX_PUBLISHERS,
+            max_subscribers: DEFAULT_MAX_SUBSCRIBERS,
+            max_nodes: DEFAULT_MAX_NODES,
+            subscriber_buffer: DEFAULT_SUBSCRIBER_BUFFER,
+            history: 0,
+            file_prefix: None,
+        }
+    }
+}
+
+/// In-process (crossbeam) channel settings.
+#[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct CrossbeamConfig {
+    /// Samples each subscriber's channel holds before the publisher drops (and counts).
+    pub capacity: usize,
+}
+
+impl Default for CrossbeamConfig {
+    fn default() -> Self {
+        Self { capacity: DEFAULT_CROSSBEAM_CAPACITY }
+    }
+}
+
+/// ROS 2 settings (used by the ROS 2 ports in `ros2/`).
+#[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct Ros2Config {
+    /// DDS domain; `None` honours `ROS_DOMAIN_ID` (0 when unset).
+    pub domain_id: Option<u16>,
+    /// Depth of the bounded queue between the real-time thread and the DDS thread (samples).
+    pub queue: usize,
+}
+
+impl Default for Ros2Config {
+    fn default() -> Self {
+        Self { domain_id: None, queue: DEFAULT_ROS2_QUEUE }
+    }
+}
+
+/// Which transports a node's ports use, and their settings.
+#[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct TransportConfig {
+    /// Transports every port of the node uses (publishers fan out, subscribers merge).
+    pub transports: Vec<TransportKind>,
+    /// Prefix of every iceoryx2 service name (`"<namespace>/fracsim/road"`); empty for none.
+    pub namespace: String,
+    /// iceoryx2 settings.
+    pub iceoryx2: Iceoryx2Config,
+    /// crossbeam settings.
+    pub crossbeam: CrossbeamConfig,
+    /// ROS 2 settings.
+    pub ros2: Ros2Config,
+}
+
+impl Default for TransportConfig {
+    fn default() -> Self {
+        Self {
+            transports: vec![TransportKind::Iceoryx2, TransportKind::Ros2],
+            namespace: String::new(),
+            iceoryx2: Iceoryx2Config::default(),
+            crossbeam: CrossbeamConfig::default(),
+            ros2: Ros2Config::default(),
+        }
+    }
+}
+
+fn invalid(field: &'static str, value: impl ToString, reason: &'static str) -> TransportError {
+    TransportError::InvalidConfig { field, value: value.to_string(), reason }
+}
+
+fn require_count(field: &'static str, value: usize) -> Result<(), TransportError> {
+    if value == 0 {
+        return Err(invalid(field, value, "must be at least 1"));
+    }
+    Ok(())
+}
+
+impl TransportConfig {
+    /// A config using exactly `transports`, other settings default.
+    pub fn with_transports(transports: &[TransportKind]) -> Self {
+        Self { transports: transports.to_vec(), ..Self::default() }
+    }
+
+    /// Whether `kind` is selected.
+    pub fn uses(&self, kind: TransportKind) -> bool {
+        self.transports.contains(&kind)
+    }
+
+    /// Checks every setting; the error names the field.
+    pub fn validate(&self) -> Result<(), TransportError> {
+        if self.transports.is_empty() {
+            return Err(invalid("transport.transports", "[]", "select at least one transport"));
+        }
+        for (i, kind) in self.transports.iter().enumerate() {
+            if self.transports[..i].contains(kind) {
+                return Err(invalid("transport.transports", kind.name(), "listed twice"));
+            }
+        }
+        let ns = &self.namespace;
+        if ns.starts_with('/') || ns.ends_with('/') || ns.contains("//") {
+            return Err(invalid("transport.namespace", ns, "must not start or end with '/' or hold '//'"));
+        }
+        let i = &self.iceoryx2;
+        require_count("transport.iceoryx2.max_publishers", i.max_publishers)?;
+        require_count("transport.iceoryx2.max_subscribers", i.max_subscribers)?;
+        require_count("transport.iceoryx2.max_nodes", i.max_nodes)?;
+        require_count("transport.iceoryx2.subscriber_buffer", i.subscriber_buffer)?;
+        if i.history > i.subscriber_buffer {
+            return Err(invalid("transport.iceoryx2.history", i.history, "must not exceed subscriber_buffer"));
+        }
+        if let Some(p) = &i.file_prefix {
+            if p.is_empty() || !p.bytes().all(|b| b.is_ascii_alphanumeric() || b == b'_' || b == b'-') {
+                return Err(invalid("transport.iceoryx2.file_prefix", p, "use 1+ of [A-Za-z0-9_-]"));
+            }
+        }
+        require_count("transport.crossbeam.capacity", self.crossbeam.capacity)?;
+        require_count("transport.ros2.queue", self.ros2.queue)?;
+        if self.ros2.domain_id.is_some_and(|d| d > 232) {
+            return Err(invalid("transport.ros2.domain_id", format!("{:?}", self.ros2.domain_id), "0..=232"));
+        }
+        Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn default_is_iceoryx2_and_ros2_and_valid() {
+        let c = TransportConfig::default();
+        assert_eq!(c.transports, [TransportKind::Iceoryx2, TransportKind::Ros2]);
+        c.validate().unwrap();
+    }
+
+    #[test]
+    fn toml_subset_parses_and_unknown_keys_fail() {
+        let c: TransportConfig = toml::from_str(
+            "transports = [\"crossbeam\", \"iceoryx2\"]\nnamespace = \"t1\"\n[iceoryx2]\nsubscriber_buffer = 16\n",
+        )
+        .unwrap();
+        assert!(c.uses(TransportKind::Crossbeam) && c.uses(TransportKind::Iceoryx2));
+        assert!(!c.uses(TransportKind::Ros2));
+        assert_eq!(c.iceoryx2.subscriber_buffer, 16);
+        assert_eq!(c.iceoryx2.max_subscribers, DEFAULT_MAX_SUBSCRIBERS);
+        assert!(toml::from_str::<TransportConfig>("transport = [\"ros2\"]").is_err());
+        assert!(toml::from_str::<TransportConfig>("transports = [\"zenoh\"]").is_err());
+    }
+
+    #[test]
+    fn validation_names_the_field() {
+        let mut c = TransportConfig::default();
+        c.iceoryx2.subscriber_buffer = 0;
+        let e = c.validate().unwrap_err().to_string();
+        assert!(e.contains("transport.iceoryx2.subscriber_buffer"), "{e}");
+        let c = TransportConfig::with_transports(&[TransportKind::Ros2, TransportKind::Ros2]);
+        assert!(c.validate().unwrap_err().to_string().contains("listed twice"));
+        let c = TransportConfig::with_transports(&[]);
+        assert!(c.validate().is_err());
+    }
+}

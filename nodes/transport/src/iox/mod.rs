@@ -1,0 +1,252 @@
+//! iceoryx2 ports: zero-copy shared memory between processes on this host.
+//!
+//! One [`IoxNode`] per process (or per test) opens services named
+//! `"<namespace>/<topic without leading slash>"` with the capacities of
+//! [`Iceoryx2Config`](crate::config::Iceoryx2Config). Publishers loan a sample in shared memory,
+//! write it in place and send it; subscribers copy the (small, `Copy`) payload out and release the
+//! slot at once. Subscribers queue `subscriber_buffer` samples; when a consumer falls further
+//! behind, the oldest sample is overwritten (iceoryx2 "safe overflow": a slow consumer sees the
+//! newest data, never blocks the publisher) and the loss shows in [`Subscriber::missed`] as a
+//! `seq` gap.
+
+use std::time::Duration;
+
+use fracsim_msgs::Message;
+use iceoryx2::port::publisher::Publisher as RawPublisher;
+use iceoryx2::port::subscriber::Subscriber as RawSubscriber;
+use iceoryx2::prelude::{
+    ipc_threadsafe, set_log_level_from_env_or, Config, FileName, LogLevel, Node, NodeBuilder, NodeName, SemanticString, ServiceName,
+    SignalHandlingMode,
+};
+use iceoryx2::service::builder::publish_subscribe::{
+    PublishSubscribeOpenError, PublishSubscribeOpenOrCreateError,
+};
+use iceoryx2::service::port_factory::publish_subscribe::PortFactory;
+
+use crate::config::Iceoryx2Config;
+use crate::seq_gap::SeqGapCounter;
+use crate::{Publisher, Subscriber, TransportError};
+
+/// The iceoryx2 service flavour we use: inter-process, with thread-safe ports (so a port can be
+/// moved to the thread that uses it; the uncontended lock costs tens of ns per send).
+pub type IoxService = ipc_threadsafe::Service;
+
+/// Attempts at opening a service that is briefly unavailable (being removed by its last user,
+/// or created concurrently by another process).
+pub const OPEN_RETRIES: u32 = 50;
+/// Pause between those attempts (ms); `OPEN_RETRIES × OPEN_RETRY_MS` = 0.5 s at most.
+pub const OPEN_RETRY_MS: u64 = 10;
+
+/// An iceoryx2 node: the entry point that owns this process's iceoryx2 resources.
+#[derive(Debug)]
+pub struct IoxNode {
+    node: Node<IoxService>,
+    namespace: String,
+    settings: Iceoryx2Config,
+    dead_nodes_cleaned: u64,
+}
+
+fn open_err(topic: &str, what: &'static str, detail: impl std::fmt::Debug) -> TransportError {
+    TransportError::Open { topic: topic.to_string(), what, detail: format!("{detail:?}") }
+}
+
+impl IoxNode {
+    /// Creates the node `name` (e.g. `fracsim_sim`), cleaning up the resources of dead nodes
+    /// (processes killed without tearing down) first. Service names get the `namespace` prefix;
+    /// an empty namespace means none.
+    ///
+    /// iceoryx2's own signal handling is disabled: SIGINT/SIGTERM keep their default effect
+    /// unless the node installs handlers of its own.
+    pub fn new(name: &str, namespace: &str, settings: &Iceoryx2Config) -> Result<Self, TransportError> {
+        // iceoryx2 logs at info level by default (e.g. "no config file loaded"); keep errors
+        // only unless IOX2_LOG_LEVEL says otherwise.
+        set_log_level_from_env_or(LogLevel::Error);
+        let mut config = Config::global_config().clone();
+        if let Some(prefix) = &settings.file_prefix {
+            config.global.prefix = FileName::new(prefix.as_bytes())
+                .map_err(|e| open_err(name, "node (file prefix)", e))?;
+        }
+        // Clean up explicitly (instead of inside create) so we can count what was removed.
+        config.global.node.cleanup_dead_nodes_on_creation = false;
+        let node_name = NodeName::new(name).map_err(|e| open_err(name, "node (name)", e))?;
+        let node = NodeBuilder::new()
+            .name(&node_name)
+            .config(&config)
+            .signal_handling_mode(SignalHandlingMode::Disabled)
+            .create::<IoxService>()
+            .map_err(|e| open_err(name, "node", e))?;
+        let cleaned = node.try_cleanup_dead_nodes();
+        Ok(Self {
+            node,
+            namespace: namespace.to_string(),
+            settings: settings.clone(),
+            dead_nodes_cleaned: cleaned.cleanups,
+        })
+    }
+
+    /// Dead nodes (of any process using the same file prefix) this node removed at start.
+    pub fn dead_nodes_cleaned(&self) -> u64 {
+        self.dead_nodes_cleaned
+    }
+
+    /// Removes the resources of dead nodes now; returns how many were cleaned.
+    pub fn cleanup_dead_nodes(&self) -> u64 {
+        self.node.try_cleanup_dead_nodes().cleanups
+    }
+
+    /// The settings services are opened with.
+    pub fn settings(&self) -> &Iceoryx2Config {
+        &self.settings
+    }
+
+    /// The iceoryx2 service name of a ROS 2 topic: `"<namespace>/fracsim/road"` for
+    /// `/fracsim/road`.
+    pub fn service_name(&self, topic: &str) -> String {
+        let svc = fracsim_msgs::service_name(topic);
+        if self.namespace.is_empty() {
+            svc.to_string()
+        } else {
+            format!("{}/{svc}", self.namespace)
+        }
+    }
+
+    fn open_service<M: Message>(&self, topic: &str) -> Result<PortFactory<IoxService, M, ()>, TransportError> {
+        let svc = self.service_name(topic);
+        let name = ServiceName::new(&svc).map_err(|e| open_err(topic, "service (name)", e))?;
+        let s = &self.settings;
+        let mut attempt = 0;
+        loop {
+            let result = self
+                .node
+                .service_builder(&name)
+                .publish_subscribe::<M>()
+                .max_publishers(s.max_publishers)
+                .max_subscribers(s.max_subscribers)
+                .max_nodes(s.max_nodes)
+                .subscriber_max_buffer_size(s.subscriber_buffer)
+                .history_size(s.history)
+                .open_or_create();
+            match result {
+                Ok(factory) => return Ok(factory),
+                Err(PublishSubscribeOpenOrCreateError::PublishSubscribeOpenError(
+                    PublishSubscribeOpenError::IncompatibleTypes,
+                )) => {
+                    return Err(TransportError::IncompatibleTypes {
+                        topic: topic.to_string(),
+                        our_type: core::any::type_name::<M>(),
+                    })
+                }
+                Err(e) if attempt < OPEN_RETRIES && is_transient(&e) => {
+                    attempt += 1;
+                    std::thread::sleep(Duration::from_millis(OPEN_RETRY_MS));
+                }
+                Err(e) => return Err(open_err(topic, "service", e)),
+            }
+        }
+    }
+
+    /// A publisher of `M` on `topic`.
+    pub fn publisher<M: Message>(&self, topic: &str) -> Result<IoxPublisher<M>, TransportError> {
+        let service = self.open_service::<M>(topic)?;
+        let publisher =
+            service.publisher_builder().create().map_err(|e| open_err(topic, "publisher", e))?;
+        Ok(IoxPublisher { topic: topic.to_string(), publisher, _service: service })
+    }
+
+    /// A subscriber of `M` on `topic`, queueing `subscriber_buffer` samples.
+    pub fn subscriber<M: Message>(&self, topic: &str) -> Result<IoxSubscriber<M>, TransportError> {
+        let service = self.open_service::<M>(topic)?;
+        let subscriber = service
+            .subscriber_builder()
+            .buffer_size(self.settings.subscriber_buffer)
+            .create()
+            .map_err(|e| open_err(topic, "subscriber", e))?;
+        Ok(IoxSubscriber {
+            topic: topic.to_string(),
+            subscriber,
+            gaps: SeqGapCounter::new(),
+            _service: service,
+        })
+    }
+}
+
+fn is_transient(e: &PublishSubscribeOpenOrCreateError) -> bool {
+    use PublishSubscribeOpenError as O;
+    match e {
+        PublishSubscribeOpenOrCreateError::SystemInFlux => true,
+        PublishSubscribeOpenOrCreateError::PublishSubscribeOpenError(o) => {
+            matches!(o, O::IsMarkedForDestruction | O::HangsInCreation | O::ServiceInCorruptedState)
+        }
+        PublishSubscribeOpenOrCreateError::PublishSubscribeCreateError(_) => false,
+    }
+}
+
+/// Publishes `M` over iceoryx2 shared memory.
+#[derive(Debug)]
+pub struct IoxPublisher<M: Message> {
+    topic: String,
+    publisher: RawPublisher<IoxService, M, ()>,
+    _service: PortFactory<IoxService, M, ()>,
+}
+
+impl<M: Message> IoxPublisher<M> {
+    /// The topic this publisher serves.
+    pub fn topic(&self) -> &str {
+        &self.topic
+    }
+
+    /// Loans a sample in shared memory (default-initialised), lets `fill` write it in place and
+    /// sends it: no copy of the message at all.
+    pub fn publish_with(&mut self, fill: impl FnOnce(&mut M)) -> Result<(), TransportError> {
+        let mut sample = self.publisher.loan().map_err(|e| self.send_err(e))?;
+        fill(sample.payload_mut());
+        sample.send().map_err(|e| self.send_err(e))?;
+        Ok(())
+    }
+
+    fn send_err(&self, e: impl std::fmt::Debug) -> TransportError {
+        TransportError::Send { topic: self.topic.clone(), detail: format!("{e:?}") }
+    }
+}
+
+impl<M: Message> Publisher<M> for IoxPublisher<M> {
+    fn publish(&mut self, msg: &M) -> Result<(), TransportError> {
+        let sample = self.publisher.loan_uninit().map_err(|e| self.send_err(e))?;
+        sample.write_payload(*msg).send().map_err(|e| self.send_err(e))?;
+        Ok(())
+    }
+}
+
+/// Receives `M` over iceoryx2 shared memory.
+#[derive(Debug)]
+pub struct IoxSubscriber<M: Message> {
+    topic: String,
+    subscriber: RawSubscriber<IoxService, M, ()>,
+    gaps: SeqGapCounter,
+    _service: PortFactory<IoxService, M, ()>,
+}
+
+impl<M: Message> IoxSubscriber<M> {
+    /// The topic this subscriber listens to.
+    pub fn topic(&self) -> &str {
+        &self.topic
+    }
+}
+
+impl<M: Message> Subscriber<M> for IoxSubscriber<M> {
+    fn try_recv(&mut self) -> Result<Option<M>, TransportError> {
+        match self.subscriber.receive() {
+            Ok(Some(sample)) => {
+                let msg = *sample.payload();
+                self.gaps.observe(msg.seq());
+                Ok(Some(msg))
+            }
+            Ok(None) => Ok(None),
+            Err(e) => Err(TransportError::Receive { topic: self.topic.clone(), detail: format!("{e:?}") }),
+        }
+    }
+
+    fn missed(&self) -> u64 {
+        self.gaps.missed()
+    }
+}

@@ -1,0 +1,49 @@
+//! The conformance suite over in-process crossbeam channels.
+
+mod conformance;
+
+use conformance::{Harness, Overflow};
+use fracsim_transport::local::LocalBus;
+
+/// Channel capacity used here (small, so the burst test overflows it).
+const CAPACITY: usize = 256;
+
+struct Crossbeam;
+
+impl Harness for Crossbeam {
+    type Opener = LocalBus;
+    fn opener(&self, _test: &str) -> LocalBus {
+        LocalBus::new(CAPACITY)
+    }
+    fn capacity(&self) -> usize {
+        CAPACITY
+    }
+    fn overflow(&self) -> Overflow {
+        Overflow::KeepOldest
+    }
+}
+
+#[test]
+fn ordering() {
+    conformance::ordering(&Crossbeam);
+}
+
+#[test]
+fn no_loss_at_1khz() {
+    conformance::no_loss_at_1khz(&Crossbeam);
+}
+
+#[test]
+fn late_joiner() {
+    conformance::late_joiner(&Crossbeam);
+}
+
+#[test]
+fn large_bursts() {
+    conformance::large_bursts(&Crossbeam);
+}
+
+#[test]
+fn type_mismatch() {
+    conformance::type_mismatch(&Crossbeam);
+}
