@@ -35,7 +35,11 @@ fn line(out: &mut BufReader<ChildStdout>) -> String {
 }
 
 /// Receives until a sample with `seq >= min_seq` arrives; returns it and the time it took.
-fn wait_for_seq(sub: &mut impl Subscriber<RoadInput>, min_seq: u64, limit: Duration) -> Option<(u64, Duration)> {
+fn wait_for_seq(
+    sub: &mut impl Subscriber<RoadInput>,
+    min_seq: u64,
+    limit: Duration,
+) -> Option<(u64, Duration)> {
     let start = Instant::now();
     while start.elapsed() < limit {
         if let Some(m) = sub.recv_timeout(Duration::from_millis(5)).unwrap() {
@@ -89,7 +93,8 @@ fn kill_9_and_restart_publisher() {
     let spawned = Instant::now();
     let (mut second, mut out) = spawn(&prefix, &ns, RESTART_SEQ);
     assert_eq!(line(&mut out), "dead_nodes_cleaned=1");
-    let (seq, _) = wait_for_seq(&mut sub, RESTART_SEQ, Duration::from_secs(3)).expect("restarted publisher not received");
+    let (seq, _) = wait_for_seq(&mut sub, RESTART_SEQ, Duration::from_secs(3))
+        .expect("restarted publisher not received");
     let to_first_sample = spawned.elapsed();
     assert!(seq >= RESTART_SEQ);
     assert!(to_first_sample < Duration::from_secs(1), "first sample {to_first_sample:?} after restart");

@@ -183,7 +183,11 @@ impl TransportConfig {
         require_count("transport.iceoryx2.max_nodes", i.max_nodes)?;
         require_count("transport.iceoryx2.subscriber_buffer", i.subscriber_buffer)?;
         if i.history > i.subscriber_buffer {
-            return Err(invalid("transport.iceoryx2.history", i.history, "must not exceed subscriber_buffer"));
+            return Err(invalid(
+                "transport.iceoryx2.history",
+                i.history,
+                "must not exceed subscriber_buffer",
+            ));
         }
         if let Some(p) = &i.file_prefix {
             if p.is_empty() || !p.bytes().all(|b| b.is_ascii_alphanumeric() || b == b'_' || b == b'-') {

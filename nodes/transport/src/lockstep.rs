@@ -26,7 +26,12 @@ pub struct LockstepInput<M: Message, S: Subscriber<M>> {
 impl<M: Message, S: Subscriber<M>> LockstepInput<M, S> {
     /// Wraps `sub`, which receives `topic`.
     pub fn new(topic: &str, sub: S) -> Self {
-        Self { topic: topic.to_string(), sub, pending: VecDeque::with_capacity(LOCKSTEP_PENDING), discarded: 0 }
+        Self {
+            topic: topic.to_string(),
+            sub,
+            pending: VecDeque::with_capacity(LOCKSTEP_PENDING),
+            discarded: 0,
+        }
     }
 
     /// The topic waited on.

@@ -100,7 +100,11 @@ impl Transports<NoRos2> {
     /// Opens the selected transports for node `node_name` without ROS 2 (selecting ros2 then makes
     /// every port open fail with [`TransportError::Unavailable`]). `local` shares an in-process
     /// bus with other nodes of this process; `None` makes a new one when crossbeam is selected.
-    pub fn open(node_name: &str, config: &TransportConfig, local: Option<LocalBus>) -> Result<Self, TransportError> {
+    pub fn open(
+        node_name: &str,
+        config: &TransportConfig,
+        local: Option<LocalBus>,
+    ) -> Result<Self, TransportError> {
         Transports::with_ros2(node_name, config, local, None)
     }
 }

@@ -139,9 +139,13 @@ fn hybrid_sleep_sleeps_to_the_margin_then_spins() {
     }
     let spins = std::sync::Arc::default();
     let c = Counting(MockClock::new(), std::sync::Arc::clone(&spins));
-    let mut frc =
-        FixedRateClock::new(c, Duration::from_nanos(PERIOD_NS), Duration::from_nanos(MARGIN_NS), OverrunPolicy::Skip)
-            .unwrap();
+    let mut frc = FixedRateClock::new(
+        c,
+        Duration::from_nanos(PERIOD_NS),
+        Duration::from_nanos(MARGIN_NS),
+        OverrunPolicy::Skip,
+    )
+    .unwrap();
     frc.wait(); // tick 0: immediate
     frc.wait(); // tick 1: sleep 0.9 ms, spin 100 × 1 µs
     assert_eq!(spins.load(std::sync::atomic::Ordering::SeqCst), MARGIN_NS / 1_000);
@@ -153,6 +157,7 @@ fn bad_rates_are_rejected() {
         let e = FixedRateClock::with_rate(MockClock::new(), rate, Duration::ZERO, OverrunPolicy::Skip);
         assert!(e.unwrap_err().to_string().contains("clock.rate_hz"));
     }
-    let c = FixedRateClock::with_rate(MockClock::new(), 10_000.0, Duration::ZERO, OverrunPolicy::Skip).unwrap();
+    let c =
+        FixedRateClock::with_rate(MockClock::new(), 10_000.0, Duration::ZERO, OverrunPolicy::Skip).unwrap();
     assert_eq!(c.period(), Duration::from_micros(100));
 }

@@ -24,10 +24,11 @@ fn fan_out_reaches_each_transport_and_merge_delivers_each_seq_once() {
     assert_eq!(publ.kinds().collect::<Vec<_>>(), [TransportKind::Iceoryx2, TransportKind::Crossbeam]);
     let mut merged = rx.subscriber::<MsdState>(MsdState::TOPIC).unwrap();
     // Single-transport subscribers see every sample on their own transport.
-    let mut iox_only = Transports::open("fracsim_facade_iox", &config(&[TransportKind::Iceoryx2], "fanout"), None)
-        .unwrap()
-        .subscriber::<MsdState>(MsdState::TOPIC)
-        .unwrap();
+    let mut iox_only =
+        Transports::open("fracsim_facade_iox", &config(&[TransportKind::Iceoryx2], "fanout"), None)
+            .unwrap()
+            .subscriber::<MsdState>(MsdState::TOPIC)
+            .unwrap();
     let mut local_only = bus.subscriber::<MsdState>(MsdState::TOPIC).unwrap();
 
     let n = 50u64;

@@ -15,8 +15,8 @@ use fracsim_msgs::Message;
 use iceoryx2::port::publisher::Publisher as RawPublisher;
 use iceoryx2::port::subscriber::Subscriber as RawSubscriber;
 use iceoryx2::prelude::{
-    ipc_threadsafe, set_log_level_from_env_or, Config, FileName, LogLevel, Node, NodeBuilder, NodeName, SemanticString, ServiceName,
-    SignalHandlingMode,
+    ipc_threadsafe, set_log_level_from_env_or, Config, FileName, LogLevel, Node, NodeBuilder, NodeName,
+    SemanticString, ServiceName, SignalHandlingMode,
 };
 use iceoryx2::service::builder::publish_subscribe::{
     PublishSubscribeOpenError, PublishSubscribeOpenOrCreateError,
@@ -63,8 +63,8 @@ impl IoxNode {
         set_log_level_from_env_or(LogLevel::Error);
         let mut config = Config::global_config().clone();
         if let Some(prefix) = &settings.file_prefix {
-            config.global.prefix = FileName::new(prefix.as_bytes())
-                .map_err(|e| open_err(name, "node (file prefix)", e))?;
+            config.global.prefix =
+                FileName::new(prefix.as_bytes()).map_err(|e| open_err(name, "node (file prefix)", e))?;
         }
         // Clean up explicitly (instead of inside create) so we can count what was removed.
         config.global.node.cleanup_dead_nodes_on_creation = false;
@@ -110,7 +110,10 @@ impl IoxNode {
         }
     }
 
-    fn open_service<M: Message>(&self, topic: &str) -> Result<PortFactory<IoxService, M, ()>, TransportError> {
+    fn open_service<M: Message>(
+        &self,
+        topic: &str,
+    ) -> Result<PortFactory<IoxService, M, ()>, TransportError> {
         let svc = self.service_name(topic);
         let name = ServiceName::new(&svc).map_err(|e| open_err(topic, "service (name)", e))?;
         let s = &self.settings;
@@ -148,8 +151,7 @@ impl IoxNode {
     /// A publisher of `M` on `topic`.
     pub fn publisher<M: Message>(&self, topic: &str) -> Result<IoxPublisher<M>, TransportError> {
         let service = self.open_service::<M>(topic)?;
-        let publisher =
-            service.publisher_builder().create().map_err(|e| open_err(topic, "publisher", e))?;
+        let publisher = service.publisher_builder().create().map_err(|e| open_err(topic, "publisher", e))?;
         Ok(IoxPublisher { topic: topic.to_string(), publisher, _service: service })
     }
 
