@@ -1,0 +1,43 @@
+//! The command-line arguments every node binary (and the launcher) shares.
+
+use std::path::PathBuf;
+
+use clap::Args;
+
+use crate::{Scenario, ScenarioError};
+
+/// `--scenario FILE [--set section.key=value ...] [--duration S] [--out FILE.mcap]`.
+#[derive(Debug, Clone, Args)]
+pub struct ScenarioArgs {
+    /// Scenario file (TOML), e.g. launch-scripts/scenarios/half-car.toml.
+    #[arg(long, value_name = "FILE")]
+    pub scenario: PathBuf,
+    /// Override a key before validation, e.g. `--set road.speed_kmh=60` (repeatable).
+    #[arg(long = "set", value_name = "SECTION.KEY=VALUE")]
+    pub overrides: Vec<String>,
+    /// Simulated duration (s); shorthand for `--set scenario.duration_s=S`.
+    #[arg(long, value_name = "S")]
+    pub duration: Option<f64>,
+    /// Recording file; shorthand for `--set recorder.out=FILE`.
+    #[arg(long, value_name = "FILE.mcap")]
+    pub out: Option<PathBuf>,
+}
+
+impl ScenarioArgs {
+    /// Every override, the shorthands last (so they win).
+    pub fn all_overrides(&self) -> Vec<String> {
+        let mut all = self.overrides.clone();
+        if let Some(d) = self.duration {
+            all.push(format!("scenario.duration_s={d:?}"));
+        }
+        if let Some(out) = &self.out {
+            all.push(format!("recorder.out={:?}", out.display().to_string()));
+        }
+        all
+    }
+
+    /// Loads and validates the scenario with every override applied.
+    pub fn load(&self) -> Result<Scenario, ScenarioError> {
+        Scenario::load(&self.scenario, &self.all_overrides())
+    }
+}

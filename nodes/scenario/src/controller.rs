@@ -1,0 +1,161 @@
+//! The `[controller]` section: feedback law, gain design and the reference generator.
+
+use fracsim_dynamics::control::PidParams;
+use serde::{Deserialize, Serialize};
+
+use crate::{ModelKind, ScenarioError};
+
+/// What the controller node does.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum ControllerMode {
+    /// No controller node (models without actuators).
+    #[default]
+    None,
+    /// Zero force every tick (a passive suspension in lockstep).
+    Passive,
+    /// u = r: the reference itself is the force (seed 001's open-loop run).
+    OpenLoop,
+    /// Full-state feedback u = −K·x + N̄·r, K from Ackermann or LQR.
+    StateFeedback,
+    /// PID on the output error (baseline).
+    Pid,
+}
+
+/// How state-feedback gains are designed.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum GainDesign {
+    /// Ackermann when `poles` are given (single-input plants), LQR otherwise.
+    #[default]
+    Auto,
+    /// Ackermann pole placement at `poles` (+ `poles_im`).
+    Ackermann,
+    /// Continuous-time LQR with diagonal `lqr_q`, `lqr_r`.
+    Lqr,
+}
+
+/// Shape of the reference r(t).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum ReferenceKind {
+    /// r = 0.
+    #[default]
+    Zero,
+    /// r = amplitude from start_s on.
+    Step,
+    /// Square wave between offset − amplitude... (offset + amplitude for the first half period).
+    Square,
+}
+
+/// `[controller.reference]`.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct ReferenceSection {
+    /// The shape.
+    pub kind: ReferenceKind,
+    /// Step height or square-wave half peak-to-peak (m).
+    pub amplitude: f64,
+    /// Square-wave centre (m).
+    pub offset: f64,
+    /// When the step or the wave starts (s).
+    pub start_s: f64,
+    /// Square-wave period (s).
+    pub period_s: f64,
+}
+
+impl Default for ReferenceSection {
+    fn default() -> Self {
+        Self { kind: ReferenceKind::Zero, amplitude: 1.0, offset: 0.0, start_s: 0.0, period_s: 10.0 }
+    }
+}
+
+/// The `[controller]` section.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct ControllerSection {
+    /// What the controller does.
+    pub mode: ControllerMode,
+    /// Gain design for `state_feedback`.
+    pub design: GainDesign,
+    /// Desired closed-loop poles, real parts (Ackermann).
+    pub poles: Vec<f64>,
+    /// Imaginary parts of `poles` (same length, conjugate pairs); empty means all real.
+    pub poles_im: Vec<f64>,
+    /// LQR state weights (diagonal of Q), one per state.
+    pub lqr_q: Vec<f64>,
+    /// LQR input weights (diagonal of R), one per input.
+    pub lqr_r: Vec<f64>,
+    /// PID gains and limits.
+    pub pid: PidParams,
+    /// The reference generator.
+    pub reference: ReferenceSection,
+}
+
+impl Default for ControllerSection {
+    fn default() -> Self {
+        Self {
+            mode: ControllerMode::default(),
+            design: GainDesign::default(),
+            poles: Vec::new(),
+            poles_im: Vec::new(),
+            lqr_q: Vec::new(),
+            lqr_r: Vec::new(),
+            pid: PidParams::default(),
+            reference: ReferenceSection::default(),
+        }
+    }
+}
+
+impl ControllerSection {
+    /// Checks the section against the model it will control (gain design itself is checked when
+    /// the controller designs the gains at start-up).
+    pub fn validate(&self, model: ModelKind) -> Result<(), ScenarioError> {
+        let bad = |field: &str, value: String, reason: &str| {
+            ScenarioError::invalid("controller", field, value, reason)
+        };
+        if self.mode != ControllerMode::None && model.inputs() == 0 {
+            return Err(bad(
+                "mode",
+                format!("{:?}", self.mode),
+                "this model has no actuator input; use \"none\"",
+            ));
+        }
+        if matches!(self.mode, ControllerMode::OpenLoop | ControllerMode::Pid) && model != ModelKind::Msd {
+            return Err(bad(
+                "mode",
+                format!("{:?}", self.mode),
+                "open_loop and pid need a single-output plant (msd)",
+            ));
+        }
+        if !self.poles_im.is_empty() && self.poles_im.len() != self.poles.len() {
+            return Err(bad("poles_im", format!("{:?}", self.poles_im), "must be empty or as long as poles"));
+        }
+        for (field, values) in [("poles", &self.poles), ("poles_im", &self.poles_im), ("lqr_q", &self.lqr_q)]
+        {
+            if let Some(v) = values.iter().find(|v| !v.is_finite()) {
+                return Err(bad(field, v.to_string(), "must be finite"));
+            }
+        }
+        if let Some(v) = self.lqr_q.iter().find(|v| **v < 0.0) {
+            return Err(bad("lqr_q", v.to_string(), "weights must be >= 0"));
+        }
+        if let Some(v) = self.lqr_r.iter().find(|v| !(v.is_finite() && **v > 0.0)) {
+            return Err(bad("lqr_r", v.to_string(), "weights must be finite and > 0"));
+        }
+        if self.mode == ControllerMode::Pid {
+            self.pid.validate().map_err(|e| ScenarioError::from_param("controller.pid", e))?;
+        }
+        let r = &self.reference;
+        let section = "controller.reference";
+        for (field, v) in [("amplitude", r.amplitude), ("offset", r.offset), ("start_s", r.start_s)] {
+            if !v.is_finite() {
+                return Err(ScenarioError::invalid(section, field, v, "must be finite"));
+            }
+        }
+        if r.kind == ReferenceKind::Square && !(r.period_s.is_finite() && r.period_s > 0.0) {
+            return Err(ScenarioError::invalid(section, "period_s", r.period_s, "must be finite and > 0"));
+        }
+        Ok(())
+    }
+}

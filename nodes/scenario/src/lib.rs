@@ -1,0 +1,182 @@
+//! fracsim scenario files (DESIGN §10): one TOML file per scenario, with a section per node.
+//!
+//! Every node binary loads the *whole* file through [`Scenario::load`] — so an unknown key or a
+//! bad value anywhere is caught by whichever node starts first, with the file, section, field
+//! and value named — then reads its own section. `--set section.key=value` overrides any key
+//! before validation; `--duration` and `--out` are shorthands.
+//!
+//! ```toml
+//! [scenario]
+//! name = "half-car"
+//! duration_s = 10.0
+//! [sim]
+//! model = "half_car"
+//! mode = "lockstep"
+//! [road]
+//! profile = "harmonic"
+//! speed_kmh = 60.0
+//! ```
+#![forbid(unsafe_code)]
+#![cfg_attr(not(test), deny(clippy::unwrap_used, clippy::expect_used, clippy::panic))]
+
+mod args;
+mod controller;
+mod error;
+mod load;
+mod recorder;
+mod road;
+mod sim;
+
+pub use args::ScenarioArgs;
+pub use controller::{ControllerMode, ControllerSection, GainDesign, ReferenceKind, ReferenceSection};
+pub use error::ScenarioError;
+pub use recorder::{Compression, RecorderSection};
+pub use road::{BumpSection, HarmonicSection, Iso8608Section, RoadProfileKind, RoadSection, StepSection};
+pub use sim::{Mode, ModelKind, Pace, SimSection};
+
+use std::path::{Path, PathBuf};
+
+use fracsim_transport::config::TransportConfig;
+use serde::{Deserialize, Serialize};
+
+/// The `[scenario]` section: what this run is.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ScenarioInfo {
+    /// Short name, used in recording file names (`recordings/<name>-<time>.mcap`).
+    pub name: String,
+    /// One line for humans.
+    #[serde(default)]
+    pub description: String,
+    /// Simulated duration (s); the run stops after `duration_s · sim.rate_hz` ticks.
+    pub duration_s: f64,
+}
+
+/// A whole scenario file.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Scenario {
+    /// What this run is.
+    pub scenario: ScenarioInfo,
+    /// The sim node: model, rate, mode.
+    #[serde(default)]
+    pub sim: SimSection,
+    /// The road node (vehicle models only).
+    #[serde(default)]
+    pub road: RoadSection,
+    /// The controller node and the reference generator.
+    #[serde(default)]
+    pub controller: ControllerSection,
+    /// The recorder node.
+    #[serde(default)]
+    pub recorder: RecorderSection,
+    /// Which transports every node uses.
+    #[serde(default)]
+    pub transport: TransportConfig,
+}
+
+/// A node of the graph.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord)]
+pub enum NodeKind {
+    /// Integrates the model.
+    Sim,
+    /// Publishes road inputs.
+    Road,
+    /// Closes the loop (and publishes the reference).
+    Controller,
+    /// Writes every topic to MCAP.
+    Recorder,
+}
+
+impl NodeKind {
+    /// The node's name as used in binaries (`fracsim-<name>`), logs and ROS 2 (`fracsim_<name>`).
+    pub const fn name(self) -> &'static str {
+        match self {
+            Self::Sim => "sim",
+            Self::Road => "road",
+            Self::Controller => "controller",
+            Self::Recorder => "recorder",
+        }
+    }
+}
+
+impl Scenario {
+    /// Reads `path`, applies `overrides` (`section.key=value`, value in TOML syntax or a bare
+    /// string), deserialises and validates.
+    pub fn load(path: &Path, overrides: &[String]) -> Result<Self, ScenarioError> {
+        load::load(path, overrides)
+    }
+
+    /// Parses scenario text (as if read from `origin`), applies overrides and validates.
+    pub fn from_toml_str(text: &str, origin: &Path, overrides: &[String]) -> Result<Self, ScenarioError> {
+        load::from_str(text, origin, overrides)
+    }
+
+    /// Checks every section; the error names section, field and value.
+    pub fn validate(&self) -> Result<(), ScenarioError> {
+        if !(self.scenario.duration_s.is_finite() && self.scenario.duration_s > 0.0) {
+            return Err(ScenarioError::invalid(
+                "scenario",
+                "duration_s",
+                self.scenario.duration_s,
+                "must be finite and > 0",
+            ));
+        }
+        if self.scenario.name.is_empty()
+            || !self.scenario.name.bytes().all(|b| b.is_ascii_alphanumeric() || b == b'-' || b == b'_')
+        {
+            return Err(ScenarioError::invalid(
+                "scenario",
+                "name",
+                &self.scenario.name,
+                "use 1+ of [A-Za-z0-9_-]",
+            ));
+        }
+        self.sim.validate()?;
+        if self.nodes().contains(&NodeKind::Road) {
+            self.road.validate()?;
+        }
+        self.controller.validate(self.sim.model)?;
+        self.recorder.validate()?;
+        self.transport.validate().map_err(|e| ScenarioError::Transport(e.to_string()))?;
+        Ok(())
+    }
+
+    /// The nodes this scenario runs: sim and recorder always, the road node for vehicle models,
+    /// the controller unless `controller.mode = "none"`.
+    pub fn nodes(&self) -> Vec<NodeKind> {
+        let mut nodes = vec![NodeKind::Sim];
+        if self.sim.model.has_road() {
+            nodes.push(NodeKind::Road);
+        }
+        if self.controller.mode != ControllerMode::None {
+            nodes.push(NodeKind::Controller);
+        }
+        nodes.push(NodeKind::Recorder);
+        nodes
+    }
+
+    /// Step h = 1/rate (s).
+    pub fn step_s(&self) -> f64 {
+        1.0 / self.sim.rate_hz
+    }
+
+    /// Step h in nanoseconds (the stamp of tick k is k·h).
+    pub fn step_ns(&self) -> u64 {
+        (1e9 / self.sim.rate_hz).round() as u64
+    }
+
+    /// Ticks in the run: duration · rate, rounded.
+    pub fn ticks(&self) -> u64 {
+        (self.scenario.duration_s * self.sim.rate_hz).round() as u64
+    }
+
+    /// Where the recording goes: `recorder.out`, else `recordings/<name>-<unix time>.mcap`
+    /// relative to the working directory.
+    pub fn recording_path(&self, unix_time_s: u64) -> PathBuf {
+        match &self.recorder.out {
+            Some(p) => p.clone(),
+            None => PathBuf::from("recordings").join(format!("{}-{unix_time_s}.mcap", self.scenario.name)),
+        }
+    }
+}

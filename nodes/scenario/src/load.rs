@@ -1,0 +1,79 @@
+//! Reading a scenario: TOML text → table → `--set` overrides → typed [`Scenario`] → validation.
+
+use std::path::Path;
+
+use serde::Deserialize;
+use toml::{Table, Value};
+
+use crate::{Scenario, ScenarioError};
+
+pub(crate) fn load(path: &Path, overrides: &[String]) -> Result<Scenario, ScenarioError> {
+    let text = std::fs::read_to_string(path)
+        .map_err(|source| ScenarioError::Read { path: path.to_path_buf(), source })?;
+    from_str(&text, path, overrides)
+}
+
+pub(crate) fn from_str(text: &str, path: &Path, overrides: &[String]) -> Result<Scenario, ScenarioError> {
+    let in_file = |e: ScenarioError| ScenarioError::InFile { path: path.to_path_buf(), source: Box::new(e) };
+    let mut table: Table = text.parse().map_err(|e: toml::de::Error| ScenarioError::Parse {
+        path: path.to_path_buf(),
+        message: e.to_string(),
+    })?;
+    for spec in overrides {
+        apply_override(&mut table, spec).map_err(in_file)?;
+    }
+    let vdp_step_given = table.get("sim").and_then(|s| s.get("vdp")).and_then(|v| v.get("h")).is_some();
+    let mut scenario = Scenario::deserialize(Value::Table(table)).map_err(|e| ScenarioError::Parse {
+        path: path.to_path_buf(),
+        message: e.to_string().trim_end().to_string(),
+    })?;
+    if !vdp_step_given && scenario.sim.rate_hz > 0.0 {
+        // The VdP solver's step is the tick unless the file pins it (then it must agree).
+        scenario.sim.vdp.h = scenario.step_s();
+    }
+    scenario.validate().map_err(in_file)?;
+    Ok(scenario)
+}
+
+/// Applies `section.key=value` to the table, creating intermediate tables. The value is read as
+/// a TOML value (`60`, `"wall"`, `[1, 2]`, `true`); anything that does not parse is a string.
+fn apply_override(table: &mut Table, spec: &str) -> Result<(), ScenarioError> {
+    let bad = |reason: &str| ScenarioError::Override { spec: spec.to_string(), reason: reason.to_string() };
+    let (path, raw) = spec.split_once('=').ok_or_else(|| bad("expected section.key=value"))?;
+    let keys: Vec<&str> = path.trim().split('.').collect();
+    if keys.iter().any(|k| k.is_empty()) {
+        return Err(bad("empty key in the dotted path"));
+    }
+    let raw = raw.trim();
+    let value = match format!("v = {raw}").parse::<Table>() {
+        Ok(mut t) => t.remove("v").unwrap_or_else(|| Value::String(raw.to_string())),
+        Err(_) => Value::String(raw.to_string()),
+    };
+    let (last, parents) = keys.split_last().ok_or_else(|| bad("expected section.key=value"))?;
+    let mut node = table;
+    for key in parents {
+        let entry = node.entry(key.to_string()).or_insert_with(|| Value::Table(Table::new()));
+        node = entry.as_table_mut().ok_or_else(|| bad(&format!("`{key}` is a value, not a section")))?;
+    }
+    node.insert(last.to_string(), value);
+    Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn overrides_parse_toml_values_and_fall_back_to_strings() {
+        let mut t: Table = "[road]\nspeed_kmh = 25.0\n".parse().unwrap();
+        apply_override(&mut t, "road.speed_kmh=60").unwrap();
+        apply_override(&mut t, "sim.mode=realtime").unwrap();
+        apply_override(&mut t, "sim.half_car.alpha = 0.7").unwrap();
+        assert_eq!(t["road"]["speed_kmh"].as_integer(), Some(60));
+        assert_eq!(t["sim"]["mode"].as_str(), Some("realtime"));
+        assert_eq!(t["sim"]["half_car"]["alpha"].as_float(), Some(0.7));
+        assert!(apply_override(&mut t, "no_equals").is_err());
+        assert!(apply_override(&mut t, "road..x=1").is_err());
+        assert!(apply_override(&mut t, "road.speed_kmh.x=1").is_err());
+    }
+}

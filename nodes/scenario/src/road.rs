@@ -1,0 +1,194 @@
+//! The `[road]` section: the road profile under the wheels and the vehicle speed.
+
+use fracsim_dynamics::road::RoadClass;
+use serde::{Deserialize, Serialize};
+
+use crate::ScenarioError;
+
+/// Which road profile the road node publishes.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum RoadProfileKind {
+    /// Seed 000's harmonic road (reconstructed): u₁ = A sin(2π v t / L), rear delayed.
+    #[default]
+    Harmonic,
+    /// ISO 8608 random road of a class, reproducible from a seed.
+    Iso8608,
+    /// A single (1 − cos) bump.
+    Bump,
+    /// A step (with an optional smooth rise).
+    Step,
+    /// No road input (u = 0).
+    Flat,
+}
+
+/// `[road.harmonic]`.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct HarmonicSection {
+    /// Amplitude A (m).
+    pub amplitude_m: f64,
+    /// Wavelength L (m).
+    pub wavelength_m: f64,
+}
+
+impl Default for HarmonicSection {
+    fn default() -> Self {
+        Self { amplitude_m: 0.05, wavelength_m: 15.0 }
+    }
+}
+
+/// `[road.iso8608]`.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct Iso8608Section {
+    /// Road class A–H.
+    pub class: RoadClass,
+    /// Seed of the random phases: the same seed gives the same road.
+    pub seed: u64,
+    /// Number of harmonics in the sum.
+    pub harmonics: usize,
+}
+
+impl Default for Iso8608Section {
+    fn default() -> Self {
+        Self { class: RoadClass::C, seed: 0, harmonics: 400 }
+    }
+}
+
+/// `[road.bump]`.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct BumpSection {
+    /// Height (m).
+    pub height_m: f64,
+    /// Length along the road (m).
+    pub length_m: f64,
+    /// Where the front wheel meets it (m from the start).
+    pub start_m: f64,
+}
+
+impl Default for BumpSection {
+    fn default() -> Self {
+        Self { height_m: 0.05, length_m: 1.0, start_m: 5.0 }
+    }
+}
+
+/// `[road.step]`.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct StepSection {
+    /// Height (m).
+    pub height_m: f64,
+    /// When the front wheel meets it (s).
+    pub start_s: f64,
+    /// Half-cosine rise time (s); 0 for an ideal step.
+    pub rise_s: f64,
+}
+
+impl Default for StepSection {
+    fn default() -> Self {
+        Self { height_m: 0.02, start_s: 1.0, rise_s: 0.01 }
+    }
+}
+
+/// The `[road]` section.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct RoadSection {
+    /// The profile.
+    pub profile: RoadProfileKind,
+    /// Vehicle speed (km/h).
+    pub speed_kmh: f64,
+    /// Lockstep: how many ticks the road node may run ahead of the sim.
+    pub lookahead_ticks: u64,
+    /// Harmonic profile settings.
+    pub harmonic: HarmonicSection,
+    /// ISO 8608 settings.
+    pub iso8608: Iso8608Section,
+    /// Bump settings.
+    pub bump: BumpSection,
+    /// Step settings.
+    pub step: StepSection,
+}
+
+impl Default for RoadSection {
+    fn default() -> Self {
+        Self {
+            profile: RoadProfileKind::default(),
+            speed_kmh: 60.0,
+            lookahead_ticks: 8,
+            harmonic: HarmonicSection::default(),
+            iso8608: Iso8608Section::default(),
+            bump: BumpSection::default(),
+            step: StepSection::default(),
+        }
+    }
+}
+
+impl RoadSection {
+    /// Vehicle speed (m/s).
+    pub fn speed_m_s(&self) -> f64 {
+        self.speed_kmh / 3.6
+    }
+
+    /// Checks the speed and the selected profile's settings that do not need the model (the
+    /// road node validates the rest when it builds the profile).
+    pub fn validate(&self) -> Result<(), ScenarioError> {
+        if !(self.speed_kmh.is_finite() && self.speed_kmh > 0.0) {
+            return Err(ScenarioError::invalid(
+                "road",
+                "speed_kmh",
+                self.speed_kmh,
+                "must be finite and > 0",
+            ));
+        }
+        if self.lookahead_ticks == 0 {
+            return Err(ScenarioError::invalid("road", "lookahead_ticks", 0, "must be at least 1"));
+        }
+        let positive = |section: &str, field: &str, v: f64| {
+            if v.is_finite() && v > 0.0 {
+                Ok(())
+            } else {
+                Err(ScenarioError::invalid(section, field, v, "must be finite and > 0"))
+            }
+        };
+        let finite = |section: &str, field: &str, v: f64| {
+            if v.is_finite() {
+                Ok(())
+            } else {
+                Err(ScenarioError::invalid(section, field, v, "must be finite"))
+            }
+        };
+        match self.profile {
+            RoadProfileKind::Harmonic => {
+                finite("road.harmonic", "amplitude_m", self.harmonic.amplitude_m)?;
+                positive("road.harmonic", "wavelength_m", self.harmonic.wavelength_m)?;
+            }
+            RoadProfileKind::Iso8608 => {
+                if self.iso8608.harmonics == 0 {
+                    return Err(ScenarioError::invalid("road.iso8608", "harmonics", 0, "must be at least 1"));
+                }
+            }
+            RoadProfileKind::Bump => {
+                finite("road.bump", "height_m", self.bump.height_m)?;
+                positive("road.bump", "length_m", self.bump.length_m)?;
+                finite("road.bump", "start_m", self.bump.start_m)?;
+            }
+            RoadProfileKind::Step => {
+                finite("road.step", "height_m", self.step.height_m)?;
+                finite("road.step", "start_s", self.step.start_s)?;
+                if !(self.step.rise_s.is_finite() && self.step.rise_s >= 0.0) {
+                    return Err(ScenarioError::invalid(
+                        "road.step",
+                        "rise_s",
+                        self.step.rise_s,
+                        "must be >= 0",
+                    ));
+                }
+            }
+            RoadProfileKind::Flat => {}
+        }
+        Ok(())
+    }
+}

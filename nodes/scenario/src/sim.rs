@@ -1,0 +1,197 @@
+//! The `[sim]` section: which model, how fast, in which mode, and the model parameters.
+
+use fracsim_dynamics::fractional::soe::SoeConfig;
+use fracsim_dynamics::fractional::OperatorKind;
+use fracsim_dynamics::models::dac::DacParams;
+use fracsim_dynamics::models::vdp::VdpParams;
+use fracsim_dynamics::models::{HalfCarParams, MsdParams, QuarterCarParams, ThirdOrderParams};
+use fracsim_transport::clock::{OverrunPolicy, DEFAULT_SPIN_MARGIN_US};
+use serde::{Deserialize, Serialize};
+
+use crate::ScenarioError;
+
+/// Highest tick rate accepted (Hz): DESIGN asks for 10 kHz; 100 kHz leaves headroom for
+/// benchmarks without letting a typo ask for a 10 ns tick.
+pub const MAX_RATE_HZ: f64 = 100_000.0;
+
+/// The model the sim integrates.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum ModelKind {
+    /// Half-car, 4 DOF, fractional tyre damping (seed 000).
+    #[default]
+    HalfCar,
+    /// Quarter-car, 2 DOF (one corner of the half-car).
+    QuarterCar,
+    /// Mass–spring–damper (seed 001).
+    Msd,
+    /// Fractional Van der Pol oscillator (seed 002).
+    Vdp,
+    /// Third-order parametric oscillator (seed 003).
+    ThirdOrder,
+}
+
+impl ModelKind {
+    /// Vehicle models take road inputs.
+    pub fn has_road(self) -> bool {
+        matches!(self, Self::HalfCar | Self::QuarterCar)
+    }
+
+    /// Number of actuator inputs (command forces) the model takes.
+    pub fn inputs(self) -> usize {
+        match self {
+            Self::HalfCar => 2,
+            Self::QuarterCar | Self::Msd => 1,
+            Self::Vdp | Self::ThirdOrder => 0,
+        }
+    }
+
+    /// Configuration name.
+    pub fn name(self) -> &'static str {
+        match self {
+            Self::HalfCar => "half_car",
+            Self::QuarterCar => "quarter_car",
+            Self::Msd => "msd",
+            Self::Vdp => "vdp",
+            Self::ThirdOrder => "third_order",
+        }
+    }
+}
+
+/// How ticks are paced.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Mode {
+    /// Wall-clock deadlines; inputs are held from their last sample and stale ones counted.
+    Realtime,
+    /// The sim waits for every input of tick k before stepping: deterministic.
+    #[default]
+    Lockstep,
+}
+
+/// Pace of lockstep runs.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Pace {
+    /// Ticks also wait for their wall-clock deadline.
+    Wall,
+    /// As fast as the graph allows.
+    #[default]
+    Max,
+}
+
+/// The `[sim]` section.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct SimSection {
+    /// The model.
+    pub model: ModelKind,
+    /// Tick rate (Hz); one tick = one model step h = 1/rate.
+    pub rate_hz: f64,
+    /// Realtime or lockstep.
+    pub mode: Mode,
+    /// Lockstep pace.
+    pub pace: Pace,
+    /// Fractional operator of the vehicle and third-order models (default: the fast kernel).
+    pub operator: OperatorKind,
+    /// Kernel tolerance and horizon of the fast operator and the fast VdP solver.
+    pub soe: SoeConfig,
+    /// What a late tick does (realtime and lockstep-wall).
+    pub overrun_policy: OverrunPolicy,
+    /// The clock sleeps until this long before a deadline, then spins (µs).
+    pub spin_margin_us: u64,
+    /// Lockstep: how long to wait for one tick's input before failing (ms).
+    pub input_timeout_ms: u64,
+    /// Realtime: after this long without a command the actuator force goes to 0 (ms).
+    pub command_timeout_ms: u64,
+    /// Divergence guard: the run stops when any state's magnitude exceeds this.
+    pub state_bound: f64,
+    /// SimStatus rate (Hz).
+    pub status_rate_hz: f64,
+    /// Half-car parameters (seed 000, Table 1).
+    pub half_car: HalfCarParams,
+    /// Quarter-car parameters.
+    pub quarter_car: QuarterCarParams,
+    /// Mass–spring–damper parameters (seed 001).
+    pub msd: MsdParams,
+    /// Van der Pol parameters (seed 002); `h` defaults to the tick.
+    pub vdp: VdpParams,
+    /// DAC output of the Van der Pol state.
+    pub dac: DacParams,
+    /// Third-order oscillator parameters (seed 003).
+    pub third_order: ThirdOrderParams,
+}
+
+impl Default for SimSection {
+    fn default() -> Self {
+        Self {
+            model: ModelKind::default(),
+            rate_hz: 1000.0,
+            mode: Mode::default(),
+            pace: Pace::default(),
+            operator: OperatorKind::default(),
+            soe: SoeConfig::default(),
+            overrun_policy: OverrunPolicy::default(),
+            spin_margin_us: DEFAULT_SPIN_MARGIN_US,
+            input_timeout_ms: 5_000,
+            command_timeout_ms: 100,
+            state_bound: 1e3,
+            status_rate_hz: 10.0,
+            half_car: HalfCarParams::default(),
+            quarter_car: QuarterCarParams::default(),
+            msd: MsdParams::default(),
+            vdp: VdpParams::default(),
+            dac: DacParams::default(),
+            third_order: ThirdOrderParams::default(),
+        }
+    }
+}
+
+impl SimSection {
+    /// Checks rates, timeouts, the bound and the parameters of the selected model.
+    pub fn validate(&self) -> Result<(), ScenarioError> {
+        let bad = |field: &str, value: f64, reason: &str| ScenarioError::invalid("sim", field, value, reason);
+        if !(self.rate_hz.is_finite() && self.rate_hz > 0.0 && self.rate_hz <= MAX_RATE_HZ) {
+            return Err(bad("rate_hz", self.rate_hz, "must be in (0, 100000]"));
+        }
+        if !(self.status_rate_hz.is_finite()
+            && self.status_rate_hz > 0.0
+            && self.status_rate_hz <= self.rate_hz)
+        {
+            return Err(bad("status_rate_hz", self.status_rate_hz, "must be in (0, rate_hz]"));
+        }
+        if !(self.state_bound.is_finite() && self.state_bound > 0.0) {
+            return Err(bad("state_bound", self.state_bound, "must be finite and > 0"));
+        }
+        if self.input_timeout_ms == 0 {
+            return Err(bad("input_timeout_ms", 0.0, "must be at least 1"));
+        }
+        if self.command_timeout_ms == 0 {
+            return Err(bad("command_timeout_ms", 0.0, "must be at least 1"));
+        }
+        let h = 1.0 / self.rate_hz;
+        let soe_owner = "soe";
+        self.soe.validate(soe_owner, h).map_err(|e| ScenarioError::from_param("sim.soe", e))?;
+        let section = format!("sim.{}", self.model.name());
+        let param = |e| ScenarioError::from_param(&section, e);
+        match self.model {
+            ModelKind::HalfCar => self.half_car.validate().map_err(param)?,
+            ModelKind::QuarterCar => self.quarter_car.validate().map_err(param)?,
+            ModelKind::Msd => self.msd.validate().map_err(param)?,
+            ModelKind::ThirdOrder => self.third_order.validate().map_err(param)?,
+            ModelKind::Vdp => {
+                self.vdp.validate().map_err(param)?;
+                self.dac.validate().map_err(|e| ScenarioError::from_param("sim.dac", e))?;
+                if (self.vdp.h - h).abs() > 1e-12 * h {
+                    return Err(ScenarioError::invalid(
+                        "sim.vdp",
+                        "h",
+                        self.vdp.h,
+                        format!("must equal the tick 1/sim.rate_hz = {h} s (or leave it out)"),
+                    ));
+                }
+            }
+        }
+        Ok(())
+    }
+}
