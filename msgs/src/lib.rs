@@ -10,7 +10,7 @@
 mod time;
 mod types;
 
-pub use time::Time;
+pub use time::{Clock, Time, NANOS_PER_SECOND};
 pub use types::*;
 
 /// A type with a ROS 2 identity: its `pkg/msg/Name` type name and `.msg` definition text.

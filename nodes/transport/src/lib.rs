@@ -6,6 +6,7 @@
 #![deny(unsafe_code)]
 
 mod error;
+pub mod ros2;
 
 pub use error::TransportError;
 

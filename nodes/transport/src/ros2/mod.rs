@@ -1,0 +1,238 @@
+//! ROS 2 ports over ros2-client (RustDDS): CDR on `rt/...` topics with ROS 2 type names.
+//!
+//! A [`Ros2Node`] is one ROS 2 node `fracsim_<node>` in the domain `ROS_DOMAIN_ID` (or one given
+//! explicitly). It runs the ros2-client spinner on a background thread (graph discovery and
+//! matching only update while it spins). Each [`Ros2Publisher`] / [`Ros2Subscriber`] owns its own
+//! DDS thread and talks to the caller through a bounded crossbeam channel, so the real-time
+//! thread never blocks on DDS; whatever does not fit is dropped and counted. QoS follows
+//! DESIGN §6 (see [`TopicQos`]).
+
+mod publisher;
+mod qos;
+mod subscriber;
+
+use std::{
+    sync::{Arc, Mutex},
+    thread::{self, JoinHandle},
+};
+
+use fracsim_msgs::{Clock, Message, RosMessage, CLOCK_TOPIC};
+use ros2_client::{Context, ContextOptions, MessageTypeName, Name, NodeName, NodeOptions};
+use serde::{de::DeserializeOwned, Serialize};
+
+pub use publisher::{ClockPublisher, PublisherCounts, Ros2Publisher, MATCH_REFRESH_MS};
+pub use qos::{Delivery, TopicQos, CLOCK_DEPTH, COMMAND_DEPTH, RELIABLE_WRITE_WAIT_MS, STATE_DEPTH};
+pub use subscriber::{Ros2Subscriber, SubscriberCounts};
+
+use crate::TransportError;
+
+/// Environment variable that selects the DDS domain, as in ROS 2.
+pub const DOMAIN_ID_ENV: &str = "ROS_DOMAIN_ID";
+/// Largest domain id whose RTPS ports fit below 65535 with ROS 2's port mapping (ROS 2 docs).
+pub const MAX_DOMAIN_ID: u16 = 232;
+/// Default capacity of the channel between a port and its DDS thread (samples): 100 ms at 1 kHz.
+pub const DEFAULT_QUEUE_CAPACITY: usize = 100;
+/// Prefix of every fracsim ROS 2 node name.
+pub const NODE_NAME_PREFIX: &str = "fracsim_";
+
+/// The domain id from `ROS_DOMAIN_ID` (unset or empty → 0, as in ROS 2).
+pub fn domain_id_from_env() -> Result<u16, TransportError> {
+    match std::env::var(DOMAIN_ID_ENV) {
+        Err(_) => Ok(0),
+        Ok(v) if v.trim().is_empty() => Ok(0),
+        Ok(v) => parse_domain_id(&v),
+    }
+}
+
+/// Parses a domain id, `0..=MAX_DOMAIN_ID`.
+pub fn parse_domain_id(text: &str) -> Result<u16, TransportError> {
+    let bad = |reason: &str| TransportError::Open {
+        topic: DOMAIN_ID_ENV.to_string(),
+        what: "ROS 2 context",
+        detail: format!("{DOMAIN_ID_ENV}={text:?}: {reason}"),
+    };
+    let id: u16 = text.trim().parse().map_err(|_| bad("not an integer"))?;
+    if id > MAX_DOMAIN_ID {
+        return Err(bad("must be at most 232"));
+    }
+    Ok(id)
+}
+
+/// One ROS 2 node `fracsim_<node>` with its spinner thread.
+pub struct Ros2Node {
+    name: String,
+    domain_id: u16,
+    node: Arc<Mutex<ros2_client::Node>>,
+    spinner: Option<JoinHandle<()>>,
+    clock_created: bool,
+}
+
+impl Ros2Node {
+    /// Node `fracsim_<node>` in the domain of `ROS_DOMAIN_ID`.
+    pub fn new(node: &str) -> Result<Self, TransportError> {
+        Self::with_domain(node, domain_id_from_env()?)
+    }
+
+    /// Node `fracsim_<node>` in domain `domain_id` (RustDDS's same-host loopback stays on, so
+    /// loopback-only hosts discover each other).
+    pub fn with_domain(node: &str, domain_id: u16) -> Result<Self, TransportError> {
+        let name = format!("{NODE_NAME_PREFIX}{node}");
+        let open_error =
+            |what: &'static str, detail: String| TransportError::Open { topic: name.clone(), what, detail };
+        if domain_id > MAX_DOMAIN_ID {
+            return Err(open_error("ROS 2 context", format!("domain id {domain_id} > 232")));
+        }
+        let context = Context::with_options(ContextOptions::new().domain_id(domain_id))
+            .map_err(|e| open_error("ROS 2 context", e.to_string()))?;
+        let node_name = NodeName::new("/", &name).map_err(|e| open_error("ROS 2 node", format!("{e:?}")))?;
+        let mut ros_node = context
+            .new_node(node_name, NodeOptions::new().enable_rosout(false))
+            .map_err(|e| open_error("ROS 2 node", format!("{e:?}")))?;
+        let spinner = ros_node.spinner().map_err(|e| open_error("ROS 2 spinner", e.to_string()))?;
+        let handle = thread::Builder::new()
+            .name(format!("ros2-spin-{name}"))
+            .spawn(move || {
+                // Runs until the node is dropped (the node signals its spinner to stop).
+                let _ = futures::executor::block_on(spinner.spin());
+            })
+            .map_err(|e| open_error("ROS 2 spinner thread", e.to_string()))?;
+        Ok(Self {
+            name,
+            domain_id,
+            node: Arc::new(Mutex::new(ros_node)),
+            spinner: Some(handle),
+            clock_created: false,
+        })
+    }
+
+    /// The ROS 2 node name, `fracsim_<node>`.
+    pub fn name(&self) -> &str {
+        &self.name
+    }
+
+    /// The DDS domain id this node lives in.
+    pub fn domain_id(&self) -> u16 {
+        self.domain_id
+    }
+
+    /// A publisher on `M::TOPIC` with the QoS of DESIGN §6 and [`DEFAULT_QUEUE_CAPACITY`].
+    pub fn publisher<M: Message>(&mut self) -> Result<Ros2Publisher<M>, TransportError> {
+        self.create_publisher(M::TOPIC, TopicQos::for_type::<M>(), DEFAULT_QUEUE_CAPACITY)
+    }
+
+    /// A subscriber on `M::TOPIC` with the QoS of DESIGN §6 and [`DEFAULT_QUEUE_CAPACITY`].
+    pub fn subscriber<M: Message>(&mut self) -> Result<Ros2Subscriber<M>, TransportError> {
+        self.create_subscriber(M::TOPIC, TopicQos::for_type::<M>(), DEFAULT_QUEUE_CAPACITY)
+    }
+
+    /// A publisher on `topic` (absolute ROS 2 name) with `qos`; `capacity` samples may wait for
+    /// the DDS thread before new ones are dropped.
+    pub fn create_publisher<M: RosMessage + Serialize + Copy + Send + 'static>(
+        &mut self,
+        topic: &str,
+        qos: TopicQos,
+        capacity: usize,
+    ) -> Result<Ros2Publisher<M>, TransportError> {
+        let dds_topic = self.topic::<M>(topic, qos, capacity)?;
+        let writer = self
+            .lock(topic)?
+            .create_publisher::<M>(&dds_topic, None)
+            .map_err(|e| open_failed(topic, "ROS 2 publisher", e.to_string()))?;
+        Ros2Publisher::start(topic, writer, Arc::clone(&self.node), capacity)
+    }
+
+    /// A subscriber on `topic` (absolute ROS 2 name) with `qos`; `capacity` samples may wait for
+    /// the caller before new ones are dropped.
+    pub fn create_subscriber<M: RosMessage + DeserializeOwned + Send + 'static>(
+        &mut self,
+        topic: &str,
+        qos: TopicQos,
+        capacity: usize,
+    ) -> Result<Ros2Subscriber<M>, TransportError> {
+        let dds_topic = self.topic::<M>(topic, qos, capacity)?;
+        let reader = self
+            .lock(topic)?
+            .create_subscription::<M>(&dds_topic, None)
+            .map_err(|e| open_failed(topic, "ROS 2 subscription", e.to_string()))?;
+        Ros2Subscriber::start(topic, reader, Arc::clone(&self.node), capacity)
+    }
+
+    /// The node's `/clock` publisher (`rosgraph_msgs/msg/Clock`, [`TopicQos::CLOCK`]). DESIGN §3
+    /// wants exactly one per graph: a second call on the same node is an error.
+    pub fn clock_publisher(&mut self, capacity: usize) -> Result<ClockPublisher, TransportError> {
+        if self.clock_created {
+            return Err(open_failed(
+                CLOCK_TOPIC,
+                "ROS 2 publisher",
+                "this node already has a /clock publisher".to_string(),
+            ));
+        }
+        let port = self.create_publisher::<Clock>(CLOCK_TOPIC, TopicQos::CLOCK, capacity)?;
+        self.clock_created = true;
+        Ok(ClockPublisher::new(port))
+    }
+
+    /// Validates the port arguments and creates the DDS topic `rt/...` of type
+    /// `pkg::msg::dds_::Name_`.
+    fn topic<M: RosMessage>(
+        &self,
+        topic: &str,
+        qos: TopicQos,
+        capacity: usize,
+    ) -> Result<ros2_client::dds::rustdds::Topic, TransportError> {
+        if capacity == 0 {
+            return Err(open_failed(topic, "ROS 2 port", "queue capacity must be ≥ 1".to_string()));
+        }
+        if !topic.starts_with('/') {
+            return Err(open_failed(topic, "ROS 2 topic", "name must be absolute".to_string()));
+        }
+        let name = Name::parse(topic).map_err(|e| open_failed(topic, "ROS 2 topic", format!("{e:?}")))?;
+        let mut parts = M::ROS_TYPE.split('/');
+        let (Some(package), Some("msg"), Some(type_name), None) =
+            (parts.next(), parts.next(), parts.next(), parts.next())
+        else {
+            return Err(open_failed(
+                topic,
+                "ROS 2 topic",
+                format!("type {} is not pkg/msg/Name", M::ROS_TYPE),
+            ));
+        };
+        self.lock(topic)?
+            .create_topic(&name, MessageTypeName::new(package, type_name), &qos.profile())
+            .map_err(|e| open_failed(topic, "ROS 2 topic", e.to_string()))
+    }
+
+    fn lock(&self, topic: &str) -> Result<std::sync::MutexGuard<'_, ros2_client::Node>, TransportError> {
+        self.node.lock().map_err(|_| open_failed(topic, "ROS 2 node", "node lock poisoned".to_string()))
+    }
+}
+
+impl Drop for Ros2Node {
+    fn drop(&mut self) {
+        if let Ok(node) = self.node.lock() {
+            node.stop_spinner();
+        }
+        if let Some(handle) = self.spinner.take() {
+            let _ = handle.join();
+        }
+    }
+}
+
+fn open_failed(topic: &str, what: &'static str, detail: String) -> TransportError {
+    TransportError::Open { topic: topic.to_string(), what, detail }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn domain_ids_are_validated() {
+        assert_eq!(parse_domain_id("0").ok(), Some(0));
+        assert_eq!(parse_domain_id(" 42 ").ok(), Some(42));
+        assert_eq!(parse_domain_id("232").ok(), Some(232));
+        assert!(parse_domain_id("233").is_err());
+        assert!(parse_domain_id("-1").is_err());
+        assert!(parse_domain_id("abc").is_err());
+    }
+}

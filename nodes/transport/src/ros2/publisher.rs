@@ -1,0 +1,225 @@
+//! ROS 2 publisher: the caller only `try_send`s into a bounded channel; a DDS thread writes.
+
+use std::{
+    sync::{
+        atomic::{AtomicBool, AtomicU64, AtomicUsize, Ordering},
+        Arc, Mutex,
+    },
+    thread,
+    time::{Duration, Instant},
+};
+
+use crossbeam_channel::{RecvTimeoutError, Sender, TrySendError};
+use fracsim_msgs::{Clock, Message, Time};
+use serde::Serialize;
+
+use crate::{Publisher, TransportError};
+
+/// How often the DDS threads refresh their matched-peer counts (ms).
+pub const MATCH_REFRESH_MS: u64 = 20;
+/// How often `flush` and `wait_for_*` look at the counters (ms).
+const WAIT_POLL_MS: u64 = 2;
+
+/// Counters shared between a publisher handle and its DDS thread.
+#[derive(Debug, Default)]
+pub(crate) struct PublisherStats {
+    /// Samples accepted into the channel.
+    pub(crate) queued: AtomicU64,
+    /// Samples refused because the channel was full.
+    pub(crate) dropped_full: AtomicU64,
+    /// Samples handed to DDS successfully.
+    pub(crate) written: AtomicU64,
+    /// Samples DDS refused (reliable window full past the wait, or other write errors).
+    pub(crate) write_failures: AtomicU64,
+    /// Subscriptions currently matched to the DDS writer.
+    pub(crate) matched: AtomicUsize,
+    /// The DDS thread has ended.
+    pub(crate) finished: AtomicBool,
+}
+
+/// A snapshot of a publisher's counters.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+pub struct PublisherCounts {
+    /// Samples accepted into the channel.
+    pub queued: u64,
+    /// Samples refused because the channel was full (the DDS thread fell behind).
+    pub dropped_full: u64,
+    /// Samples written to DDS.
+    pub written: u64,
+    /// Samples DDS refused to write.
+    pub write_failures: u64,
+}
+
+/// Publishes messages of type `M` on one ROS 2 topic without ever blocking the caller.
+///
+/// `publish` puts a copy into a bounded channel (`try_send`); a dedicated thread writes it to DDS.
+/// When the channel is full the sample is dropped and counted ([`Publisher::dropped`]). Dropping
+/// the handle lets the thread write what is still queued and end.
+pub struct Ros2Publisher<M> {
+    topic: String,
+    tx: Option<Sender<M>>,
+    stats: Arc<PublisherStats>,
+}
+
+impl<M: Serialize + Copy + Send + 'static> Ros2Publisher<M> {
+    /// Starts the DDS thread that owns `writer`. `node` is only locked every
+    /// [`MATCH_REFRESH_MS`] to refresh the matched-subscription count.
+    pub(crate) fn start(
+        topic: &str,
+        writer: ros2_client::Publisher<M>,
+        node: Arc<Mutex<ros2_client::Node>>,
+        capacity: usize,
+    ) -> Result<Self, TransportError> {
+        let (tx, rx) = crossbeam_channel::bounded::<M>(capacity);
+        let stats = Arc::new(PublisherStats::default());
+        let thread_stats = Arc::clone(&stats);
+        thread::Builder::new()
+            .name(format!("ros2-pub{topic}"))
+            .spawn(move || {
+                let refresh = Duration::from_millis(MATCH_REFRESH_MS);
+                let mut last_refresh: Option<Instant> = None;
+                loop {
+                    match rx.recv_timeout(refresh) {
+                        Ok(msg) => match writer.publish(msg) {
+                            Ok(()) => thread_stats.written.fetch_add(1, Ordering::Relaxed),
+                            Err(_) => thread_stats.write_failures.fetch_add(1, Ordering::Relaxed),
+                        },
+                        Err(RecvTimeoutError::Timeout) => 0,
+                        // Only after the channel is empty: everything queued was written.
+                        Err(RecvTimeoutError::Disconnected) => break,
+                    };
+                    if last_refresh.is_none_or(|t| t.elapsed() >= refresh) {
+                        if let Ok(node) = node.lock() {
+                            let n = writer.get_subscription_count(&node);
+                            thread_stats.matched.store(n, Ordering::Relaxed);
+                        }
+                        last_refresh = Some(Instant::now());
+                    }
+                }
+                thread_stats.finished.store(true, Ordering::Release);
+            })
+            .map_err(|e| TransportError::Open {
+                topic: topic.to_string(),
+                what: "ROS 2 publishing thread",
+                detail: e.to_string(),
+            })?;
+        Ok(Self { topic: topic.to_string(), tx: Some(tx), stats })
+    }
+
+    /// Queues one sample for DDS; never blocks. A full queue drops the sample and counts it
+    /// (returns `Ok`); a dead DDS thread is an error.
+    pub fn offer(&self, msg: &M) -> Result<(), TransportError> {
+        let Some(tx) = &self.tx else {
+            return Err(TransportError::Disconnected { topic: self.topic.clone() });
+        };
+        match tx.try_send(*msg) {
+            Ok(()) => {
+                self.stats.queued.fetch_add(1, Ordering::Relaxed);
+                Ok(())
+            }
+            Err(TrySendError::Full(_)) => {
+                self.stats.dropped_full.fetch_add(1, Ordering::Relaxed);
+                Ok(())
+            }
+            Err(TrySendError::Disconnected(_)) => {
+                Err(TransportError::Disconnected { topic: self.topic.clone() })
+            }
+        }
+    }
+}
+
+impl<M> Ros2Publisher<M> {
+    /// The ROS 2 topic name.
+    pub fn topic(&self) -> &str {
+        &self.topic
+    }
+
+    /// The counters so far.
+    pub fn counts(&self) -> PublisherCounts {
+        PublisherCounts {
+            queued: self.stats.queued.load(Ordering::Relaxed),
+            dropped_full: self.stats.dropped_full.load(Ordering::Relaxed),
+            written: self.stats.written.load(Ordering::Relaxed),
+            write_failures: self.stats.write_failures.load(Ordering::Relaxed),
+        }
+    }
+
+    /// Samples that did not reach DDS: refused by a full queue or by DDS itself.
+    pub fn lost(&self) -> u64 {
+        let c = self.counts();
+        c.dropped_full + c.write_failures
+    }
+
+    /// Subscriptions matched to this writer (refreshed every [`MATCH_REFRESH_MS`]).
+    pub fn matched_subscriptions(&self) -> usize {
+        self.stats.matched.load(Ordering::Relaxed)
+    }
+
+    /// Waits (sleeping, not for the real-time thread) until at least `n` subscriptions are
+    /// matched; `false` on timeout. Samples published before matching are lost (volatile QoS).
+    pub fn wait_for_subscriptions(&self, n: usize, timeout: Duration) -> bool {
+        wait_until(timeout, || self.matched_subscriptions() >= n)
+    }
+
+    /// Waits until every queued sample has been handed to DDS; `false` on timeout.
+    pub fn flush(&self, timeout: Duration) -> bool {
+        wait_until(timeout, || {
+            let c = self.counts();
+            c.written + c.write_failures >= c.queued || self.stats.finished.load(Ordering::Acquire)
+        })
+    }
+}
+
+impl<M> Drop for Ros2Publisher<M> {
+    fn drop(&mut self) {
+        // Closing the channel lets the DDS thread write what is queued and end; not joined, so
+        // dropping never blocks on DDS.
+        self.tx.take();
+    }
+}
+
+impl<M: Message> Publisher<M> for Ros2Publisher<M> {
+    fn publish(&mut self, msg: &M) -> Result<(), TransportError> {
+        self.offer(msg)
+    }
+
+    fn dropped(&self) -> u64 {
+        self.lost()
+    }
+}
+
+/// The node's one `/clock` publisher (`rosgraph_msgs/msg/Clock`), fed with simulation time.
+pub struct ClockPublisher {
+    inner: Ros2Publisher<Clock>,
+}
+
+impl ClockPublisher {
+    pub(crate) fn new(inner: Ros2Publisher<Clock>) -> Self {
+        Self { inner }
+    }
+
+    /// Publishes the simulation time `now` on `/clock`; never blocks (see
+    /// [`Ros2Publisher::offer`]).
+    pub fn publish_time(&self, now: Time) -> Result<(), TransportError> {
+        self.inner.offer(&Clock { clock: now })
+    }
+
+    /// The underlying publisher (counters, matching, flush).
+    pub fn port(&self) -> &Ros2Publisher<Clock> {
+        &self.inner
+    }
+}
+
+/// Polls `done` every [`WAIT_POLL_MS`] until it holds or `timeout` passes.
+pub(crate) fn wait_until(timeout: Duration, mut done: impl FnMut() -> bool) -> bool {
+    let start = Instant::now();
+    loop {
+        if done() {
+            return true;
+        }
+        if start.elapsed() >= timeout {
+            return false;
+        }
+        thread::sleep(Duration::from_millis(WAIT_POLL_MS));
+    }
+}
