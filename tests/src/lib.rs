@@ -1,2 +1,5 @@
 //! Shared helpers for fracsim's end-to-end tests.
 #![forbid(unsafe_code)]
+
+/// Known per-field values for the ROS 2 interop tests (shared with tests/python/fracsim_dds.py).
+pub mod ros2_pattern;
