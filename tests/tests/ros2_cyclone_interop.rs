@@ -59,6 +59,14 @@ fn python() -> PathBuf {
          repository root, or set FRACSIM_PYTHON",
         path.display()
     );
+    let import = Process::new(&path).args(["-c", "import cyclonedds"]).output();
+    assert!(
+        import.as_ref().is_ok_and(|o| o.status.success()),
+        "{} cannot import cyclonedds: run `{} -m pip install -r tests/python/requirements.txt` \
+         ({import:?})",
+        path.display(),
+        path.display()
+    );
     path
 }
 
@@ -81,7 +89,8 @@ const CYCLONE_LOOPBACK_URI: &str = "<CycloneDDS><Domain id=\"any\"><General><Int
 /// Starts a Python script of tests/python with Cyclone set up for loopback; stdout is piped.
 fn spawn_python(script: &str, args: &[String]) -> Child {
     let dir = repo_root().join("tests/python");
-    Process::new(python())
+    let python = python();
+    Process::new(&python)
         .arg(dir.join(script))
         .args(args)
         .current_dir(&dir)
@@ -89,7 +98,7 @@ fn spawn_python(script: &str, args: &[String]) -> Child {
         .stdout(Stdio::piped())
         .stderr(Stdio::inherit())
         .spawn()
-        .unwrap_or_else(|e| panic!("cannot start {script} with {}: {e}", python().display()))
+        .unwrap_or_else(|e| panic!("cannot start {script} with {}: {e}", python.display()))
 }
 
 /// The child's stdout lines, as they come.
@@ -170,7 +179,9 @@ fn cyclone_receives_and_decodes_every_type_and_clock() {
     assert_eq!(ready.as_deref(), Ok("READY"), "Cyclone receiver did not start");
 
     let publisher = Process::new(env!("CARGO_BIN_EXE_ros2_interop_pub"))
-        .args(["--domain", &domain.to_string(), "--count", &COUNT.to_string()])
+        // The domain through ROS_DOMAIN_ID: checks that our nodes honour it.
+        .env("ROS_DOMAIN_ID", domain.to_string())
+        .args(["--count", &COUNT.to_string()])
         .args(["--rate-hz", "1000", "--match-timeout-s", "15"])
         .stdout(Stdio::piped())
         .stderr(Stdio::inherit())

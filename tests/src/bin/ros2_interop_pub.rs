@@ -1,7 +1,8 @@
 //! Test helper: publishes every fracsim message type and `/clock` over ROS 2 (ros2-client) with
 //! the known values of `fracsim_tests::ros2_pattern`, at a fixed rate on absolute deadlines.
 //!
-//! `ros2_interop_pub --domain D [--count N] [--rate-hz R] [--match-timeout-s S]`
+//! `ros2_interop_pub [--domain D] [--count N] [--rate-hz R] [--match-timeout-s S]`
+//! (without `--domain`, the domain is `ROS_DOMAIN_ID`, as for every fracsim node).
 //!
 //! Waits until every topic has a matched subscription (samples sent before are lost: volatile
 //! QoS), publishes seq = 1..=N on every topic each tick, flushes, and prints one line per topic:
@@ -78,19 +79,20 @@ impl Stream for ClockPublisher {
 }
 
 struct Args {
-    domain: u16,
+    domain: Option<u16>,
     count: u64,
     rate_hz: f64,
     match_timeout: Duration,
 }
 
 fn parse_args() -> Result<Args> {
-    let mut args = Args { domain: 0, count: 2000, rate_hz: 1000.0, match_timeout: Duration::from_secs(10) };
+    let mut args =
+        Args { domain: None, count: 2000, rate_hz: 1000.0, match_timeout: Duration::from_secs(10) };
     let mut it = std::env::args().skip(1);
     while let Some(flag) = it.next() {
         let value = it.next().with_context(|| format!("{flag} needs a value"))?;
         match flag.as_str() {
-            "--domain" => args.domain = value.parse().context("--domain")?,
+            "--domain" => args.domain = Some(value.parse().context("--domain")?),
             "--count" => args.count = value.parse().context("--count")?,
             "--rate-hz" => args.rate_hz = value.parse().context("--rate-hz")?,
             "--match-timeout-s" => {
@@ -128,7 +130,10 @@ fn port<M: Pattern>(node: &mut Ros2Node) -> Result<Ros2Publisher<M>> {
 
 fn run() -> Result<()> {
     let args = parse_args()?;
-    let mut node = Ros2Node::with_domain("interop_pub", args.domain)?;
+    let mut node = match args.domain {
+        Some(d) => Ros2Node::with_domain("interop_pub", d)?,
+        None => Ros2Node::new("interop_pub")?,
+    };
     let mut streams = streams(&mut node)?;
     for s in &streams {
         if !s.matched(args.match_timeout) {
