@@ -49,14 +49,19 @@ fn publish_pattern<M: Pattern>(publisher: &mut Ros2Publisher<M>) {
 fn receive_pattern<M: Pattern>(subscriber: &mut Ros2Subscriber<M>) -> u64 {
     let mut last = 0;
     let mut n = 0;
+    let mut gaps = Vec::new();
     let deadline = Instant::now() + Duration::from_secs(20);
     while let Some(m) = subscriber.recv_timeout(Duration::from_millis(500)).expect("alive") {
         assert_eq!(m, M::pattern(m.seq()), "every field follows the pattern");
         assert!(m.seq() > last, "in order, no duplicates: {} after {last}", m.seq());
+        if m.seq() > last + 1 {
+            gaps.push((last + 1, m.seq() - last - 1));
+        }
         last = m.seq();
         n += 1;
         assert!(Instant::now() < deadline, "stream did not end");
     }
+    println!("{}: {n} received; gaps (first missing seq, length): {gaps:?}", subscriber.topic());
     // try_recv is the real-time API: empty now, and never blocking.
     assert_eq!(subscriber.try_recv().expect("alive"), None);
     n

@@ -143,6 +143,11 @@ impl Ros2Node {
 
     /// A subscriber on `topic` (absolute ROS 2 name) with `qos`; `capacity` samples may wait for
     /// the caller before new ones are dropped.
+    ///
+    /// The DDS reader keeps `max(qos.depth, capacity)` samples: history depth is not part of
+    /// DDS QoS matching, and a reader cache of only 5 loses samples whenever the reader thread is
+    /// descheduled for 5 ms (measured: ≈ 6 % of a 1 kHz stream on this VM, none with a deeper
+    /// cache), although the channel behind it has room for them.
     pub fn create_subscriber<M: RosMessage + DeserializeOwned + Send + 'static>(
         &mut self,
         topic: &str,
@@ -150,9 +155,10 @@ impl Ros2Node {
         capacity: usize,
     ) -> Result<Ros2Subscriber<M>, TransportError> {
         let dds_topic = self.topic::<M>(topic, qos, capacity)?;
+        let reader_qos = TopicQos { depth: qos.depth.max(capacity), ..qos };
         let reader = self
             .lock(topic)?
-            .create_subscription::<M>(&dds_topic, None)
+            .create_subscription::<M>(&dds_topic, Some(reader_qos.profile()))
             .map_err(|e| open_failed(topic, "ROS 2 subscription", e.to_string()))?;
         Ros2Subscriber::start(topic, reader, Arc::clone(&self.node), capacity)
     }
