@@ -74,7 +74,8 @@ impl Ros2Node {
     }
 
     /// Node `fracsim_<node>` in domain `domain_id` (RustDDS's same-host loopback stays on, so
-    /// loopback-only hosts discover each other).
+    /// loopback-only hosts discover each other). No rosout writer and no parameter services:
+    /// fewer DDS endpoints to discover, and fracsim nodes are configured from TOML.
     pub fn with_domain(node: &str, domain_id: u16) -> Result<Self, TransportError> {
         let name = format!("{NODE_NAME_PREFIX}{node}");
         let open_error =
@@ -86,7 +87,7 @@ impl Ros2Node {
             .map_err(|e| open_error("ROS 2 context", e.to_string()))?;
         let node_name = NodeName::new("/", &name).map_err(|e| open_error("ROS 2 node", format!("{e:?}")))?;
         let mut ros_node = context
-            .new_node(node_name, NodeOptions::new().enable_rosout(false))
+            .new_node(node_name, NodeOptions::new().enable_rosout(false).start_parameter_services(false))
             .map_err(|e| open_error("ROS 2 node", format!("{e:?}")))?;
         let spinner = ros_node.spinner().map_err(|e| open_error("ROS 2 spinner", e.to_string()))?;
         let handle = thread::Builder::new()

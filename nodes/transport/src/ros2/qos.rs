@@ -9,6 +9,13 @@
 //!
 //! Every topic is volatile: late joiners get nothing old (a state sample from before they joined
 //! is not worth replaying).
+//!
+//! Measured on our 2-core VM at 1 kHz: the writer's keep-last depth is also RustDDS's buffer
+//! between `write` and its event-loop thread, so a stall of that thread longer than `depth` ticks
+//! loses samples — 0–5 % of a best-effort stream with depth 5 (none with depth 50 in the same
+//! runs), 5–20 % of `/clock` with depth 1. A node that must not lose state samples can pass a
+//! deeper [`TopicQos`]. Readers keep as many samples as their channel holds (see
+//! `Ros2Node::create_subscriber`).
 
 use std::time::Duration;
 
