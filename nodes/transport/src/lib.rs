@@ -14,6 +14,7 @@ pub mod iox;
 pub mod local;
 pub mod lockstep;
 pub mod ports;
+pub mod ros2;
 mod seq_gap;
 
 pub use error::TransportError;
