@@ -31,6 +31,7 @@ const TRIP_TIMEOUT_MS: u64 = 500;
 #[derive(Clone, Copy, PartialEq, Eq, Debug)]
 enum Variant {
     Raw,
+    RawThreadsafe,
     Ports,
     Facade,
 }
@@ -38,7 +39,8 @@ enum Variant {
 impl Variant {
     fn label(self) -> &'static str {
         match self {
-            Variant::Raw => "raw iceoryx2 (`ipc::Service`, loan_uninit/write_payload/send, receive)",
+            Variant::Raw => "raw iceoryx2, `ipc::Service` (loan_uninit/write_payload/send, receive)",
+            Variant::RawThreadsafe => "raw iceoryx2, `ipc_threadsafe::Service` (the flavour our ports use)",
             Variant::Ports => "our `IoxPublisher` / `IoxSubscriber`",
             Variant::Facade => "our facade (`Transports`, iceoryx2 only, `dyn` ports)",
         }
@@ -53,18 +55,18 @@ trait Side {
     fn recv(&mut self) -> Result<Option<RoadInput>, BoxErr>;
 }
 
-struct Raw {
-    _node: Node<ipc::Service>,
-    publ: iceoryx2::port::publisher::Publisher<ipc::Service, RoadInput, ()>,
-    sub: iceoryx2::port::subscriber::Subscriber<ipc::Service, RoadInput, ()>,
+struct Raw<S: Service> {
+    _node: Node<S>,
+    publ: iceoryx2::port::publisher::Publisher<S, RoadInput, ()>,
+    sub: iceoryx2::port::subscriber::Subscriber<S, RoadInput, ()>,
 }
 
-impl Raw {
+impl<S: Service> Raw<S> {
     fn open(ns: &str, out: &str, inp: &str) -> Result<Self, BoxErr> {
-        let node =
-            NodeBuilder::new().signal_handling_mode(SignalHandlingMode::Disabled).create::<ipc::Service>()?;
+        let node = NodeBuilder::new().signal_handling_mode(SignalHandlingMode::Disabled).create::<S>()?;
         let open = |name: &str| {
-            let svc: ServiceName = format!("{ns}/raw/{name}").as_str().try_into()?;
+            let svc: ServiceName =
+                format!("{ns}/raw/{}/{name}", core::any::type_name::<S>()).as_str().try_into()?;
             let d = Iceoryx2Config::default();
             Ok::<_, BoxErr>(
                 node.service_builder(&svc)
@@ -81,7 +83,7 @@ impl Raw {
     }
 }
 
-impl Side for Raw {
+impl<S: Service> Side for Raw<S> {
     fn send(&mut self, msg: &RoadInput) -> Result<(), BoxErr> {
         self.publ.loan_uninit()?.write_payload(*msg).send()?;
         Ok(())
@@ -105,7 +107,8 @@ impl<P: Publisher<RoadInput>, S: Subscriber<RoadInput>> Side for Ours<P, S> {
 fn open_side(v: Variant, ns: &str, out: &str, inp: &str) -> Result<Box<dyn Side>, BoxErr> {
     let topic = |t: &str| format!("/{v:?}/{t}").to_lowercase();
     Ok(match v {
-        Variant::Raw => Box::new(Raw::open(ns, out, inp)?),
+        Variant::Raw => Box::new(Raw::<ipc::Service>::open(ns, out, inp)?),
+        Variant::RawThreadsafe => Box::new(Raw::<ipc_threadsafe::Service>::open(ns, out, inp)?),
         Variant::Ports => {
             let node = IoxNode::new("fracsim_bench", ns, &Iceoryx2Config::default())?;
             let p = node.publisher::<RoadInput>(&topic(out))?;
@@ -171,12 +174,12 @@ fn round(v: Variant, ns: &str, hist: &mut Histogram<u64>) -> Result<u64, BoxErr>
 
 fn main() -> Result<(), BoxErr> {
     set_log_level(LogLevel::Error);
-    let variants = [Variant::Raw, Variant::Ports, Variant::Facade];
+    let variants = [Variant::Raw, Variant::RawThreadsafe, Variant::Ports, Variant::Facade];
     let mut hists: Vec<Histogram<u64>> = variants
         .iter()
         .map(|_| Histogram::new_with_bounds(1, 10_000_000_000, 3))
         .collect::<Result<_, _>>()?;
-    let mut lost = [0u64; 3];
+    let mut lost = [0u64; 4];
     let ns = format!("bench-pingpong-{}", std::process::id());
     for r in 0..ROUNDS {
         for (i, v) in variants.iter().enumerate() {
@@ -184,19 +187,20 @@ fn main() -> Result<(), BoxErr> {
         }
     }
     let us = |h: &Histogram<u64>, q: f64| h.value_at_quantile(q) as f64 * 1e-3;
-    let raw_p50 = us(&hists[0], 0.5);
+    let (raw_p50, raw_ts_p50) = (us(&hists[0], 0.5), us(&hists[1], 0.5));
     println!("\nPing-pong round trip, two busy-polling threads, `RoadInput` (64 B), {} trips per variant in {ROUNDS} interleaved rounds\n", ROUNDS * TRIPS_PER_ROUND);
-    println!("| path | p50 (µs) | p99 (µs) | max (µs) | p50 / raw | lost |");
-    println!("|---|---:|---:|---:|---:|---:|");
+    println!("| path | p50 (µs) | p99 (µs) | max (µs) | p50 / raw ipc | p50 / raw threadsafe | lost |");
+    println!("|---|---:|---:|---:|---:|---:|---:|");
     for (i, v) in variants.iter().enumerate() {
         let h = &hists[i];
         println!(
-            "| {} | {:.2} | {:.2} | {:.1} | {:.2} | {} |",
+            "| {} | {:.2} | {:.2} | {:.1} | {:.2} | {:.2} | {} |",
             v.label(),
             us(h, 0.5),
             us(h, 0.99),
             h.max() as f64 * 1e-3,
             us(h, 0.5) / raw_p50,
+            us(h, 0.5) / raw_ts_p50,
             lost[i]
         );
     }
