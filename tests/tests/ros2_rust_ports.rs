@@ -130,7 +130,7 @@ fn full_queue_drops_are_counted_never_silent() {
 
 #[test]
 fn port_arguments_are_validated() {
-    let node = Ros2Node::with_domain("test_validation", test_domain(3)).expect("node");
+    let mut node = Ros2Node::with_domain("test_validation", test_domain(3)).expect("node");
     let zero = node.create_publisher::<Command>("/fracsim/test/ports/v", TopicQos::COMMAND, 0);
     assert!(zero.is_err(), "capacity 0 would drop everything");
     let relative = node.create_subscriber::<Command>("relative/name", TopicQos::COMMAND, 10);
