@@ -8,11 +8,14 @@
 //! Which definition each operator computes is stated on it and returned by
 //! [`FractionalOperator::definition`]: Caputo and Riemann–Liouville agree when f(0) = 0.
 
+pub mod fast_l1;
 mod grunwald;
 mod kind;
 mod l1;
+pub mod soe;
 mod trapezoid;
 
+pub use fast_l1::FastL1;
 pub use grunwald::GrunwaldLetnikov;
 pub use kind::{build_operator, OperatorKind};
 pub use l1::L1Caputo;

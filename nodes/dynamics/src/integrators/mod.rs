@@ -1,6 +1,7 @@
 //! Time integrators: RK4 with fractional terms (seed 000) and solvers for commensurate-order
 //! systems D^γ x = f(t, x) (seed 002).
 
+pub mod fast_l1_solver;
 pub mod rk4;
 
 pub use rk4::{rk4_step, Rk4State, RK4_STAGE_THETAS};
