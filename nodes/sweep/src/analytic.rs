@@ -174,9 +174,9 @@ mod tests {
         assert!((ends[0] - lo).abs() < 1e-12 && (ends[1] - hi).abs() < 1e-12, "{ends:?} vs {lo} {hi}");
     }
 
-    /// The curve and the root finder agree: at η = 1 the stable root found by bisection lies on
-    /// the traced curve (the nearest traced amplitude at that η, interpolated linearly along
-    /// the right side, matches to the sampling error ~ (Δa)² curvature ≈ 1e-4).
+    /// The curve and the root finder agree: solving eq. 39 for η at the amplitude that
+    /// bisection found at η = 1 gives back η = 1. Both are exact to rounding (|W| ~ 1e-17 at the
+    /// root, ∂W/∂η ~ 0.1), so 1e-9 is generous.
     #[test]
     fn roots_lie_on_the_curve() {
         let p = ThirdOrderParams::default();
