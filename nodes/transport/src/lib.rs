@@ -16,6 +16,7 @@ pub mod lockstep;
 pub mod ports;
 pub mod ros2;
 mod seq_gap;
+pub mod shutdown;
 
 pub use error::TransportError;
 pub use seq_gap::SeqGapCounter;

@@ -22,6 +22,7 @@ use fracsim_msgs::Message;
 use crate::config::{TransportConfig, TransportKind};
 use crate::iox::IoxNode;
 use crate::local::LocalBus;
+use crate::ros2::Ros2Node;
 use crate::seq_gap::SeqGapCounter;
 use crate::{poll_until, Publisher, Subscriber, TransportError};
 
@@ -109,6 +110,19 @@ impl Transports<NoRos2> {
     }
 }
 
+impl Transports<Ros2Node> {
+    /// Opens the selected transports for node `fracsim_<node_name>`, creating its ROS 2 node
+    /// (domain from `[transport.ros2]` or `ROS_DOMAIN_ID`) when ros2 is selected.
+    pub fn open_node(node_name: &str, config: &TransportConfig) -> Result<Self, TransportError> {
+        let ros2 = if config.uses(TransportKind::Ros2) {
+            Some(Ros2Node::from_config(node_name, &config.ros2)?)
+        } else {
+            None
+        };
+        Transports::with_ros2(node_name, config, None, ros2)
+    }
+}
+
 impl<R: PortOpener> Transports<R> {
     /// Opens the selected transports, with `ros2` as the ROS 2 port opener.
     pub fn with_ros2(
@@ -183,6 +197,21 @@ impl<R: PortOpener> Transports<R> {
     pub fn publisher<M: Message>(&self, topic: &str) -> Result<FanoutPublisher<M>, TransportError> {
         let ports = self.each(topic, |o| o.publisher::<M>(topic))?;
         Ok(FanoutPublisher { ports })
+    }
+
+    /// A subscriber of `M` on `topic` over the fastest selected transport only (iceoryx2, else
+    /// crossbeam, else ROS 2): what nodes of one graph use between themselves, while they
+    /// publish on every selected transport for outside consumers.
+    pub fn fastest_subscriber<M: Message>(&self, topic: &str) -> Result<MergedSubscriber<M>, TransportError> {
+        let mut ports = self.each(topic, |o| o.subscriber::<M>(topic))?;
+        let rank = |k: &TransportKind| match k {
+            TransportKind::Iceoryx2 => 0,
+            TransportKind::Crossbeam => 1,
+            TransportKind::Ros2 => 2,
+        };
+        ports.sort_by_key(|(k, _)| rank(k));
+        ports.truncate(1);
+        Ok(MergedSubscriber { ports, next: 0, last_seq: None, gaps: SeqGapCounter::new(), duplicates: 0 })
     }
 
     /// A subscriber of `M` on `topic` that merges every selected transport (duplicates of one
