@@ -246,21 +246,6 @@ fn open_failed(topic: &str, what: &'static str, detail: String) -> TransportErro
     TransportError::Open { topic: topic.to_string(), what, detail }
 }
 
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn domain_ids_are_validated() {
-        assert_eq!(parse_domain_id("0").ok(), Some(0));
-        assert_eq!(parse_domain_id(" 42 ").ok(), Some(42));
-        assert_eq!(parse_domain_id("232").ok(), Some(232));
-        assert!(parse_domain_id("233").is_err());
-        assert!(parse_domain_id("-1").is_err());
-        assert!(parse_domain_id("abc").is_err());
-    }
-}
-
 impl PortOpener for Ros2Node {
     fn kind(&self) -> TransportKind {
         TransportKind::Ros2
@@ -274,5 +259,20 @@ impl PortOpener for Ros2Node {
 
     fn open_subscriber<M: Message>(&self, topic: &str) -> Result<Box<dyn Subscriber<M>>, TransportError> {
         Ok(Box::new(self.create_subscriber::<M>(topic, TopicQos::for_type::<M>(), self.queue_capacity)?))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn domain_ids_are_validated() {
+        assert_eq!(parse_domain_id("0").ok(), Some(0));
+        assert_eq!(parse_domain_id(" 42 ").ok(), Some(42));
+        assert_eq!(parse_domain_id("232").ok(), Some(232));
+        assert!(parse_domain_id("233").is_err());
+        assert!(parse_domain_id("-1").is_err());
+        assert!(parse_domain_id("abc").is_err());
     }
 }
