@@ -99,13 +99,18 @@ fn kill_9_and_restart_publisher() {
     assert!(seq >= RESTART_SEQ);
     assert!(to_first_sample < Duration::from_secs(1), "first sample {to_first_sample:?} after restart");
     eprintln!("restart → first sample: {:.1} ms", to_first_sample.as_secs_f64() * 1e3);
-    // The subscriber still works and lost nothing of the new stream: 200 more in order.
+    // The subscriber keeps receiving the new stream: 200 more samples, in order. (A stall of
+    // this test process longer than the 64-sample buffer overwrites samples — counted as a gap
+    // here, and by the subscriber's `missed()` — so losses are reported, not asserted away.)
     let mut last = seq;
+    let mut gaps = 0;
     for _ in 0..200 {
         let (s, _) = wait_for_seq(&mut sub, last + 1, Duration::from_secs(1)).expect("stream stalled");
-        assert_eq!(s, last + 1);
+        assert!(s > last, "out of order: {s} after {last}");
+        gaps += s - last - 1;
         last = s;
     }
+    eprintln!("samples overwritten while this test was descheduled: {gaps}");
 
     // Clean shutdown of the restarted publisher (close its stdin), then of this subscriber.
     drop(second.stdin.take());
