@@ -1,0 +1,68 @@
+//! A bad scenario is reported with the file, section, field and value; good ones load with
+//! their defaults and overrides.
+
+use std::path::Path;
+
+use fracsim_scenario::{ModelKind, NodeKind, Scenario};
+
+const HALF_CAR: &str = r#"
+[scenario]
+name = "half-car"
+duration_s = 10.0
+
+[sim]
+model = "half_car"
+
+[road]
+profile = "harmonic"
+speed_kmh = 60.0
+"#;
+
+fn load(text: &str, overrides: &[&str]) -> Result<Scenario, String> {
+    let overrides: Vec<String> = overrides.iter().map(|s| s.to_string()).collect();
+    Scenario::from_toml_str(text, Path::new("scenarios/test.toml"), &overrides).map_err(|e| e.to_string())
+}
+
+#[test]
+fn defaults_and_overrides() {
+    let s = load(HALF_CAR, &["road.speed_kmh=25", "sim.mode=realtime", "sim.half_car.alpha=0.7"]).unwrap();
+    assert_eq!(s.sim.model, ModelKind::HalfCar);
+    assert_eq!(s.road.speed_kmh, 25.0);
+    assert_eq!(s.sim.half_car.alpha, 0.7);
+    assert_eq!(s.sim.half_car.m, 1395.0, "untouched parameters keep seed 000's Table 1");
+    assert_eq!(s.ticks(), 10_000);
+    assert_eq!(s.step_ns(), 1_000_000);
+    assert_eq!(s.nodes(), vec![NodeKind::Sim, NodeKind::Road, NodeKind::Recorder]);
+    let vdp =
+        load("[scenario]\nname = \"vdp\"\nduration_s = 1.0\n[sim]\nmodel = \"vdp\"\nrate_hz = 200.0\n", &[])
+            .unwrap();
+    assert!((vdp.sim.vdp.h - 0.005).abs() < 1e-15, "the VdP step follows the tick");
+    assert_eq!(vdp.nodes(), vec![NodeKind::Sim, NodeKind::Recorder]);
+}
+
+#[test]
+fn errors_name_file_section_field_and_value() {
+    let unknown = load(HALF_CAR, &["sim.half_car.mass=3"]).unwrap_err();
+    assert!(unknown.contains("scenarios/test.toml") && unknown.contains("mass"), "{unknown}");
+    let invalid = load(HALF_CAR, &["sim.half_car.m1=-80"]).unwrap_err();
+    assert!(
+        invalid.contains("scenarios/test.toml") && invalid.contains("[sim.half_car] m1 = -80"),
+        "{invalid}"
+    );
+    let rate = load(HALF_CAR, &["sim.rate_hz=0"]).unwrap_err();
+    assert!(rate.contains("[sim] rate_hz = 0"), "{rate}");
+    let speed = load(HALF_CAR, &["road.speed_kmh=-5"]).unwrap_err();
+    assert!(speed.contains("[road] speed_kmh = -5"), "{speed}");
+    let mode = load(HALF_CAR, &["sim.mode=fast"]).unwrap_err();
+    assert!(mode.contains("fast") && mode.contains("realtime"), "{mode}");
+    let ctl = load(HALF_CAR, &["controller.mode=pid"]).unwrap_err();
+    assert!(ctl.contains("[controller] mode"), "{ctl}");
+    let bad_set = load(HALF_CAR, &["road.speed_kmh"]).unwrap_err();
+    assert!(bad_set.contains("--set road.speed_kmh"), "{bad_set}");
+    let out = load(HALF_CAR, &["recorder.out=\"x.txt\""]).unwrap_err();
+    assert!(out.contains("[recorder] out = x.txt"), "{out}");
+    let syntax = load("[scenario\nname=1", &[]).unwrap_err();
+    assert!(syntax.contains("scenarios/test.toml") && syntax.contains("line"), "{syntax}");
+    let missing = Scenario::load(Path::new("/nonexistent/scenario.toml"), &[]).unwrap_err().to_string();
+    assert!(missing.contains("/nonexistent/scenario.toml"), "{missing}");
+}
