@@ -82,10 +82,21 @@ impl FractionalOperator for L1Caputo {
         }
         let theta = theta.clamp(0.0, 1.0);
         let n = self.increments.len();
-        let mut sum = 0.0;
-        for (j, d) in self.increments.iter().enumerate() {
-            sum += d * self.weight(theta, n - j);
-        }
+        // Increment j ends n − j steps before t_n; the cached tables hold the weights in k order,
+        // so the sum is a plain dot product with the table reversed.
+        let table = if theta == 1.0 {
+            Some(&self.weights_full[1..=n])
+        } else if theta == 0.0 {
+            Some(&self.weights_full[..n])
+        } else if theta == 0.5 {
+            Some(&self.weights_half[..n])
+        } else {
+            None
+        };
+        let mut sum: f64 = match table {
+            Some(w) => self.increments.iter().zip(w.iter().rev()).map(|(d, w)| d * w).sum(),
+            None => self.increments.iter().enumerate().map(|(j, d)| d * self.weight(theta, n - j)).sum(),
+        };
         if theta > 0.0 {
             sum += (at.value - self.last) * theta.powf(-self.params.alpha);
         }
