@@ -120,6 +120,9 @@ pub struct SimSection {
     pub dac: DacParams,
     /// Third-order oscillator parameters (seed 003).
     pub third_order: ThirdOrderParams,
+    /// Third-order oscillator initial state [x, x', x''] (the trivial solution x = 0 never
+    /// leaves rest, so the default starts on a small oscillation x' = 0.1 = a·ω with a = 0.1).
+    pub third_order_x0: [f64; 3],
 }
 
 impl Default for SimSection {
@@ -143,6 +146,7 @@ impl Default for SimSection {
             vdp: VdpParams::default(),
             dac: DacParams::default(),
             third_order: ThirdOrderParams::default(),
+            third_order_x0: [0.0, 0.1, 0.0],
         }
     }
 }
@@ -178,7 +182,19 @@ impl SimSection {
             ModelKind::HalfCar => self.half_car.validate().map_err(param)?,
             ModelKind::QuarterCar => self.quarter_car.validate().map_err(param)?,
             ModelKind::Msd => self.msd.validate().map_err(param)?,
-            ModelKind::ThirdOrder => self.third_order.validate().map_err(param)?,
+            ModelKind::ThirdOrder => {
+                self.third_order.validate().map_err(param)?;
+                for (field, v) in ["x0", "dx0", "ddx0"].iter().zip(self.third_order_x0) {
+                    if !v.is_finite() {
+                        return Err(ScenarioError::invalid(
+                            "sim",
+                            "third_order_x0",
+                            v,
+                            format!("{field} must be finite"),
+                        ));
+                    }
+                }
+            }
             ModelKind::Vdp => {
                 self.vdp.validate().map_err(param)?;
                 self.dac.validate().map_err(|e| ScenarioError::from_param("sim.dac", e))?;

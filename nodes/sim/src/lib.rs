@@ -1,0 +1,281 @@
+//! fracsim sim node: integrates the scenario's model one tick at a time and publishes its state
+//! (every transport), `/clock` (ROS 2) and `SimStatus`; lockstep or realtime (DESIGN §3, issue 5).
+//!
+//! Tick k ↔ stamp `Time::from_tick(k, step_ns)`, seq k. State 0 is published first; step
+//! k → k+1 then uses Command k (+ Reference k for the MSD) and RoadInput k, k+1, and state k+1
+//! is published. After tick N (`scenario.ticks()`) a final status with `STATUS_FLAG_FINISHED`.
+//! The loop allocates nothing and never blocks on DDS (ROS 2 ports are fed through bounded
+//! queues by their own threads).
+#![forbid(unsafe_code)]
+#![cfg_attr(not(test), deny(clippy::unwrap_used, clippy::expect_used, clippy::panic))]
+
+pub mod inputs;
+pub mod model;
+pub mod status;
+
+use std::time::{Duration, Instant};
+
+use fracsim_dynamics::ParamError;
+use fracsim_msgs::{
+    Clock, Message, SimStatus, Time, CLOCK_TOPIC, STATUS_FLAG_COMMAND_TIMEOUT, STATUS_FLAG_DIVERGED,
+    STATUS_FLAG_FINISHED,
+};
+use fracsim_scenario::{Mode, Pace, Scenario, ScenarioError};
+use fracsim_transport::clock::{FixedRateClock, LatenessSummary, MonotonicClock, SystemClock};
+use fracsim_transport::ports::{FanoutPublisher, NoRos2, PortOpener, Transports};
+use fracsim_transport::ros2::{Ros2Node, Ros2Publisher, TopicQos};
+use fracsim_transport::shutdown::Shutdown;
+use fracsim_transport::{Publisher, TransportError};
+
+use crate::inputs::{InputPorts, InputSet, LockstepInputs, RealtimeInputs};
+use crate::model::{BuildError, SimModel};
+use crate::status::StatusAccount;
+
+/// The node's name (`fracsim-sim`, ROS 2 node `fracsim_sim`).
+pub const NODE_NAME: &str = "sim";
+/// The line printed on stdout once every port is open.
+pub const READY_LINE: &str = "fracsim-sim ready";
+/// Depth of the queue between the loop and the `/clock` DDS thread (samples).
+pub const CLOCK_QUEUE: usize = 16;
+
+/// A ROS 2 opener that can make the graph's one `/clock` publisher (the sim is its only user).
+pub trait ClockOpener {
+    /// The `/clock` publisher, or `None` when there is no ROS 2 context.
+    fn open_clock(&self) -> Result<Option<Ros2Publisher<Clock>>, TransportError>;
+}
+
+impl ClockOpener for Ros2Node {
+    fn open_clock(&self) -> Result<Option<Ros2Publisher<Clock>>, TransportError> {
+        Ok(Some(self.create_publisher::<Clock>(CLOCK_TOPIC, TopicQos::CLOCK, CLOCK_QUEUE)?))
+    }
+}
+
+impl ClockOpener for NoRos2 {
+    fn open_clock(&self) -> Result<Option<Ros2Publisher<Clock>>, TransportError> {
+        Ok(None)
+    }
+}
+
+/// Why a run failed.
+#[derive(Debug, thiserror::Error)]
+pub enum NodeError {
+    /// The scenario is invalid (exit code 2).
+    #[error(transparent)]
+    Scenario(#[from] ScenarioError),
+    /// A transport failed, or a lockstep input did not come in time (exit code 1).
+    #[error(transparent)]
+    Transport(#[from] TransportError),
+    /// The divergence guard stopped the run (exit code 1).
+    #[error("diverged at tick {tick}: {field} = {value} is non-finite or beyond sim.state_bound = {bound}")]
+    Diverged {
+        /// The first tick whose state is out of bound.
+        tick: u64,
+        /// The state component.
+        field: &'static str,
+        /// Its value.
+        value: f64,
+        /// `sim.state_bound`.
+        bound: f64,
+    },
+    /// An input sample was unusable (exit code 1).
+    #[error("tick {tick}: bad input {}.{} = {}: {}", .source.owner, .source.field, .source.value, .source.reason)]
+    Input {
+        /// The tick it was for.
+        tick: u64,
+        /// What is wrong.
+        source: ParamError,
+    },
+}
+
+impl NodeError {
+    /// Process exit code: 2 for a bad scenario, 1 for runtime failures.
+    pub fn exit_code(&self) -> u8 {
+        match self {
+            Self::Scenario(_) => 2,
+            _ => 1,
+        }
+    }
+}
+
+impl From<BuildError> for NodeError {
+    fn from(e: BuildError) -> Self {
+        match e {
+            BuildError::Scenario(e) => Self::Scenario(e),
+            BuildError::Transport(e) => Self::Transport(e),
+        }
+    }
+}
+
+/// What a run did.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Summary {
+    /// Steps taken (the last state published is this tick).
+    pub ticks: u64,
+    /// Simulated time reached (s).
+    pub sim_time_s: f64,
+    /// Wall time of the loop (s).
+    pub wall_s: f64,
+    /// Real-time factor, sim_time_s / wall_s.
+    pub rtf: f64,
+    /// The run reached `scenario.ticks()` (false when stopped by a signal).
+    pub finished: bool,
+    /// Lateness of the paced ticks (zeros at pace max).
+    pub lateness: LatenessSummary,
+    /// Mean model step cost (µs).
+    pub step_cost_mean_us: f64,
+    /// Largest model step cost (µs).
+    pub step_cost_max_us: f64,
+    /// Realtime ticks that used an input older than the tick.
+    pub stale_inputs: u64,
+    /// Realtime ticks run with the safe force 0 after the command timeout.
+    pub command_timeout_ticks: u64,
+    /// Samples dropped by our publishers.
+    pub dropped: u64,
+}
+
+/// The loop's publishers: state (+ DAC), status and `/clock`.
+struct Outputs {
+    model: SimModel,
+    status: FanoutPublisher<SimStatus>,
+    clock: Option<Ros2Publisher<Clock>>,
+    step_ns: u64,
+}
+
+impl Outputs {
+    fn publish_state(&mut self, k: u64) -> Result<(), TransportError> {
+        let stamp = Time::from_tick(k, self.step_ns);
+        self.model.publish(k, stamp)?;
+        if let Some(clock) = &self.clock {
+            clock.offer(&Clock { clock: stamp })?;
+        }
+        Ok(())
+    }
+
+    fn dropped(&self) -> u64 {
+        self.model.dropped() + self.status.dropped() + self.clock.as_ref().map_or(0, Ros2Publisher::lost)
+    }
+
+    fn publish_status(
+        &mut self,
+        account: &mut StatusAccount,
+        k: u64,
+        lateness: &LatenessSummary,
+        mut flags: u32,
+    ) -> Result<(), TransportError> {
+        if account.command_timeout() {
+            flags |= STATUS_FLAG_COMMAND_TIMEOUT;
+        }
+        let dropped = self.dropped();
+        let msg = account.status(k, Time::from_tick(k, self.step_ns), lateness, dropped, flags);
+        self.status.publish(&msg)
+    }
+}
+
+enum ModeInputs {
+    Lockstep(LockstepInputs),
+    Realtime(RealtimeInputs),
+}
+
+/// Runs the sim node until tick N, a signal (`shutdown`), divergence or a failure. `on_ready`
+/// is called once every port is open, just before state 0 is published (the binary prints
+/// [`READY_LINE`]).
+pub fn run<R: PortOpener + ClockOpener>(
+    scenario: &Scenario,
+    transports: &Transports<R>,
+    shutdown: &Shutdown,
+    on_ready: impl FnOnce(),
+) -> Result<Summary, NodeError> {
+    let sim = &scenario.sim;
+    let (n, h) = (scenario.ticks(), scenario.step_s());
+    let model = SimModel::build(scenario, transports)?;
+    let status = transports.publisher::<SimStatus>(SimStatus::TOPIC)?;
+    let clock = match transports.ros2() {
+        Some(ros2) if transports.config().uses(fracsim_transport::config::TransportKind::Ros2) => {
+            ros2.open_clock()?
+        }
+        _ => None,
+    };
+    let mut out = Outputs { model, status, clock, step_ns: scenario.step_ns() };
+    let ports = InputPorts::open(InputSet::of(scenario), transports)?;
+    let mut inputs = match sim.mode {
+        Mode::Lockstep => {
+            ModeInputs::Lockstep(LockstepInputs::new(ports, Duration::from_millis(sim.input_timeout_ms)))
+        }
+        Mode::Realtime => {
+            ModeInputs::Realtime(RealtimeInputs::new(ports, Duration::from_millis(sim.command_timeout_ms)))
+        }
+    };
+    let status_every = ((sim.rate_hz / sim.status_rate_hz).round() as u64).max(1);
+    let paced = sim.mode == Mode::Realtime || sim.pace == Pace::Wall;
+    on_ready();
+
+    let mut pacer = if paced {
+        let margin = Duration::from_micros(sim.spin_margin_us);
+        Some(FixedRateClock::with_rate(SystemClock::new(), sim.rate_hz, margin, sim.overrun_policy)?)
+    } else {
+        None
+    };
+    let lateness = |p: &Option<FixedRateClock<SystemClock>>| p.as_ref().map(|c| c.stats().summary());
+    let mut account = StatusAccount::new(h);
+    if let Some(c) = &mut pacer {
+        c.wait();
+    }
+    out.publish_state(0)?;
+    let mut k = 0;
+    while k < n && !shutdown.requested() {
+        let step_inputs = match &mut inputs {
+            ModeInputs::Lockstep(li) => {
+                let i = li.wait(k, shutdown)?;
+                if let Some(c) = &mut pacer {
+                    c.wait();
+                }
+                match i {
+                    Some(i) => i,
+                    None => break,
+                }
+            }
+            ModeInputs::Realtime(ri) => {
+                let now = match &mut pacer {
+                    Some(c) => {
+                        c.wait();
+                        c.clock().now()
+                    }
+                    None => Duration::ZERO,
+                };
+                let tick = ri.poll(k, now)?;
+                account.record_inputs(tick.stale, tick.command_timeout);
+                tick.inputs
+            }
+        };
+        let t0 = Instant::now();
+        out.model.step(&step_inputs).map_err(|source| NodeError::Input { tick: k, source })?;
+        account.record_step(t0.elapsed());
+        k += 1;
+        out.publish_state(k)?;
+        if let Some((field, value)) = out.model.out_of_bound(sim.state_bound) {
+            let late = lateness(&pacer).unwrap_or_default();
+            out.publish_status(&mut account, k, &late, STATUS_FLAG_DIVERGED)?;
+            return Err(NodeError::Diverged { tick: k, field, value, bound: sim.state_bound });
+        }
+        if k % status_every == 0 {
+            let late = lateness(&pacer).unwrap_or_default();
+            out.publish_status(&mut account, k, &late, 0)?;
+        }
+    }
+    let finished = k == n;
+    let late = lateness(&pacer).unwrap_or_default();
+    out.publish_status(&mut account, k, &late, if finished { STATUS_FLAG_FINISHED } else { 0 })?;
+    Ok(Summary {
+        ticks: k,
+        sim_time_s: k as f64 * h,
+        wall_s: account.wall_s(),
+        rtf: account.rtf(),
+        finished,
+        lateness: late,
+        step_cost_mean_us: account.mean_cost_us(),
+        step_cost_max_us: account.max_cost_us(),
+        stale_inputs: account.stale_inputs(),
+        command_timeout_ticks: account.timeout_ticks(),
+        dropped: out.dropped(),
+    })
+}

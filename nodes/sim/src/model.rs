@@ -1,0 +1,226 @@
+//! The five models behind one enum: built from the scenario, stepped with one tick's inputs,
+//! checked by the divergence guard, and published as their state message.
+
+use fracsim_dynamics::fractional::{build_operator, OperatorParams};
+use fracsim_dynamics::models::dac::Dac;
+use fracsim_dynamics::models::vdp::Vdp;
+use fracsim_dynamics::models::{HalfCar, Msd, QuarterCar, RoadPoint, ThirdOrder};
+use fracsim_dynamics::ParamError;
+use fracsim_msgs::{
+    DacOutput, HalfCarState, Message, MsdState, QuarterCarState, RoadInput, ThirdOrderState, Time, VdpState,
+};
+use fracsim_scenario::{ModelKind, Scenario, ScenarioError};
+use fracsim_transport::ports::{FanoutPublisher, PortOpener, Transports};
+use fracsim_transport::{Publisher, TransportError};
+
+/// Everything one step k → k+1 needs from the other nodes.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct StepInputs {
+    /// Road [front, rear] at t_k.
+    pub road_start: [RoadPoint; 2],
+    /// Road [front, rear] at t_{k+1}.
+    pub road_end: [RoadPoint; 2],
+    /// Actuator forces [u1, u2] held over the tick (N).
+    pub forces: [f64; 2],
+    /// Reference r of the tick (m), shown in the MSD state.
+    pub reference: f64,
+}
+
+/// Road points [front, rear] of a road sample.
+pub fn road_points(sample: &RoadInput) -> [RoadPoint; 2] {
+    [RoadPoint { u: sample.u1, du: sample.du1 }, RoadPoint { u: sample.u2, du: sample.du2 }]
+}
+
+/// A model with the publisher(s) of its state topic.
+pub enum SimModel {
+    /// Half-car (seed 000).
+    HalfCar(HalfCar, FanoutPublisher<HalfCarState>),
+    /// Quarter-car.
+    QuarterCar(QuarterCar, FanoutPublisher<QuarterCarState>),
+    /// Mass–spring–damper (seed 001); the last reference is kept for the state message.
+    Msd(Msd, FanoutPublisher<MsdState>, f64),
+    /// Fractional Van der Pol (seed 002) with its DAC output.
+    Vdp(Vdp, FanoutPublisher<VdpState>, Dac, FanoutPublisher<DacOutput>),
+    /// Third-order parametric oscillator (seed 003).
+    ThirdOrder(ThirdOrder, FanoutPublisher<ThirdOrderState>),
+}
+
+/// Why the model could not be built (a configuration problem: exit code 2).
+#[derive(Debug, thiserror::Error)]
+pub enum BuildError {
+    /// A parameter was rejected.
+    #[error(transparent)]
+    Scenario(#[from] ScenarioError),
+    /// The state publisher could not be opened.
+    #[error(transparent)]
+    Transport(#[from] TransportError),
+}
+
+fn param(model: ModelKind) -> impl Fn(ParamError) -> ScenarioError {
+    move |e| ScenarioError::from_param(&format!("sim.{}", model.name()), e)
+}
+
+impl SimModel {
+    /// Builds the scenario's model (operator from `sim.operator` / `sim.soe`) and opens its
+    /// state publisher(s) on every configured transport.
+    pub fn build<R: PortOpener>(scenario: &Scenario, transports: &Transports<R>) -> Result<Self, BuildError> {
+        let sim = &scenario.sim;
+        let h = scenario.step_s();
+        let (kind, soe) = (sim.operator, sim.soe);
+        let op = move |p: OperatorParams| build_operator(kind, p, &soe);
+        let e = param(sim.model);
+        Ok(match sim.model {
+            ModelKind::HalfCar => Self::HalfCar(
+                HalfCar::new(sim.half_car, h, op).map_err(e)?,
+                transports.publisher(HalfCarState::TOPIC)?,
+            ),
+            ModelKind::QuarterCar => Self::QuarterCar(
+                QuarterCar::new(sim.quarter_car, h, op).map_err(e)?,
+                transports.publisher(QuarterCarState::TOPIC)?,
+            ),
+            ModelKind::Msd => {
+                Self::Msd(Msd::new(sim.msd, h).map_err(e)?, transports.publisher(MsdState::TOPIC)?, 0.0)
+            }
+            ModelKind::Vdp => Self::Vdp(
+                Vdp::with_soe(sim.vdp, &sim.soe).map_err(e)?,
+                transports.publisher(VdpState::TOPIC)?,
+                Dac::new(sim.dac).map_err(param_dac)?,
+                transports.publisher(DacOutput::TOPIC)?,
+            ),
+            ModelKind::ThirdOrder => Self::ThirdOrder(
+                ThirdOrder::new(sim.third_order, h, sim.third_order_x0, op).map_err(e)?,
+                transports.publisher(ThirdOrderState::TOPIC)?,
+            ),
+        })
+    }
+
+    /// The topic of the state message.
+    pub fn state_topic(&self) -> &'static str {
+        match self {
+            Self::HalfCar(..) => HalfCarState::TOPIC,
+            Self::QuarterCar(..) => QuarterCarState::TOPIC,
+            Self::Msd(..) => MsdState::TOPIC,
+            Self::Vdp(..) => VdpState::TOPIC,
+            Self::ThirdOrder(..) => ThirdOrderState::TOPIC,
+        }
+    }
+
+    /// Steps k → k+1. A non-finite command is an error naming the field.
+    pub fn step(&mut self, inputs: &StepInputs) -> Result<(), ParamError> {
+        for (field, v) in [("u1", inputs.forces[0]), ("u2", inputs.forces[1])] {
+            if !v.is_finite() {
+                return Err(ParamError::new("command", field, v, "must be finite"));
+            }
+        }
+        match self {
+            Self::HalfCar(m, _) => m.step(inputs.road_start, inputs.road_end, inputs.forces),
+            Self::QuarterCar(m, _) => m.step(inputs.road_start[0], inputs.road_end[0], inputs.forces[0]),
+            Self::Msd(m, _, r) => {
+                m.step(inputs.forces[0])?;
+                *r = inputs.reference;
+            }
+            Self::Vdp(m, ..) => m.step(),
+            Self::ThirdOrder(m, _) => m.step(),
+        }
+        Ok(())
+    }
+
+    /// Divergence guard: the first state component that is non-finite or beyond `bound` in
+    /// magnitude, as (field name, value).
+    pub fn out_of_bound(&self, bound: f64) -> Option<(&'static str, f64)> {
+        let check = |names: &[&'static str], values: &[f64]| {
+            names
+                .iter()
+                .zip(values)
+                .find(|(_, v)| !(v.is_finite() && v.abs() <= bound))
+                .map(|(n, v)| (*n, *v))
+        };
+        match self {
+            Self::HalfCar(m, _) => {
+                check(&["y_c", "phi", "y1", "y2", "dy_c", "dphi", "dy1", "dy2"], &m.state())
+            }
+            Self::QuarterCar(m, _) => check(&["z_s", "z_u", "dz_s", "dz_u"], &m.state()),
+            Self::Msd(m, ..) => check(&["y", "dy"], &m.state()),
+            Self::Vdp(m, ..) => check(&["x", "y"], &m.state()),
+            Self::ThirdOrder(m, _) => check(&["x", "dx", "ddx"], &m.state()),
+        }
+    }
+
+    /// Publishes the state of tick `seq` (and the DAC output of the VdP).
+    pub fn publish(&mut self, seq: u64, stamp: Time) -> Result<(), TransportError> {
+        match self {
+            Self::HalfCar(m, p) => {
+                let [y_c, phi, y1, y2, dy_c, dphi, dy1, dy2] = m.state();
+                let [front, rear] = m.road();
+                let [f1, f2] = m.forces();
+                p.publish(&HalfCarState {
+                    stamp,
+                    seq,
+                    y_c,
+                    phi,
+                    y1,
+                    y2,
+                    dy_c,
+                    dphi,
+                    dy1,
+                    dy2,
+                    ddy_c: m.body_accel(),
+                    u1: front.u,
+                    u2: rear.u,
+                    f1,
+                    f2,
+                })
+            }
+            Self::QuarterCar(m, p) => {
+                let [z_s, z_u, dz_s, dz_u] = m.state();
+                p.publish(&QuarterCarState {
+                    stamp,
+                    seq,
+                    z_s,
+                    z_u,
+                    dz_s,
+                    dz_u,
+                    ddz_s: m.sprung_accel(),
+                    u: m.road().u,
+                    f: m.force(),
+                })
+            }
+            Self::Msd(m, p, r) => {
+                p.publish(&MsdState { stamp, seq, y: m.y(), dy: m.dy(), u: m.input(), r: *r })
+            }
+            Self::Vdp(m, p, dac, dac_pub) => {
+                let [x, y] = m.state();
+                p.publish(&VdpState { stamp, seq, x, y })?;
+                let frame = dac.convert(x, y);
+                dac_pub.publish(&DacOutput {
+                    stamp,
+                    seq,
+                    code_x: frame.code_x,
+                    code_y: frame.code_y,
+                    volts_x: frame.volts_x,
+                    volts_y: frame.volts_y,
+                    clipped: dac.clipped_samples(),
+                })
+            }
+            Self::ThirdOrder(m, p) => {
+                let [x, dx, ddx] = m.state();
+                p.publish(&ThirdOrderState { stamp, seq, x, dx, ddx })
+            }
+        }
+    }
+
+    /// Samples dropped by the state (and DAC) publishers.
+    pub fn dropped(&self) -> u64 {
+        match self {
+            Self::HalfCar(_, p) => p.dropped(),
+            Self::QuarterCar(_, p) => p.dropped(),
+            Self::Msd(_, p, _) => p.dropped(),
+            Self::Vdp(_, p, _, d) => p.dropped() + d.dropped(),
+            Self::ThirdOrder(_, p) => p.dropped(),
+        }
+    }
+}
+
+fn param_dac(e: ParamError) -> ScenarioError {
+    ScenarioError::from_param("sim.dac", e)
+}

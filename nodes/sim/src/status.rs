@@ -1,0 +1,138 @@
+//! Status accounting of the tick loop: step cost, real-time factor, stale inputs, command
+//! timeouts, and the `SimStatus` message built from them and the clock's lateness statistics.
+
+use std::time::{Duration, Instant};
+
+use fracsim_msgs::{SimStatus, Time};
+use fracsim_transport::clock::LatenessSummary;
+
+/// Counters of one run; recording never allocates.
+#[derive(Debug, Clone)]
+pub struct StatusAccount {
+    started: Instant,
+    step_s: f64,
+    window_cost_ns: u64,
+    window_steps: u64,
+    total_cost_ns: u64,
+    max_cost_ns: u64,
+    steps: u64,
+    stale_inputs: u64,
+    timeout_ticks: u64,
+    command_timeout: bool,
+}
+
+impl StatusAccount {
+    /// Starts the wall clock of the run; `step_s` is the tick h (s).
+    pub fn new(step_s: f64) -> Self {
+        Self {
+            started: Instant::now(),
+            step_s,
+            window_cost_ns: 0,
+            window_steps: 0,
+            total_cost_ns: 0,
+            max_cost_ns: 0,
+            steps: 0,
+            stale_inputs: 0,
+            timeout_ticks: 0,
+            command_timeout: false,
+        }
+    }
+
+    /// Records one model step that took `cost`.
+    pub fn record_step(&mut self, cost: Duration) {
+        let ns = u64::try_from(cost.as_nanos()).unwrap_or(u64::MAX);
+        self.window_cost_ns = self.window_cost_ns.saturating_add(ns);
+        self.total_cost_ns = self.total_cost_ns.saturating_add(ns);
+        self.max_cost_ns = self.max_cost_ns.max(ns);
+        self.window_steps += 1;
+        self.steps += 1;
+    }
+
+    /// Records a tick's input state (realtime): stale inputs and the command timeout.
+    pub fn record_inputs(&mut self, stale: bool, command_timeout: bool) {
+        self.stale_inputs += u64::from(stale);
+        self.timeout_ticks += u64::from(command_timeout);
+        self.command_timeout = command_timeout;
+    }
+
+    /// Steps recorded.
+    pub fn steps(&self) -> u64 {
+        self.steps
+    }
+
+    /// Ticks that used an input older than the tick.
+    pub fn stale_inputs(&self) -> u64 {
+        self.stale_inputs
+    }
+
+    /// Ticks run with the safe force because no command came in time.
+    pub fn timeout_ticks(&self) -> u64 {
+        self.timeout_ticks
+    }
+
+    /// Whether the last tick was in command timeout.
+    pub fn command_timeout(&self) -> bool {
+        self.command_timeout
+    }
+
+    /// Wall time since the start (s).
+    pub fn wall_s(&self) -> f64 {
+        self.started.elapsed().as_secs_f64()
+    }
+
+    /// Simulated time over wall time so far.
+    pub fn rtf(&self) -> f64 {
+        let wall = self.wall_s();
+        if wall > 0.0 {
+            self.steps as f64 * self.step_s / wall
+        } else {
+            0.0
+        }
+    }
+
+    /// Mean step cost over the whole run (µs).
+    pub fn mean_cost_us(&self) -> f64 {
+        if self.steps == 0 {
+            0.0
+        } else {
+            self.total_cost_ns as f64 * 1e-3 / self.steps as f64
+        }
+    }
+
+    /// Largest step cost (µs).
+    pub fn max_cost_us(&self) -> f64 {
+        self.max_cost_ns as f64 * 1e-3
+    }
+
+    /// The status of tick `seq` (mean step cost over the window since the last call, which
+    /// this call closes), with `flags` and the clock's lateness so far.
+    pub fn status(
+        &mut self,
+        seq: u64,
+        stamp: Time,
+        lateness: &LatenessSummary,
+        dropped: u64,
+        flags: u32,
+    ) -> SimStatus {
+        let step_cost_us = if self.window_steps == 0 {
+            0.0
+        } else {
+            self.window_cost_ns as f64 * 1e-3 / self.window_steps as f64
+        };
+        self.window_cost_ns = 0;
+        self.window_steps = 0;
+        SimStatus {
+            stamp,
+            seq,
+            overruns: lateness.overruns,
+            lateness_p50_us: lateness.p50_us,
+            lateness_p99_us: lateness.p99_us,
+            lateness_max_us: lateness.max_us,
+            step_cost_us,
+            rtf: self.rtf(),
+            stale_inputs: self.stale_inputs,
+            dropped,
+            flags,
+        }
+    }
+}
