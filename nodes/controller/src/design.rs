@@ -1,0 +1,260 @@
+//! Gain design at start-up, from the scenario's model and `[controller]` section.
+//!
+//! - `passive`: u = 0. `open_loop`: u₁ = r (MSD).
+//! - `pid` (MSD): [`Pid`] with `controller.pid`, e = r − y, dt = h.
+//! - `state_feedback`: u = −K x + N̄ r on the plant's (viscous, integer-order) state space:
+//!   - MSD (single input): Ackermann at `controller.poles` (+ `poles_im`), default [−10, −10];
+//!     N̄ from [`reference_scaling`] (seed 001: K = [99, 18], N̄ = 100).
+//!   - quarter-car (actuator force f) and half-car (f₁, f₂): continuous LQR with
+//!     Q = diag(`lqr_q`), R = diag(`lqr_r`). Empty weights take **Bryson's rule**,
+//!     Q_ii = 1/x_i,max², R_jj = 1/u_j,max², with the maxima in the `BRYSON_*` constants
+//!     (displacements 5 cm — the harmonic road's amplitude —, rates 0.5 m/s, pitch 0.02 rad and
+//!     0.2 rad/s — seed 000's pitch amplitudes —, actuator force 1 kN). The vehicles are
+//!     regulated about zero: their N̄ is 0 (the reference belongs to the MSD).
+//!   - `design = "ackermann"` forces pole placement (single-input plants only), `"lqr"` forces
+//!     LQR; `"auto"` uses Ackermann for the MSD or when `poles` are given, LQR otherwise.
+//!
+//! Every design error is a configuration error naming `[controller]` and the field.
+
+use fracsim_dynamics::control::{
+    ackermann, eigenvalues, lqr, reference_scaling, ControlError, Pid, StateSpace,
+};
+use fracsim_scenario::{ControllerMode, GainDesign, ModelKind, Scenario, ScenarioError};
+use nalgebra::{Complex, DMatrix};
+
+use crate::NodeError;
+
+/// Default closed-loop poles of the MSD (seed 001).
+pub const DEFAULT_MSD_POLES: [f64; 2] = [-10.0, -10.0];
+/// Bryson's rule: largest acceptable vehicle displacement (m).
+pub const BRYSON_DISPLACEMENT_M: f64 = 0.05;
+/// Bryson's rule: largest acceptable vehicle vertical rate (m/s).
+pub const BRYSON_RATE_M_S: f64 = 0.5;
+/// Bryson's rule: largest acceptable body pitch (rad).
+pub const BRYSON_PITCH_RAD: f64 = 0.02;
+/// Bryson's rule: largest acceptable pitch rate (rad/s).
+pub const BRYSON_PITCH_RATE_RAD_S: f64 = 0.2;
+/// Bryson's rule: largest acceptable actuator force of a vehicle (N).
+pub const BRYSON_FORCE_N: f64 = 1000.0;
+/// Bryson's rule for an LQR on the MSD: position (m), rate (m/s) and force (N) maxima.
+pub const BRYSON_MSD: [f64; 3] = [1.0, 1.0, 100.0];
+
+/// Designed state-feedback gains.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Gains {
+    /// K (m×n) of u = −K x + N̄ r.
+    pub k: DMatrix<f64>,
+    /// N̄ (m entries, one per input).
+    pub n_bar: Vec<f64>,
+    /// Eigenvalues of A − B K.
+    pub closed_loop_poles: Vec<Complex<f64>>,
+    /// `ackermann` or `lqr`.
+    pub method: &'static str,
+}
+
+/// The feedback law the node runs.
+#[derive(Debug, Clone)]
+pub enum ControlLaw {
+    /// u = 0.
+    Passive,
+    /// u₁ = r.
+    OpenLoop,
+    /// u = −K x + N̄ r.
+    StateFeedback(Gains),
+    /// PID on e = r − y.
+    Pid {
+        /// The controller.
+        pid: Pid,
+        /// Its time step h (s).
+        dt_s: f64,
+    },
+}
+
+impl ControlLaw {
+    /// The state-feedback gains, if that is the law.
+    pub fn gains(&self) -> Option<&Gains> {
+        match self {
+            Self::StateFeedback(g) => Some(g),
+            _ => None,
+        }
+    }
+
+    /// The command [u₁, u₂] for state `x` (output y = x₀) and reference `r`.
+    /// State feedback computes u_i = N̄_i·r − Σ_j K_ij·x_j, summing j in order.
+    pub fn command(&mut self, x: &[f64], r: f64) -> Result<[f64; 2], ControlError> {
+        match self {
+            Self::Passive => Ok([0.0, 0.0]),
+            Self::OpenLoop => Ok([r, 0.0]),
+            Self::Pid { pid, dt_s } => Ok([pid.update(r, x.first().copied().unwrap_or(0.0), *dt_s)?, 0.0]),
+            Self::StateFeedback(g) => {
+                let mut u = [0.0; 2];
+                for (i, ui) in u.iter_mut().enumerate().take(g.k.nrows()) {
+                    let mut v = g.n_bar[i] * r;
+                    for (j, xj) in x.iter().enumerate().take(g.k.ncols()) {
+                        v -= g.k[(i, j)] * xj;
+                    }
+                    *ui = v;
+                }
+                Ok(u)
+            }
+        }
+    }
+}
+
+fn bad(field: &str, value: impl std::fmt::Display, reason: impl std::fmt::Display) -> NodeError {
+    NodeError::Config(ScenarioError::invalid("controller", field, value, reason))
+}
+
+/// The plant the state feedback is designed on.
+pub fn plant(scenario: &Scenario) -> Result<StateSpace, NodeError> {
+    let model = scenario.sim.model;
+    let sys = match model {
+        ModelKind::Msd => {
+            scenario.sim.msd.state_space().map_err(|e| ScenarioError::from_param("sim.msd", e))?
+        }
+        ModelKind::QuarterCar => {
+            let ss = scenario.sim.quarter_car.viscous_state_space();
+            StateSpace {
+                a: DMatrix::from_iterator(4, 4, ss.a.iter().copied()),
+                b: DMatrix::from_iterator(4, 1, ss.b_force.iter().copied()),
+                c: DMatrix::from_row_slice(1, 4, &[1.0, 0.0, 0.0, 0.0]),
+                d: DMatrix::zeros(1, 1),
+            }
+        }
+        ModelKind::HalfCar => {
+            let ss = scenario.sim.half_car.viscous_state_space();
+            let mut c = DMatrix::zeros(2, 8);
+            c[(0, 0)] = 1.0;
+            c[(1, 1)] = 1.0;
+            StateSpace {
+                a: DMatrix::from_iterator(8, 8, ss.a.iter().copied()),
+                b: DMatrix::from_iterator(8, 2, ss.b_force.iter().copied()),
+                c,
+                d: DMatrix::zeros(2, 2),
+            }
+        }
+        ModelKind::Vdp | ModelKind::ThirdOrder => {
+            return Err(bad(
+                "mode",
+                "state_feedback",
+                format!("model {} has no actuator input", model.name()),
+            ))
+        }
+    };
+    Ok(sys)
+}
+
+/// Bryson's-rule maxima (states, inputs) of a model.
+fn bryson_maxima(model: ModelKind) -> (Vec<f64>, Vec<f64>) {
+    let (d, v, p, w, f) =
+        (BRYSON_DISPLACEMENT_M, BRYSON_RATE_M_S, BRYSON_PITCH_RAD, BRYSON_PITCH_RATE_RAD_S, BRYSON_FORCE_N);
+    match model {
+        ModelKind::QuarterCar => (vec![d, d, v, v], vec![f]),
+        ModelKind::HalfCar => (vec![d, p, d, d, v, w, v, v], vec![f, f]),
+        _ => (vec![BRYSON_MSD[0], BRYSON_MSD[1]], vec![BRYSON_MSD[2]]),
+    }
+}
+
+/// Diagonal weight matrix from `given` (checked against `len`) or Bryson's rule on `maxima`.
+fn weights(field: &str, given: &[f64], maxima: &[f64]) -> Result<DMatrix<f64>, NodeError> {
+    if given.is_empty() {
+        let diag: Vec<f64> = maxima.iter().map(|m| 1.0 / (m * m)).collect();
+        return Ok(DMatrix::from_diagonal(&nalgebra::DVector::from_vec(diag)));
+    }
+    if given.len() != maxima.len() {
+        return Err(bad(
+            field,
+            format!("{given:?}"),
+            format!(
+                "needs {} weights (one per {}), or none for Bryson's rule",
+                maxima.len(),
+                if field == "lqr_q" { "state" } else { "input" }
+            ),
+        ));
+    }
+    Ok(DMatrix::from_diagonal(&nalgebra::DVector::from_column_slice(given)))
+}
+
+/// Designs the law of the scenario's `[controller]` section for its model.
+pub fn design(scenario: &Scenario) -> Result<ControlLaw, NodeError> {
+    let c = &scenario.controller;
+    let model = scenario.sim.model;
+    match c.mode {
+        ControllerMode::None => Err(bad("mode", "none", "the controller node is not part of this scenario")),
+        ControllerMode::Passive => Ok(ControlLaw::Passive),
+        ControllerMode::OpenLoop => Ok(ControlLaw::OpenLoop),
+        ControllerMode::Pid => {
+            let pid = Pid::new(c.pid).map_err(|e| ScenarioError::from_param("controller.pid", e))?;
+            Ok(ControlLaw::Pid { pid, dt_s: scenario.step_s() })
+        }
+        ControllerMode::StateFeedback => {
+            let sys = plant(scenario)?;
+            let (n, m) = (sys.states(), sys.inputs());
+            let use_ackermann = match c.design {
+                GainDesign::Ackermann => true,
+                GainDesign::Lqr => false,
+                GainDesign::Auto => m == 1 && (model == ModelKind::Msd || !c.poles.is_empty()),
+            };
+            let (k, method) = if use_ackermann {
+                (place_poles(scenario, &sys, n, m)?, "ackermann")
+            } else {
+                let (xmax, umax) = bryson_maxima(model);
+                let q = weights("lqr_q", &c.lqr_q, &xmax)?;
+                let r = weights("lqr_r", &c.lqr_r, &umax)?;
+                let sol = lqr(&sys.a, &sys.b, &q, &r)
+                    .map_err(|e| bad("lqr_q", format!("{:?}", c.lqr_q), format!("LQR design failed: {e}")))?;
+                (sol.k, "lqr")
+            };
+            let n_bar = if model == ModelKind::Msd {
+                let rs = reference_scaling(&sys, &k)
+                    .map_err(|e| bad("mode", "state_feedback", format!("reference scaling failed: {e}")))?;
+                rs.n_bar.iter().copied().collect()
+            } else {
+                vec![0.0; m]
+            };
+            let acl = sys.closed_loop(&k).map_err(|e| bad("design", format!("{:?}", c.design), e))?;
+            let closed_loop_poles =
+                eigenvalues("A - B K", &acl).map_err(|e| bad("design", format!("{:?}", c.design), e))?;
+            Ok(ControlLaw::StateFeedback(Gains { k, n_bar, closed_loop_poles, method }))
+        }
+    }
+}
+
+/// Ackermann's K at the configured poles (default [−10, −10] for the MSD).
+fn place_poles(scenario: &Scenario, sys: &StateSpace, n: usize, m: usize) -> Result<DMatrix<f64>, NodeError> {
+    let c = &scenario.controller;
+    if m != 1 {
+        return Err(bad(
+            "design",
+            "ackermann",
+            format!("pole placement needs a single input; {} has {m}, use lqr", scenario.sim.model.name()),
+        ));
+    }
+    let re: Vec<f64> = if c.poles.is_empty() && scenario.sim.model == ModelKind::Msd {
+        DEFAULT_MSD_POLES.to_vec()
+    } else {
+        c.poles.clone()
+    };
+    if re.len() != n {
+        return Err(bad(
+            "poles",
+            format!("{re:?}"),
+            format!("{} needs {n} poles (one per state)", scenario.sim.model.name()),
+        ));
+    }
+    if let Some(p) = re.iter().find(|p| **p >= 0.0) {
+        return Err(bad("poles", p, "closed-loop poles must have a negative real part"));
+    }
+    let poles: Vec<Complex<f64>> = re
+        .iter()
+        .enumerate()
+        .map(|(i, &r)| Complex::new(r, c.poles_im.get(i).copied().unwrap_or(0.0)))
+        .collect();
+    ackermann(&sys.a, &sys.b, &poles).map_err(|e| {
+        bad(
+            if matches!(e, ControlError::PolesNotConjugateClosed { .. }) { "poles_im" } else { "poles" },
+            format!("{re:?}"),
+            e,
+        )
+    })
+}

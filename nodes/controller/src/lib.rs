@@ -1,0 +1,226 @@
+//! The controller node (issue 5): designs its gains at start-up from the scenario's model
+//! ([`design::design`]), logs K and N̄, then for every model state k it receives publishes
+//! `Reference k` (r(t_k) from [`reference::ReferenceGenerator`]) and `Command k` (the feedback law
+//! on state k), both stamped with the state's stamp and seq.
+//!
+//! It stops on SIGINT/SIGTERM ([`Shutdown`]), on a [`SimStatus`] with [`STATUS_FLAG_FINISHED`] or
+//! [`STATUS_FLAG_DIVERGED`], or — if no final status comes — `sim.input_timeout_ms` after it
+//! answered the last state N.
+#![forbid(unsafe_code)]
+#![cfg_attr(not(test), deny(clippy::unwrap_used, clippy::expect_used, clippy::panic))]
+
+pub mod design;
+pub mod plant;
+pub mod reference;
+
+pub use design::{design, ControlLaw, Gains};
+pub use plant::PlantState;
+pub use reference::ReferenceGenerator;
+
+use std::time::{Duration, Instant};
+
+use fracsim_dynamics::control::ControlError;
+use fracsim_msgs::{
+    Command, HalfCarState, Message, MsdState, QuarterCarState, Reference, SimStatus, STATUS_FLAG_DIVERGED,
+    STATUS_FLAG_FINISHED,
+};
+use fracsim_scenario::{ControllerMode, ModelKind, Scenario, ScenarioError};
+use fracsim_transport::ports::{PortOpener, Transports};
+use fracsim_transport::shutdown::Shutdown;
+use fracsim_transport::{Publisher, Subscriber, TransportError};
+
+/// Longest the loop blocks waiting for a state before it re-checks status and signals.
+pub const POLL_MS: u64 = 5;
+
+/// Why the node stopped.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum StopReason {
+    /// A SimStatus with the FINISHED flag arrived.
+    Finished,
+    /// A SimStatus with the DIVERGED flag arrived.
+    Diverged,
+    /// SIGINT/SIGTERM (or [`Shutdown::request`]).
+    Signal,
+    /// The last state was answered and no final status came within `sim.input_timeout_ms`.
+    Completed,
+}
+
+/// What the controller node did, with the gains it designed.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ControllerSummary {
+    /// The configured mode.
+    pub mode: ControllerMode,
+    /// State-feedback K, row by row (empty for the other laws).
+    pub k: Vec<Vec<f64>>,
+    /// State-feedback N̄, one per input (empty for the other laws).
+    pub n_bar: Vec<f64>,
+    /// Closed-loop poles (re, im) of the state-feedback design (empty for the other laws).
+    pub closed_loop_poles: Vec<(f64, f64)>,
+    /// Commands published.
+    pub commands: u64,
+    /// Seq of the last state answered.
+    pub last_seq: Option<u64>,
+    /// States ignored because their seq was not newer than the last one answered.
+    pub stale_states: u64,
+    /// Why the node stopped.
+    pub stop: StopReason,
+}
+
+/// What can make the controller node fail.
+#[derive(Debug, thiserror::Error)]
+pub enum NodeError {
+    /// The scenario or the gain design is invalid; the message names section, field and value.
+    #[error("{0}")]
+    Config(#[from] ScenarioError),
+    /// The law could not compute a command (non-finite state or reference).
+    #[error("[controller] tick {tick}: {source}")]
+    Law {
+        /// The state's seq.
+        tick: u64,
+        /// What failed.
+        source: ControlError,
+    },
+    /// A port failed.
+    #[error("controller: {0}")]
+    Transport(#[from] TransportError),
+}
+
+impl NodeError {
+    /// Process exit code: 2 for configuration and design errors, 1 for runtime failures.
+    pub fn exit_code(&self) -> u8 {
+        match self {
+            Self::Config(_) => 2,
+            Self::Law { .. } | Self::Transport(_) => 1,
+        }
+    }
+}
+
+/// The stop reason a status carries, if any.
+pub fn status_stop(status: &SimStatus) -> Option<StopReason> {
+    if status.flags & STATUS_FLAG_DIVERGED != 0 {
+        Some(StopReason::Diverged)
+    } else if status.flags & STATUS_FLAG_FINISHED != 0 {
+        Some(StopReason::Finished)
+    } else {
+        None
+    }
+}
+
+/// A summary holding the designed gains, before any command.
+fn summary_of(scenario: &Scenario, law: &ControlLaw) -> ControllerSummary {
+    let (k, n_bar, closed_loop_poles) = match law.gains() {
+        Some(g) => (
+            g.k.row_iter().map(|row| row.iter().copied().collect()).collect(),
+            g.n_bar.clone(),
+            g.closed_loop_poles.iter().map(|p| (p.re, p.im)).collect(),
+        ),
+        None => (Vec::new(), Vec::new(), Vec::new()),
+    };
+    ControllerSummary {
+        mode: scenario.controller.mode,
+        k,
+        n_bar,
+        closed_loop_poles,
+        commands: 0,
+        last_seq: None,
+        stale_states: 0,
+        stop: StopReason::Completed,
+    }
+}
+
+/// Runs the controller node until it stops (see the crate docs). The gains are designed before
+/// any port is opened, so a bad design fails fast with [`NodeError::Config`]. `on_ready` is
+/// called once every port is open (the binary prints `fracsim-controller ready` there).
+pub fn run<R: PortOpener>(
+    scenario: &Scenario,
+    transports: &Transports<R>,
+    shutdown: &Shutdown,
+    on_ready: impl FnOnce(),
+) -> Result<ControllerSummary, NodeError> {
+    let law = design(scenario)?;
+    let summary = summary_of(scenario, &law);
+    tracing::info!(
+        model = scenario.sim.model.name(),
+        mode = ?scenario.controller.mode,
+        method = law.gains().map_or("-", |g| g.method),
+        K = ?summary.k,
+        N_bar = ?summary.n_bar,
+        closed_loop_poles = ?summary.closed_loop_poles,
+        "controller gains"
+    );
+    let node =
+        Loop { scenario, law, reference: ReferenceGenerator::new(&scenario.controller.reference), summary };
+    match scenario.sim.model {
+        ModelKind::Msd => node.run::<MsdState, R>(transports, shutdown, on_ready),
+        ModelKind::QuarterCar => node.run::<QuarterCarState, R>(transports, shutdown, on_ready),
+        ModelKind::HalfCar => node.run::<HalfCarState, R>(transports, shutdown, on_ready),
+        other => Err(NodeError::Config(ScenarioError::invalid(
+            "controller",
+            "mode",
+            format!("{:?}", scenario.controller.mode),
+            format!("model {} has no actuator input", other.name()),
+        ))),
+    }
+}
+
+/// The running node.
+struct Loop<'a> {
+    scenario: &'a Scenario,
+    law: ControlLaw,
+    reference: ReferenceGenerator,
+    summary: ControllerSummary,
+}
+
+impl Loop<'_> {
+    fn run<M: PlantState, R: PortOpener>(
+        mut self,
+        transports: &Transports<R>,
+        shutdown: &Shutdown,
+        on_ready: impl FnOnce(),
+    ) -> Result<ControllerSummary, NodeError> {
+        let mut states = transports.fastest_subscriber::<M>(M::TOPIC)?;
+        let mut status = transports.fastest_subscriber::<SimStatus>(SimStatus::TOPIC)?;
+        let mut references = transports.publisher::<Reference>(Reference::TOPIC)?;
+        let mut commands = transports.publisher::<Command>(Command::TOPIC)?;
+        on_ready();
+        let last_tick = self.scenario.ticks();
+        let grace = Duration::from_millis(self.scenario.sim.input_timeout_ms);
+        let mut finished_at: Option<Instant> = None;
+        let stop = loop {
+            if shutdown.requested() {
+                break StopReason::Signal;
+            }
+            let mut stop = None;
+            while let Some(st) = status.try_recv()? {
+                stop = stop.or(status_stop(&st));
+            }
+            if let Some(stop) = stop {
+                break stop;
+            }
+            if finished_at.is_some_and(|t| t.elapsed() >= grace) {
+                break StopReason::Completed;
+            }
+            let Some(state) = states.recv_timeout(Duration::from_millis(POLL_MS))? else { continue };
+            if self.summary.last_seq.is_some_and(|last| state.seq() <= last) {
+                self.summary.stale_states += 1;
+                continue;
+            }
+            let (stamp, seq) = (state.stamp(), state.seq());
+            let r = self.reference.at(stamp);
+            let u = self
+                .law
+                .command(state.state_vector().as_slice(), r)
+                .map_err(|source| NodeError::Law { tick: seq, source })?;
+            references.publish(&Reference { stamp, seq, r })?;
+            commands.publish(&Command { stamp, seq, u1: u[0], u2: u[1] })?;
+            self.summary.commands += 1;
+            self.summary.last_seq = Some(seq);
+            if seq >= last_tick {
+                finished_at.get_or_insert_with(Instant::now);
+            }
+        };
+        self.summary.stop = stop;
+        tracing::info!(commands = self.summary.commands, stop = ?stop, "controller stopped");
+        Ok(self.summary)
+    }
+}
