@@ -11,7 +11,7 @@ use fracsim_controller::{ControllerSummary, NodeError, StopReason};
 use fracsim_dynamics::analysis::step_metrics::step_metrics;
 use fracsim_dynamics::control::eigenvalues;
 use fracsim_dynamics::models::{Msd, MsdParams};
-use fracsim_msgs::{Command, MsdState, QuarterCarState, Reference, SimStatus, Time, STATUS_FLAG_FINISHED};
+use fracsim_msgs::{Command, Message, MsdState, Reference, SimStatus, Time, STATUS_FLAG_FINISHED};
 use fracsim_scenario::Scenario;
 use fracsim_transport::local::LocalBus;
 use fracsim_transport::local::LocalSubscriber;

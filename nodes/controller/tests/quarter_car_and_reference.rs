@@ -7,7 +7,7 @@ use std::time::Duration;
 
 use fracsim_controller::{design, ReferenceGenerator, StopReason};
 use fracsim_dynamics::control::eigenvalues;
-use fracsim_msgs::{Command, QuarterCarState, SimStatus, Time, STATUS_FLAG_DIVERGED};
+use fracsim_msgs::{Command, Message, QuarterCarState, SimStatus, Time, STATUS_FLAG_DIVERGED};
 use fracsim_scenario::{ReferenceKind, ReferenceSection, Scenario};
 use fracsim_transport::local::LocalBus;
 use fracsim_transport::lockstep::LockstepInput;

@@ -9,7 +9,9 @@ use std::thread::JoinHandle;
 use std::time::{Duration, Instant};
 
 use fracsim_dynamics::road::{Iso8608Params, Iso8608Road, RoadClass, RoadProfile};
-use fracsim_msgs::{HalfCarState, QuarterCarState, RoadInput, SimStatus, Time, STATUS_FLAG_FINISHED};
+use fracsim_msgs::{
+    HalfCarState, Message, QuarterCarState, RoadInput, SimStatus, Time, STATUS_FLAG_FINISHED,
+};
 use fracsim_road::{NodeError, RoadSummary, StopReason};
 use fracsim_scenario::Scenario;
 use fracsim_transport::local::LocalBus;
