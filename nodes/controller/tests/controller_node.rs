@@ -9,7 +9,6 @@ use std::time::Duration;
 
 use fracsim_controller::{ControllerSummary, NodeError, StopReason};
 use fracsim_dynamics::analysis::step_metrics::step_metrics;
-use fracsim_dynamics::control::eigenvalues;
 use fracsim_dynamics::models::{Msd, MsdParams};
 use fracsim_msgs::{Command, Message, MsdState, Reference, SimStatus, Time, STATUS_FLAG_FINISHED};
 use fracsim_scenario::Scenario;
@@ -128,7 +127,7 @@ fn msd_gains_are_seed_001s_and_the_command_is_the_feedback_law() {
 /// 10–90 % rise time of y = 1 − (1 + ω t) e^{−ω t} (double pole at −ω), by bisection.
 fn double_pole_rise_s(omega: f64) -> f64 {
     let level = |target: f64| {
-        let (mut lo, mut hi) = (0.0, 20.0);
+        let (mut lo, mut hi) = (0.0_f64, 20.0_f64);
         for _ in 0..200 {
             let mid = 0.5 * (lo + hi);
             if 1.0 - (1.0 + mid) * (-mid).exp() < target {
@@ -199,4 +198,6 @@ fn msd_pid_closed_loop_overshoots_13_5_percent() {
     // At h = 1 ms the first-order pieces (forward-Euler integral, backward-Euler filter with
     // N h = 0.1, held force) shift the peak by O(N h) of the derivative kick's share.
     assert!((m.overshoot_pct - continuous).abs() < 0.5, "{} vs {continuous}", m.overshoot_pct);
+    // Against the paper's rounded 13.5 %: its ±0.05 rounding plus the same discretisation.
+    assert!((m.overshoot_pct - 13.5).abs() < 0.3, "{}", m.overshoot_pct);
 }
