@@ -31,6 +31,8 @@ pub struct RecorderSection {
     pub flush_interval_ms: u64,
     /// Topics to record; empty records every topic of the scenario.
     pub topics: Vec<String>,
+    /// Replace an existing file at the output path (default: refuse, like `ros2 bag record -o`).
+    pub overwrite: bool,
 }
 
 impl Default for RecorderSection {
@@ -41,6 +43,7 @@ impl Default for RecorderSection {
             chunk_size_bytes: 256 * 1024,
             flush_interval_ms: 100,
             topics: Vec::new(),
+            overwrite: false,
         }
     }
 }

@@ -1,0 +1,146 @@
+//! fracsim recorder node: subscribes to every topic of a scenario's graph and writes them to one
+//! MCAP file in the ROS 2 profile (DESIGN §6, §8), readable by MCAP tools, Foxglove and rosbags.
+//!
+//! - Header profile `ros2`; one schema per message type (encoding `ros2msg`, name
+//!   `fracsim_msgs/msg/X`, text from [`fracsim_msgs::ros2msg_schema`]); channels with message
+//!   encoding `cdr` and `offered_qos_profiles` metadata; payload = [`sink::CDR_LE_HEADER`] ++
+//!   little-endian CDR; MCAP sequence = `seq as u32`; log and publish time = receive time.
+//! - Chunks (zstd or uncompressed) close at `recorder.chunk_size_bytes` and at least every
+//!   `recorder.flush_interval_ms`, so a crash loses at most about one flush interval.
+//! - Finalised (summary, metadata record `fracsim_recorder`, footer) on a SimStatus with
+//!   FINISHED or DIVERGED (after draining [`DRAIN_AFTER_FINAL_STATUS_MS`] more), on SIGINT /
+//!   SIGTERM, and after a runtime error.
+#![forbid(unsafe_code)]
+#![cfg_attr(not(test), deny(clippy::unwrap_used, clippy::expect_used, clippy::panic))]
+
+mod error;
+pub mod sink;
+pub mod summary;
+pub mod topics;
+
+pub use error::{NodeError, EXIT_CONFIG, EXIT_RUNTIME};
+pub use summary::{RecordingSummary, StopReason, TopicSummary};
+
+use std::path::Path;
+use std::time::{Duration, Instant};
+
+use fracsim_scenario::Scenario;
+use fracsim_transport::ports::{PortOpener, Transports};
+use fracsim_transport::shutdown::Shutdown;
+
+use crate::sink::{prepare_output, McapSink, SinkOptions};
+use crate::topics::{open_tap, recorded_topics, Tap};
+
+/// How long the recorder keeps draining after the final SimStatus (the last state and any
+/// in-flight samples arrive after it).
+pub const DRAIN_AFTER_FINAL_STATUS_MS: u64 = 200;
+/// Sleep when a pass found nothing: short against a 1 ms tick, and the subscriber queues
+/// (iceoryx2 64, crossbeam 1024 samples by default) cover much longer stalls.
+pub const IDLE_SLEEP_US: u64 = 500;
+
+/// The recorder with its ports and file open.
+pub struct Recorder {
+    sink: McapSink,
+    taps: Vec<Box<dyn Tap>>,
+}
+
+impl Recorder {
+    /// Checks the `[recorder]` section against the scenario's graph, subscribes to the recorded
+    /// topics and creates the file at `scenario.recording_path(unix_time_s)`.
+    pub fn open<R: PortOpener>(
+        scenario: &Scenario,
+        transports: &Transports<R>,
+        unix_time_s: u64,
+    ) -> Result<Self, NodeError> {
+        scenario.recorder.validate()?;
+        let topics = recorded_topics(scenario)?;
+        let path = scenario.recording_path(unix_time_s);
+        let options = SinkOptions::from_section(&scenario.recorder);
+        // Refuse an existing file before opening any port.
+        prepare_output(&path, options.overwrite)?;
+        let mut taps = topics.into_iter().map(|t| open_tap(transports, t)).collect::<Result<Vec<_>, _>>()?;
+        let mut sink = McapSink::create(&path, &options)?;
+        for tap in &mut taps {
+            tap.register(&mut sink)?;
+        }
+        // Schemas and channels reach the disk at once: a crash before the first chunk still
+        // leaves a file that names its topics.
+        sink.flush()?;
+        Ok(Self { sink, taps })
+    }
+
+    /// The recording file.
+    pub fn path(&self) -> &Path {
+        self.sink.path()
+    }
+
+    /// The recorded topics, in channel order.
+    pub fn topics(&self) -> Vec<&'static str> {
+        self.taps.iter().map(|t| t.topic()).collect()
+    }
+
+    /// Records until a final SimStatus (then drains [`DRAIN_AFTER_FINAL_STATUS_MS`] more) or a
+    /// shutdown request (then one last pass), and finalises the file — also after a runtime
+    /// error, which is then returned.
+    pub fn run(mut self, shutdown: &Shutdown) -> Result<RecordingSummary, NodeError> {
+        let outcome = self.record(shutdown);
+        let missed: Vec<u64> = self.taps.iter().map(|t| t.missed()).collect();
+        let stop = match &outcome {
+            Ok(stop) => *stop,
+            Err(_) => StopReason::Error,
+        };
+        let summary = self.sink.finish(stop, &missed)?;
+        outcome.map(|_| summary)
+    }
+
+    fn pass(&mut self, stop: &mut Option<StopReason>) -> Result<usize, NodeError> {
+        let mut samples = 0;
+        for tap in &mut self.taps {
+            let drained = tap.drain(&mut self.sink)?;
+            samples += drained.samples;
+            if stop.is_none() {
+                *stop = drained.stop;
+            }
+        }
+        self.sink.flush_if_due(Instant::now())?;
+        Ok(samples)
+    }
+
+    fn record(&mut self, shutdown: &Shutdown) -> Result<StopReason, NodeError> {
+        let mut final_status = None;
+        let mut drain_until: Option<Instant> = None;
+        loop {
+            let samples = self.pass(&mut final_status)?;
+            if let Some(reason) = final_status {
+                let until = *drain_until.get_or_insert_with(|| {
+                    Instant::now() + Duration::from_millis(DRAIN_AFTER_FINAL_STATUS_MS)
+                });
+                if Instant::now() >= until {
+                    return Ok(reason);
+                }
+            }
+            if shutdown.requested() {
+                // Whatever arrived while this pass ran.
+                while self.pass(&mut final_status)? > 0 {}
+                return Ok(final_status.unwrap_or(StopReason::Shutdown));
+            }
+            if samples == 0 {
+                std::thread::sleep(Duration::from_micros(IDLE_SLEEP_US));
+            }
+        }
+    }
+}
+
+/// Opens the recorder ([`Recorder::open`], file named after the current UNIX time), calls
+/// `on_ready` once every port is open, records until the run ends and returns the summary.
+pub fn run<R: PortOpener>(
+    scenario: &Scenario,
+    transports: &Transports<R>,
+    shutdown: &Shutdown,
+    on_ready: impl FnOnce(&Recorder),
+) -> Result<RecordingSummary, NodeError> {
+    let unix_s = topics::unix_now_ns() / 1_000_000_000;
+    let recorder = Recorder::open(scenario, transports, unix_s)?;
+    on_ready(&recorder);
+    recorder.run(shutdown)
+}

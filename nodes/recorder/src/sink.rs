@@ -1,0 +1,259 @@
+//! The MCAP file (DESIGN §6, §8): header profile `ros2`, one `ros2msg` schema per type, `cdr`
+//! channels with `offered_qos_profiles`, chunks closed by size and by a flush interval, and a
+//! `fracsim_recorder` metadata record with the per-topic counts and gaps at the end.
+
+use std::collections::BTreeMap;
+use std::fs::File;
+use std::io::BufWriter;
+use std::path::{Path, PathBuf};
+use std::time::{Duration, Instant};
+
+use byteorder::LittleEndian;
+use fracsim_msgs::{ros2msg_schema, Message};
+use fracsim_scenario::{Compression, RecorderSection, ScenarioError};
+use fracsim_transport::ros2::{Delivery, TopicQos};
+
+use crate::summary::{RecordingSummary, StopReason, TopicStats};
+use crate::NodeError;
+
+/// CDR encapsulation header for little-endian plain CDR, before every message payload.
+pub const CDR_LE_HEADER: [u8; 4] = [0x00, 0x01, 0x00, 0x00];
+/// MCAP header profile.
+pub const PROFILE: &str = "ros2";
+/// Schema encoding of every schema.
+pub const SCHEMA_ENCODING: &str = "ros2msg";
+/// Message encoding of every channel.
+pub const MESSAGE_ENCODING: &str = "cdr";
+/// Channel metadata key holding the publisher's QoS as rosbag2 writes it (YAML).
+pub const QOS_METADATA_KEY: &str = "offered_qos_profiles";
+/// Name of the metadata record with the per-topic summary, written at finalisation.
+pub const SUMMARY_METADATA_NAME: &str = "fracsim_recorder";
+/// Output buffer between the MCAP writer and the file (bytes).
+pub const FILE_BUFFER_BYTES: usize = 256 * 1024;
+/// ROS 2's "infinite" duration as rosbag2 stores it: i64::MAX ns split into seconds and ns.
+const INFINITE_SEC: u64 = 9_223_372_036;
+const INFINITE_NSEC: u64 = 854_775_807;
+
+/// How the file is written (from the `[recorder]` section).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct SinkOptions {
+    /// Chunk compression.
+    pub compression: Compression,
+    /// Uncompressed chunk size at which a chunk is closed (bytes).
+    pub chunk_size_bytes: u64,
+    /// A non-empty chunk is closed at least this often.
+    pub flush_interval: Duration,
+    /// Replace an existing file.
+    pub overwrite: bool,
+}
+
+impl SinkOptions {
+    /// The options of a `[recorder]` section.
+    pub fn from_section(section: &RecorderSection) -> Self {
+        Self {
+            compression: section.compression,
+            chunk_size_bytes: section.chunk_size_bytes,
+            flush_interval: Duration::from_millis(section.flush_interval_ms),
+            overwrite: section.overwrite,
+        }
+    }
+}
+
+/// Index of a topic registered with [`McapSink::add_topic`].
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct TopicHandle(usize);
+
+/// The rosbag2 `offered_qos_profiles` YAML (string enums, rosbag2 metadata version ≥ 9) of a
+/// topic published with `qos` (volatile, keep-last, automatic liveliness, no deadline).
+pub fn offered_qos_yaml(qos: TopicQos) -> String {
+    let reliability = match qos.delivery {
+        Delivery::BestEffort => "best_effort",
+        Delivery::Reliable => "reliable",
+    };
+    let infinite = format!("\n    sec: {INFINITE_SEC}\n    nsec: {INFINITE_NSEC}");
+    format!(
+        "- history: keep_last\n  depth: {}\n  reliability: {reliability}\n  durability: volatile\n  \
+         deadline:{infinite}\n  lifespan:{infinite}\n  liveliness: automatic\n  \
+         liveliness_lease_duration:{infinite}\n  avoid_ros_namespace_conventions: false\n",
+        qos.depth.max(1)
+    )
+}
+
+/// Refuses an existing `path` unless `overwrite`; creates its parent directory.
+pub fn prepare_output(path: &Path, overwrite: bool) -> Result<(), NodeError> {
+    if path.exists() && !overwrite {
+        return Err(ScenarioError::invalid(
+            "recorder",
+            "out",
+            path.display(),
+            "file exists (choose another --out or set recorder.overwrite = true)",
+        )
+        .into());
+    }
+    if let Some(dir) = path.parent().filter(|d| !d.as_os_str().is_empty()) {
+        std::fs::create_dir_all(dir).map_err(|source| NodeError::Io { path: dir.to_path_buf(), source })?;
+    }
+    Ok(())
+}
+
+/// An open MCAP recording.
+pub struct McapSink {
+    path: PathBuf,
+    writer: mcap::Writer<BufWriter<File>>,
+    topics: Vec<TopicStats>,
+    buf: Vec<u8>,
+    flush_interval: Duration,
+    last_flush: Instant,
+    unflushed: bool,
+    timed_flushes: u64,
+}
+
+impl McapSink {
+    /// Creates `path` (and its parent directory) and writes the MCAP header.
+    pub fn create(path: &Path, options: &SinkOptions) -> Result<Self, NodeError> {
+        prepare_output(path, options.overwrite)?;
+        let file = File::create(path).map_err(|source| NodeError::Io { path: path.to_path_buf(), source })?;
+        let compression = match options.compression {
+            Compression::Zstd => Some(mcap::Compression::Zstd),
+            Compression::None => None,
+        };
+        let writer = mcap::WriteOptions::new()
+            .profile(PROFILE)
+            .library(concat!("fracsim-recorder/", env!("CARGO_PKG_VERSION")))
+            .compression(compression)
+            .compression_threads(0)
+            .chunk_size(Some(options.chunk_size_bytes))
+            .create(BufWriter::with_capacity(FILE_BUFFER_BYTES, file))
+            .map_err(|source| NodeError::Mcap { path: path.to_path_buf(), source })?;
+        Ok(Self {
+            path: path.to_path_buf(),
+            writer,
+            topics: Vec::new(),
+            buf: Vec::with_capacity(256),
+            flush_interval: options.flush_interval,
+            last_flush: Instant::now(),
+            unflushed: false,
+            timed_flushes: 0,
+        })
+    }
+
+    /// The file being written.
+    pub fn path(&self) -> &Path {
+        &self.path
+    }
+
+    fn mcap_err(&self, source: mcap::McapError) -> NodeError {
+        NodeError::Mcap { path: self.path.clone(), source }
+    }
+
+    /// Registers `topic` carrying `M`: its schema (once per type) and a channel.
+    pub fn add_topic<M: Message>(&mut self, topic: &str) -> Result<TopicHandle, NodeError> {
+        let schema_id = self
+            .writer
+            .add_schema(M::ROS_TYPE, SCHEMA_ENCODING, ros2msg_schema::<M>().as_bytes())
+            .map_err(|e| self.mcap_err(e))?;
+        let metadata =
+            BTreeMap::from([(QOS_METADATA_KEY.to_string(), offered_qos_yaml(TopicQos::for_type::<M>()))]);
+        let channel_id = self
+            .writer
+            .add_channel(schema_id, topic, MESSAGE_ENCODING, &metadata)
+            .map_err(|e| self.mcap_err(e))?;
+        self.topics.push(TopicStats::new(topic, M::ROS_TYPE, channel_id));
+        Ok(TopicHandle(self.topics.len() - 1))
+    }
+
+    /// Writes one sample on `handle`'s channel, received at `log_time_ns` (ns since the UNIX
+    /// epoch; also its publish time until senders stamp one).
+    pub fn write<M: Message>(
+        &mut self,
+        handle: TopicHandle,
+        msg: &M,
+        log_time_ns: u64,
+    ) -> Result<(), NodeError> {
+        let Some(stats) = self.topics.get_mut(handle.0) else {
+            return Err(NodeError::Encode {
+                topic: format!("#{}", handle.0),
+                detail: "unknown topic handle".into(),
+            });
+        };
+        self.buf.clear();
+        self.buf.extend_from_slice(&CDR_LE_HEADER);
+        cdr_encoding::to_writer::<M, LittleEndian, _>(&mut self.buf, msg)
+            .map_err(|e| NodeError::Encode { topic: stats.topic.clone(), detail: e.to_string() })?;
+        let seq = msg.seq();
+        let header = mcap::records::MessageHeader {
+            channel_id: stats.channel_id,
+            // MCAP sequence numbers are 32 bit; the tick index wraps after 2^32 ticks (~50 days at 1 kHz).
+            sequence: seq as u32,
+            log_time: log_time_ns,
+            publish_time: log_time_ns,
+        };
+        stats.observe(seq, log_time_ns);
+        let result = self.writer.write_to_known_channel(&header, &self.buf);
+        result.map_err(|e| self.mcap_err(e))?;
+        self.unflushed = true;
+        Ok(())
+    }
+
+    /// Closes the open chunk and flushes the file if the flush interval has passed since the
+    /// last flush and something was written since. Returns whether it flushed.
+    pub fn flush_if_due(&mut self, now: Instant) -> Result<bool, NodeError> {
+        if !self.unflushed || now.duration_since(self.last_flush) < self.flush_interval {
+            return Ok(false);
+        }
+        self.flush()?;
+        self.timed_flushes += 1;
+        Ok(true)
+    }
+
+    /// Closes the open chunk and flushes the file: everything written so far survives a crash.
+    pub fn flush(&mut self) -> Result<(), NodeError> {
+        self.writer.flush().map_err(|e| self.mcap_err(e))?;
+        self.last_flush = Instant::now();
+        self.unflushed = false;
+        Ok(())
+    }
+
+    /// Statistics of every topic so far, in channel order.
+    pub fn stats(&self) -> &[TopicStats] {
+        &self.topics
+    }
+
+    /// Writes the summary metadata record and the MCAP summary and footer, and closes the file.
+    /// `transport_missed[i]` is what topic `i`'s subscriber counted lost.
+    pub fn finish(
+        mut self,
+        stop: StopReason,
+        transport_missed: &[u64],
+    ) -> Result<RecordingSummary, NodeError> {
+        let topics: Vec<_> = self
+            .topics
+            .iter()
+            .enumerate()
+            .map(|(i, t)| t.summary(transport_missed.get(i).copied().unwrap_or(0)))
+            .collect();
+        let mut metadata = BTreeMap::from([("stop_reason".to_string(), stop.name().to_string())]);
+        for t in &topics {
+            let seq = |s: Option<u64>| s.map_or_else(String::new, |s| s.to_string());
+            metadata.insert(format!("{}.count", t.topic), t.count.to_string());
+            metadata.insert(format!("{}.first_seq", t.topic), seq(t.first_seq));
+            metadata.insert(format!("{}.last_seq", t.topic), seq(t.last_seq));
+            metadata.insert(format!("{}.gaps", t.topic), t.gaps.to_string());
+        }
+        let record = mcap::records::Metadata { name: SUMMARY_METADATA_NAME.to_string(), metadata };
+        let result = self.writer.write_metadata(&record);
+        result.map_err(|e| self.mcap_err(e))?;
+        let result = self.writer.finish();
+        result.map_err(|e| self.mcap_err(e))?;
+        let mut out = self.writer.into_inner();
+        std::io::Write::flush(&mut out)
+            .map_err(|source| NodeError::Io { path: self.path.clone(), source })?;
+        let file = out
+            .into_inner()
+            .map_err(|e| NodeError::Io { path: self.path.clone(), source: e.into_error() })?;
+        file.sync_all().map_err(|source| NodeError::Io { path: self.path.clone(), source })?;
+        let bytes =
+            file.metadata().map_err(|source| NodeError::Io { path: self.path.clone(), source })?.len();
+        Ok(RecordingSummary { path: self.path, bytes, stop, timed_flushes: self.timed_flushes, topics })
+    }
+}

@@ -1,0 +1,194 @@
+//! What a recording holds: per-topic counts, sequence continuity and rates, and the file.
+
+use std::fmt;
+use std::path::PathBuf;
+
+use fracsim_transport::SeqGapCounter;
+
+/// Why the recorder stopped.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum StopReason {
+    /// The sim published a SimStatus with `STATUS_FLAG_FINISHED`.
+    Finished,
+    /// The sim published a SimStatus with `STATUS_FLAG_DIVERGED`.
+    Diverged,
+    /// SIGINT / SIGTERM (or [`fracsim_transport::shutdown::Shutdown::request`]).
+    Shutdown,
+    /// A runtime error stopped the loop (the file was still finalised).
+    Error,
+}
+
+impl StopReason {
+    /// Lower-case name, as printed and stored in the summary metadata record.
+    pub const fn name(self) -> &'static str {
+        match self {
+            Self::Finished => "finished",
+            Self::Diverged => "diverged",
+            Self::Shutdown => "shutdown",
+            Self::Error => "error",
+        }
+    }
+}
+
+/// Running statistics of one recorded topic.
+#[derive(Debug, Clone)]
+pub struct TopicStats {
+    /// ROS 2 topic name.
+    pub topic: String,
+    /// ROS 2 type name (`pkg/msg/Name`).
+    pub ros_type: String,
+    /// MCAP channel id.
+    pub channel_id: u16,
+    /// Messages written.
+    pub count: u64,
+    /// `seq` of the first message written.
+    pub first_seq: Option<u64>,
+    /// Log time (ns since the UNIX epoch) of the first message.
+    pub first_log_ns: u64,
+    /// Log time (ns since the UNIX epoch) of the last message.
+    pub last_log_ns: u64,
+    /// Gaps in `seq` (missing ticks between consecutive messages).
+    pub gaps: SeqGapCounter,
+    /// Messages whose `seq` was not above the previous one (restarted or duplicated publisher).
+    pub rewinds: u64,
+}
+
+impl TopicStats {
+    /// Empty statistics for a topic.
+    pub fn new(topic: &str, ros_type: &str, channel_id: u16) -> Self {
+        Self {
+            topic: topic.to_string(),
+            ros_type: ros_type.to_string(),
+            channel_id,
+            count: 0,
+            first_seq: None,
+            first_log_ns: 0,
+            last_log_ns: 0,
+            gaps: SeqGapCounter::new(),
+            rewinds: 0,
+        }
+    }
+
+    /// Notes one written message.
+    pub fn observe(&mut self, seq: u64, log_ns: u64) {
+        if self.first_seq.is_none() {
+            self.first_seq = Some(seq);
+            self.first_log_ns = log_ns;
+        }
+        if self.gaps.last().is_some_and(|last| seq <= last) {
+            self.rewinds += 1;
+        }
+        self.gaps.observe(seq);
+        self.count += 1;
+        self.last_log_ns = log_ns;
+    }
+
+    /// The summary of this topic; `transport_missed` is what the subscriber itself counted lost.
+    pub fn summary(&self, transport_missed: u64) -> TopicSummary {
+        let span_s = self.last_log_ns.saturating_sub(self.first_log_ns) as f64 * 1e-9;
+        let rate_hz = if self.count > 1 && span_s > 0.0 { (self.count - 1) as f64 / span_s } else { 0.0 };
+        TopicSummary {
+            topic: self.topic.clone(),
+            ros_type: self.ros_type.clone(),
+            count: self.count,
+            first_seq: self.first_seq,
+            last_seq: self.gaps.last(),
+            gaps: self.gaps.missed(),
+            rewinds: self.rewinds,
+            transport_missed,
+            rate_hz,
+        }
+    }
+}
+
+/// One topic of a finished recording.
+#[derive(Debug, Clone, PartialEq)]
+pub struct TopicSummary {
+    /// ROS 2 topic name.
+    pub topic: String,
+    /// ROS 2 type name.
+    pub ros_type: String,
+    /// Messages written.
+    pub count: u64,
+    /// `seq` of the first message (`None` if nothing arrived).
+    pub first_seq: Option<u64>,
+    /// `seq` of the last message.
+    pub last_seq: Option<u64>,
+    /// Ticks missing between consecutive messages (sum of `seq` jumps minus one).
+    pub gaps: u64,
+    /// Messages whose `seq` did not increase (a restarted or duplicating publisher).
+    pub rewinds: u64,
+    /// Samples the transport itself reported lost (e.g. overwritten iceoryx2 buffer slots).
+    pub transport_missed: u64,
+    /// Mean receive rate between the first and last message (Hz; 0 with fewer than 2).
+    pub rate_hz: f64,
+}
+
+/// A finished recording.
+#[derive(Debug, Clone, PartialEq)]
+pub struct RecordingSummary {
+    /// The MCAP file.
+    pub path: PathBuf,
+    /// Its size (bytes).
+    pub bytes: u64,
+    /// Why recording stopped.
+    pub stop: StopReason,
+    /// Chunks closed by the flush interval (not by size).
+    pub timed_flushes: u64,
+    /// Per topic, in channel order.
+    pub topics: Vec<TopicSummary>,
+}
+
+impl RecordingSummary {
+    /// The topic named `topic`, if recorded.
+    pub fn topic(&self, topic: &str) -> Option<&TopicSummary> {
+        self.topics.iter().find(|t| t.topic == topic)
+    }
+
+    /// Messages written over all topics.
+    pub fn total_messages(&self) -> u64 {
+        self.topics.iter().map(|t| t.count).sum()
+    }
+
+    /// Gaps over all topics.
+    pub fn total_gaps(&self) -> u64 {
+        self.topics.iter().map(|t| t.gaps).sum()
+    }
+}
+
+fn seq_text(seq: Option<u64>) -> String {
+    seq.map_or_else(|| "-".to_string(), |s| s.to_string())
+}
+
+impl fmt::Display for RecordingSummary {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        writeln!(
+            f,
+            "fracsim-recorder: {} ({} bytes, stopped: {}, {} messages, {} gaps)",
+            self.path.display(),
+            self.bytes,
+            self.stop.name(),
+            self.total_messages(),
+            self.total_gaps()
+        )?;
+        writeln!(
+            f,
+            "  {:<28} {:>8} {:>9} {:>9} {:>6} {:>7} {:>10}",
+            "topic", "count", "first_seq", "last_seq", "gaps", "missed", "rate_hz"
+        )?;
+        for t in &self.topics {
+            writeln!(
+                f,
+                "  {:<28} {:>8} {:>9} {:>9} {:>6} {:>7} {:>10.1}",
+                t.topic,
+                t.count,
+                seq_text(t.first_seq),
+                seq_text(t.last_seq),
+                t.gaps,
+                t.transport_missed,
+                t.rate_hz
+            )?;
+        }
+        Ok(())
+    }
+}

@@ -1,0 +1,183 @@
+//! Which topics a scenario's graph carries, and one type-erased tap per recorded topic that
+//! drains its subscriber into the MCAP file.
+
+use std::time::{SystemTime, UNIX_EPOCH};
+
+use fracsim_msgs::{
+    Command, DacOutput, HalfCarState, Message, MsdState, QuarterCarState, Reference, RoadInput, SimStatus,
+    ThirdOrderState, VdpState, STATUS_FLAG_DIVERGED, STATUS_FLAG_FINISHED,
+};
+use fracsim_scenario::{ModelKind, NodeKind, Scenario, ScenarioError};
+use fracsim_transport::ports::{MergedSubscriber, PortOpener, Transports};
+use fracsim_transport::Subscriber;
+
+use crate::sink::{McapSink, TopicHandle};
+use crate::summary::StopReason;
+use crate::NodeError;
+
+/// Most samples taken from one topic in one pass, so a flood on one topic cannot hold back the
+/// others or the flush deadline for long (≈ 4 ms of a 1 MHz stream).
+pub const MAX_DRAIN_PER_PASS: usize = 4096;
+
+/// The state topic of `model`.
+pub fn state_topic(model: ModelKind) -> &'static str {
+    match model {
+        ModelKind::HalfCar => HalfCarState::TOPIC,
+        ModelKind::QuarterCar => QuarterCarState::TOPIC,
+        ModelKind::Msd => MsdState::TOPIC,
+        ModelKind::Vdp => VdpState::TOPIC,
+        ModelKind::ThirdOrder => ThirdOrderState::TOPIC,
+    }
+}
+
+/// Every topic of the scenario's graph, in recording (channel) order: the model's state (and the
+/// DAC output for vdp), the road if the road node runs, reference and command if the controller
+/// runs, and the sim status.
+pub fn graph_topics(scenario: &Scenario) -> Vec<&'static str> {
+    let nodes = scenario.nodes();
+    let mut topics = vec![state_topic(scenario.sim.model)];
+    if scenario.sim.model == ModelKind::Vdp {
+        topics.push(DacOutput::TOPIC);
+    }
+    if nodes.contains(&NodeKind::Road) {
+        topics.push(RoadInput::TOPIC);
+    }
+    if nodes.contains(&NodeKind::Controller) {
+        topics.push(Reference::TOPIC);
+        topics.push(Command::TOPIC);
+    }
+    topics.push(SimStatus::TOPIC);
+    topics
+}
+
+/// The topics to record: [`graph_topics`], filtered by `recorder.topics` when it is not empty.
+/// A name in `recorder.topics` that is not a topic of the graph is a config error naming it.
+pub fn recorded_topics(scenario: &Scenario) -> Result<Vec<&'static str>, ScenarioError> {
+    let graph = graph_topics(scenario);
+    let wanted = &scenario.recorder.topics;
+    if wanted.is_empty() {
+        return Ok(graph);
+    }
+    if let Some(bad) = wanted.iter().find(|w| !graph.contains(&w.as_str())) {
+        return Err(ScenarioError::invalid(
+            "recorder",
+            "topics",
+            bad,
+            format!("not a topic of this scenario's graph (one of {})", graph.join(", ")),
+        ));
+    }
+    Ok(graph.into_iter().filter(|t| wanted.iter().any(|w| w == t)).collect())
+}
+
+/// What one pass over a tap found.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+pub struct Drained {
+    /// Samples written.
+    pub samples: usize,
+    /// Set when a sample asks the recording to end (a final SimStatus).
+    pub stop: Option<StopReason>,
+}
+
+/// One recorded topic: its subscriber and its channel in the file.
+pub trait Tap: Send {
+    /// The topic.
+    fn topic(&self) -> &'static str;
+    /// Adds the topic's schema and channel to the file.
+    fn register(&mut self, sink: &mut McapSink) -> Result<(), NodeError>;
+    /// Writes every waiting sample (at most [`MAX_DRAIN_PER_PASS`]).
+    fn drain(&mut self, sink: &mut McapSink) -> Result<Drained, NodeError>;
+    /// Samples the subscriber reported lost in transport.
+    fn missed(&self) -> u64;
+}
+
+/// Nanoseconds since the UNIX epoch now (0 if the clock is before 1970).
+pub fn unix_now_ns() -> u64 {
+    SystemTime::now().duration_since(UNIX_EPOCH).map_or(0, |d| d.as_nanos() as u64)
+}
+
+struct TypedTap<M: Message> {
+    topic: &'static str,
+    sub: MergedSubscriber<M>,
+    handle: Option<TopicHandle>,
+    stop_on: fn(&M) -> Option<StopReason>,
+}
+
+fn never<M>(_: &M) -> Option<StopReason> {
+    None
+}
+
+/// FINISHED or DIVERGED in a SimStatus ends the recording.
+fn final_status(status: &SimStatus) -> Option<StopReason> {
+    if status.flags & STATUS_FLAG_DIVERGED != 0 {
+        Some(StopReason::Diverged)
+    } else if status.flags & STATUS_FLAG_FINISHED != 0 {
+        Some(StopReason::Finished)
+    } else {
+        None
+    }
+}
+
+impl<M: Message> Tap for TypedTap<M> {
+    fn topic(&self) -> &'static str {
+        self.topic
+    }
+
+    fn register(&mut self, sink: &mut McapSink) -> Result<(), NodeError> {
+        self.handle = Some(sink.add_topic::<M>(self.topic)?);
+        Ok(())
+    }
+
+    fn drain(&mut self, sink: &mut McapSink) -> Result<Drained, NodeError> {
+        let Some(handle) = self.handle else {
+            return Err(NodeError::Encode {
+                topic: self.topic.to_string(),
+                detail: "tap not registered".into(),
+            });
+        };
+        let mut drained = Drained::default();
+        while drained.samples < MAX_DRAIN_PER_PASS {
+            let Some(msg) = self.sub.try_recv()? else { break };
+            sink.write(handle, &msg, unix_now_ns())?;
+            drained.samples += 1;
+            if drained.stop.is_none() {
+                drained.stop = (self.stop_on)(&msg);
+            }
+        }
+        Ok(drained)
+    }
+
+    fn missed(&self) -> u64 {
+        self.sub.missed()
+    }
+}
+
+fn tap<M: Message, R: PortOpener>(
+    transports: &Transports<R>,
+    topic: &'static str,
+    stop_on: fn(&M) -> Option<StopReason>,
+) -> Result<Box<dyn Tap>, NodeError> {
+    let sub = transports.fastest_subscriber::<M>(topic)?;
+    Ok(Box::new(TypedTap { topic, sub, handle: None, stop_on }))
+}
+
+/// Subscribes to `topic` (one of [`graph_topics`]) over the fastest configured transport.
+pub fn open_tap<R: PortOpener>(
+    transports: &Transports<R>,
+    topic: &'static str,
+) -> Result<Box<dyn Tap>, NodeError> {
+    match topic {
+        t if t == HalfCarState::TOPIC => tap::<HalfCarState, R>(transports, t, never),
+        t if t == QuarterCarState::TOPIC => tap::<QuarterCarState, R>(transports, t, never),
+        t if t == MsdState::TOPIC => tap::<MsdState, R>(transports, t, never),
+        t if t == VdpState::TOPIC => tap::<VdpState, R>(transports, t, never),
+        t if t == DacOutput::TOPIC => tap::<DacOutput, R>(transports, t, never),
+        t if t == ThirdOrderState::TOPIC => tap::<ThirdOrderState, R>(transports, t, never),
+        t if t == RoadInput::TOPIC => tap::<RoadInput, R>(transports, t, never),
+        t if t == Reference::TOPIC => tap::<Reference, R>(transports, t, never),
+        t if t == Command::TOPIC => tap::<Command, R>(transports, t, never),
+        t if t == SimStatus::TOPIC => tap::<SimStatus, R>(transports, t, final_status),
+        other => {
+            Err(ScenarioError::invalid("recorder", "topics", other, "no message type for this topic").into())
+        }
+    }
+}
