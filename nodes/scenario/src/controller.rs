@@ -71,7 +71,7 @@ impl Default for ReferenceSection {
 }
 
 /// The `[controller]` section.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct ControllerSection {
     /// What the controller does.
@@ -90,21 +90,6 @@ pub struct ControllerSection {
     pub pid: PidParams,
     /// The reference generator.
     pub reference: ReferenceSection,
-}
-
-impl Default for ControllerSection {
-    fn default() -> Self {
-        Self {
-            mode: ControllerMode::default(),
-            design: GainDesign::default(),
-            poles: Vec::new(),
-            poles_im: Vec::new(),
-            lqr_q: Vec::new(),
-            lqr_r: Vec::new(),
-            pid: PidParams::default(),
-            reference: ReferenceSection::default(),
-        }
-    }
 }
 
 impl ControllerSection {
