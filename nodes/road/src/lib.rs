@@ -2,8 +2,10 @@
 //! j = 0..=N (N = `scenario.ticks()`), stamped with the simulation time t_j = j·h.
 //!
 //! - **lockstep**: sample j is published only while j ≤ last_seen + `road.lookahead_ticks`,
-//!   where last_seen is the newest model state seq received (−1 before any), so the node publishes
-//!   0..lookahead−1 at once and then one sample per state the sim publishes.
+//!   where last_seen is the newest model state seq received. Nothing is published before the
+//!   sim's state 0 arrives — topics are volatile, so samples sent before the sim subscribed would
+//!   be lost and the sim would wait for road 0 forever — then 0..=lookahead at once and one sample
+//!   per state the sim publishes.
 //! - **realtime**: one sample per tick of the node's own [`FixedRateClock`] at `sim.rate_hz`
 //!   (j = tick index; with the `skip` overrun policy skipped ticks are not published).
 //!
@@ -222,7 +224,7 @@ fn run_for<M: Message, R: PortOpener>(
     Ok(node.summary)
 }
 
-/// The lockstep loop: j is published while j ≤ last_seen + lookahead.
+/// The lockstep loop: j is published while j ≤ last_seen + lookahead, once a state was seen.
 fn lockstep<M: Message>(
     node: &mut RoadNode,
     states: &mut MergedSubscriber<M>,
@@ -236,7 +238,7 @@ fn lockstep<M: Message>(
     loop {
         while next_j <= node.last_tick {
             let j = i64::try_from(next_j).unwrap_or(i64::MAX);
-            if j > last_seen.saturating_add(lookahead) {
+            if last_seen < 0 || j > last_seen.saturating_add(lookahead) {
                 break;
             }
             node.publish(next_j)?;

@@ -79,9 +79,9 @@ fn lockstep_honours_the_lookahead_and_publishes_the_harmonic_road() {
     let shutdown = Shutdown::manual();
     let node = start(&sc, &bus, &shutdown);
 
-    // Before any state: exactly 0..lookahead-1, and nothing more however long we wait.
+    // Before any state: nothing (the sim may not be subscribed yet), however long we wait.
     let first = drain(&mut road, Duration::from_millis(100));
-    assert_eq!(first.iter().map(|m| m.seq).collect::<Vec<_>>(), (0..lookahead).collect::<Vec<_>>());
+    assert!(first.is_empty(), "published before the sim's first state: {first:?}");
     let mut all = first;
     for k in 0..=n {
         states
