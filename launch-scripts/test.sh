@@ -22,5 +22,10 @@ if [ -f "$requirements" ]; then
     export FRACSIM_PYTHON="$repo/.venv/bin/python"
 fi
 
+# The end-to-end graph tests (tests/tests/graph_*.rs) run the fracsim-* node binaries; they look
+# for them next to the test executables, i.e. in target/debug/ — where `cargo build --profile test`
+# puts them, built with the same settings as the tests (so `cargo test` reuses them).
+echo "test.sh: cargo build --workspace --bins --profile test" >&2
+cargo build --workspace --bins --profile test
 echo "test.sh: cargo test --workspace $*" >&2
 cargo test --workspace "$@"
