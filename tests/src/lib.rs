@@ -3,3 +3,6 @@
 
 /// Known per-field values for the ROS 2 interop tests (shared with tests/python/fracsim_dds.py).
 pub mod ros2_pattern;
+
+/// Running whole node graphs (the launcher and the `fracsim-*` binaries) from tests.
+pub mod graph;

@@ -1,0 +1,60 @@
+//! Command line of `fracsim-plot`.
+
+use std::path::PathBuf;
+
+use clap::{Args, Parser, Subcommand};
+use fracsim_scenario::ScenarioArgs;
+
+/// Reads fracsim MCAP recordings (summary, PNG) and tells the launcher which nodes a scenario runs.
+#[derive(Debug, Parser)]
+#[command(name = "fracsim-plot", version)]
+pub struct Cli {
+    /// What to do.
+    #[command(subcommand)]
+    pub command: Command,
+}
+
+/// An optional scenario, for the summary's reference values.
+#[derive(Debug, Clone, Args)]
+pub struct OptionalScenario {
+    /// The scenario the recording was made from (adds frequency response and paper values).
+    #[arg(long, value_name = "FILE")]
+    pub scenario: Option<PathBuf>,
+    /// Overrides the run used, e.g. `--set road.speed_kmh=25` (repeatable).
+    #[arg(long = "set", value_name = "SECTION.KEY=VALUE")]
+    pub overrides: Vec<String>,
+}
+
+/// The subcommands.
+#[derive(Debug, Subcommand)]
+pub enum Command {
+    /// Validates a scenario and prints its nodes in start order (recorder, controller, road,
+    /// sim), one per line. Exit code 2 (and the node, section and field) if the scenario is bad.
+    Nodes {
+        /// The scenario and its overrides, as every node takes them.
+        #[command(flatten)]
+        scenario: ScenarioArgs,
+    },
+    /// Validates a scenario and prints `key=value` lines for the launcher: name, model, mode,
+    /// pace, duration_s, out (empty when the recorder picks the name) and nodes (start order).
+    Plan {
+        /// The scenario and its overrides.
+        #[command(flatten)]
+        scenario: ScenarioArgs,
+    },
+    /// Prints a recording's per-topic counts, the model's metrics and the sim's last status.
+    Summary {
+        /// The MCAP recording.
+        recording: PathBuf,
+        /// The scenario it was recorded from (optional).
+        #[command(flatten)]
+        scenario: OptionalScenario,
+    },
+    /// Writes a PNG of the recorded model's signals over time (half-car: y_C and φ).
+    Png {
+        /// The MCAP recording.
+        recording: PathBuf,
+        /// The PNG to write.
+        out: PathBuf,
+    },
+}

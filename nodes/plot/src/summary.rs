@@ -1,0 +1,314 @@
+//! The run summary printed by the launcher: per-topic counts and tick gaps, the model's metrics
+//! beside the reference values, and the sim's last status.
+
+use std::fmt;
+
+use fracsim_msgs::{
+    HalfCarState, Message, MsdState, QuarterCarState, SimStatus, ThirdOrderState, VdpState,
+    STATUS_FLAG_COMMAND_TIMEOUT, STATUS_FLAG_DIVERGED, STATUS_FLAG_FINISHED,
+};
+use fracsim_scenario::{RoadProfileKind, Scenario};
+
+use crate::metrics::{
+    first_step_response, half_car_steady_state, oscillation_growth, period_from_crossings,
+    quarter_car_steady_state, tail_amplitude, HalfCarSteadyState, OscillationGrowth, QuarterCarSteadyState,
+    RoadExcitation, StepResponse,
+};
+use crate::recording::{Recording, RecordingError};
+use crate::series::{by_tick, msd_reference, RecordedModel, Signal};
+
+/// Message count and tick coverage of one topic.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct TopicStats {
+    /// The topic.
+    pub topic: String,
+    /// Its schema name.
+    pub schema_name: String,
+    /// Messages recorded.
+    pub count: usize,
+    /// Smallest and largest record sequence number.
+    pub seq_range: Option<(u32, u32)>,
+    /// Sequence numbers missing inside the range (for per-tick topics: lost samples).
+    pub missing: u64,
+}
+
+/// The model's headline numbers.
+#[derive(Debug, Clone, PartialEq)]
+pub enum ModelMetrics {
+    /// Half-car on a harmonic road.
+    HalfCar(HalfCarSteadyState),
+    /// Quarter-car on a harmonic road.
+    QuarterCar(QuarterCarSteadyState),
+    /// MSD step response.
+    Msd(StepResponse),
+    /// Amplitude growth of an oscillator's x (VdP, third order).
+    Oscillation(OscillationGrowth),
+    /// Amplitude of a signal over whole periods (harmonic road without a scenario to compare to).
+    Amplitude {
+        /// What was measured.
+        what: String,
+        /// Half peak-to-peak (model units).
+        amplitude: f64,
+        /// Window (s).
+        window_s: f64,
+    },
+}
+
+/// Everything the summary prints.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Summary {
+    /// The recording file.
+    pub path: String,
+    /// Its size (bytes).
+    pub size_bytes: u64,
+    /// Footer and summary present.
+    pub finalised: bool,
+    /// Why reading stopped early, if it did.
+    pub truncated: Option<String>,
+    /// Per-topic statistics.
+    pub topics: Vec<TopicStats>,
+    /// The model recorded.
+    pub model: Option<RecordedModel>,
+    /// Its metrics, where they apply.
+    pub metrics: Option<ModelMetrics>,
+    /// The sim's last status message.
+    pub last_status: Option<SimStatus>,
+}
+
+fn topic_stats(rec: &Recording) -> Vec<TopicStats> {
+    rec.topics
+        .iter()
+        .map(|(name, t)| {
+            let mut seqs: Vec<u32> = t.messages.iter().map(|m| m.sequence).collect();
+            seqs.sort_unstable();
+            seqs.dedup();
+            let seq_range = seqs.first().zip(seqs.last()).map(|(a, b)| (*a, *b));
+            let missing = seq_range.map_or(0, |(a, b)| u64::from(b - a) + 1 - seqs.len() as u64);
+            TopicStats {
+                topic: name.clone(),
+                schema_name: t.schema_name.clone(),
+                count: t.messages.len(),
+                seq_range,
+                missing,
+            }
+        })
+        .collect()
+}
+
+fn signal<M: Message>(name: &str, msgs: &[M], f: impl Fn(&M) -> f64) -> Signal {
+    Signal {
+        name: name.to_string(),
+        t_s: msgs.iter().map(|m| m.stamp().as_secs_f64()).collect(),
+        values: msgs.iter().map(f).collect(),
+    }
+}
+
+/// The harmonic road of the scenario, or (without one) a road whose period is estimated from
+/// the recorded u₁ and whose speed is unknown (NaN).
+fn road_of(scenario: Option<&Scenario>) -> Option<RoadExcitation> {
+    let s = scenario?;
+    (s.road.profile == RoadProfileKind::Harmonic).then_some(RoadExcitation {
+        speed_kmh: s.road.speed_kmh,
+        amplitude_m: s.road.harmonic.amplitude_m,
+        wavelength_m: s.road.harmonic.wavelength_m,
+    })
+}
+
+fn whole_period_amplitude(what: &str, sig: &Signal, road_input: &Signal) -> Option<ModelMetrics> {
+    let period = period_from_crossings(road_input)?;
+    let duration = sig.t_s.last()? - sig.t_s.first()?;
+    let (_, window_s) = crate::metrics::whole_periods_window(duration, period)?;
+    Some(ModelMetrics::Amplitude { what: what.to_string(), amplitude: tail_amplitude(sig, window_s)?, window_s })
+}
+
+fn model_metrics(
+    rec: &Recording,
+    model: RecordedModel,
+    scenario: Option<&Scenario>,
+) -> Result<Option<ModelMetrics>, SummaryError> {
+    let road = road_of(scenario);
+    Ok(match model {
+        RecordedModel::HalfCar => {
+            let s = by_tick::<HalfCarState>(rec)?;
+            let (y, phi) = (signal("y_C", &s, |m| m.y_c), signal("φ", &s, |m| m.phi));
+            match (road, scenario) {
+                (Some(road), Some(sc)) => {
+                    half_car_steady_state(&y, &phi, &road, &sc.sim.half_car)?.map(ModelMetrics::HalfCar)
+                }
+                _ => whole_period_amplitude("y_C (m)", &y, &signal("u1", &s, |m| m.u1)),
+            }
+        }
+        RecordedModel::QuarterCar => {
+            let s = by_tick::<QuarterCarState>(rec)?;
+            let z = signal("z_s", &s, |m| m.z_s);
+            match (road, scenario) {
+                (Some(road), Some(sc)) => {
+                    quarter_car_steady_state(&z, &road, &sc.sim.quarter_car)?.map(ModelMetrics::QuarterCar)
+                }
+                _ => whole_period_amplitude("z_s (m)", &z, &signal("u", &s, |m| m.u)),
+            }
+        }
+        RecordedModel::Msd => {
+            let s = by_tick::<MsdState>(rec)?;
+            let r = msd_reference(rec, &s)?;
+            first_step_response(&signal("y", &s, |m| m.y), &r).map(ModelMetrics::Msd)
+        }
+        RecordedModel::Vdp => {
+            let s = by_tick::<VdpState>(rec)?;
+            oscillation_growth(&signal("x", &s, |m| m.x)).map(ModelMetrics::Oscillation)
+        }
+        RecordedModel::ThirdOrder => {
+            let s = by_tick::<ThirdOrderState>(rec)?;
+            oscillation_growth(&signal("x", &s, |m| m.x)).map(ModelMetrics::Oscillation)
+        }
+    })
+}
+
+/// Why a summary could not be made.
+#[derive(Debug, thiserror::Error)]
+pub enum SummaryError {
+    /// Reading or decoding the recording failed.
+    #[error(transparent)]
+    Recording(#[from] RecordingError),
+    /// The frequency response could not be computed from the scenario's parameters.
+    #[error("frequency response: {0}")]
+    Param(#[from] fracsim_dynamics::ParamError),
+}
+
+/// Summarises `rec`; `scenario` (the one it was recorded from) adds the frequency response and
+/// the paper's values for the vehicle models.
+pub fn summarize(rec: &Recording, scenario: Option<&Scenario>) -> Result<Summary, SummaryError> {
+    let model = RecordedModel::detect(rec);
+    let metrics = match model {
+        Some(m) => model_metrics(rec, m, scenario)?,
+        None => None,
+    };
+    let last_status = by_tick::<SimStatus>(rec)?.last().copied();
+    Ok(Summary {
+        path: rec.path.display().to_string(),
+        size_bytes: rec.size_bytes,
+        finalised: rec.finalised,
+        truncated: rec.truncated.clone(),
+        topics: topic_stats(rec),
+        model,
+        metrics,
+        last_status,
+    })
+}
+
+fn pct(measured: f64, reference: f64) -> f64 {
+    100.0 * (measured - reference) / reference
+}
+
+impl fmt::Display for ModelMetrics {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            Self::HalfCar(h) => {
+                writeln!(f, "steady state over the last {} road periods ({:.2} s):", h.periods, h.window_s)?;
+                writeln!(f, "  {:<6} {:>10} {:>20} {:>18}", "", "measured", "frequency response", "paper (seed 000)")?;
+                let paper = |v: Option<f64>| v.map_or("-".to_string(), |p| format!("{p}"));
+                writeln!(
+                    f,
+                    "  {:<6} {:>8.4} m {:>11.4} m ({:+.1} %) {:>16}",
+                    "y_C",
+                    h.y_c,
+                    h.fr_y_c,
+                    pct(h.y_c, h.fr_y_c),
+                    paper(h.paper.map(|p| p.0)) + " m"
+                )?;
+                writeln!(
+                    f,
+                    "  {:<6} {:>6.4} rad {:>9.4} rad ({:+.1} %) {:>14}",
+                    "φ",
+                    h.phi,
+                    h.fr_phi,
+                    pct(h.phi, h.fr_phi),
+                    paper(h.paper.map(|p| p.1)) + " rad"
+                )
+            }
+            Self::QuarterCar(q) => writeln!(
+                f,
+                "z_s amplitude over the last {:.2} s: {:.4} m (passive frequency response {:.4} m)",
+                q.window_s, q.z_s, q.fr_z_s_passive
+            ),
+            Self::Msd(s) => {
+                let opt = |v: Option<f64>| v.map_or("-".to_string(), |x| format!("{x:.4} s"));
+                writeln!(f, "step to r = {} at t = {:.3} s:", s.final_value, s.start_s)?;
+                writeln!(
+                    f,
+                    "  rise (10→90 %) {}, settling (2 %) {}, overshoot {:.2} %, steady-state error {:.2e}",
+                    opt(s.metrics.rise_time_s),
+                    opt(s.metrics.settling_time_s),
+                    s.metrics.overshoot_pct,
+                    s.metrics.steady_state_error
+                )
+            }
+            Self::Oscillation(o) => writeln!(
+                f,
+                "x amplitude: {:.4} over the third quarter, {:.4} over the last (ratio {:.4})",
+                o.previous,
+                o.last,
+                o.ratio()
+            ),
+            Self::Amplitude { what, amplitude, window_s } => {
+                writeln!(f, "{what} amplitude over the last {window_s:.2} s: {amplitude:.4}")
+            }
+        }
+    }
+}
+
+fn flags(bits: u32) -> String {
+    let names: Vec<&str> = [
+        (STATUS_FLAG_FINISHED, "finished"),
+        (STATUS_FLAG_DIVERGED, "DIVERGED"),
+        (STATUS_FLAG_COMMAND_TIMEOUT, "command timeout"),
+    ]
+    .iter()
+    .filter(|(b, _)| bits & b != 0)
+    .map(|(_, n)| *n)
+    .collect();
+    if names.is_empty() {
+        "none".to_string()
+    } else {
+        names.join(", ")
+    }
+}
+
+impl fmt::Display for Summary {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        let state = if self.finalised { "finalised" } else { "NOT finalised (no footer/summary)" };
+        writeln!(f, "recording: {} ({:.1} kB, {state})", self.path, self.size_bytes as f64 / 1e3)?;
+        if let Some(t) = &self.truncated {
+            writeln!(f, "  read stopped early: {t}")?;
+        }
+        for t in &self.topics {
+            let range = t.seq_range.map_or("-".to_string(), |(a, b)| format!("seq {a}..={b}"));
+            writeln!(
+                f,
+                "  {:<28} {:>7} msgs  {:<18} missing {:<5} {}",
+                t.topic, t.count, range, t.missing, t.schema_name
+            )?;
+        }
+        if let Some(m) = &self.metrics {
+            write!(f, "{m}")?;
+        }
+        match &self.last_status {
+            Some(s) => writeln!(
+                f,
+                "sim status (last, tick {}): overruns {}, lateness p50 {:.1} µs / p99 {:.1} µs / max {:.1} µs, \
+                 step cost {:.2} µs, real-time factor {:.2}, stale inputs {}, dropped {}, flags: {}",
+                s.seq,
+                s.overruns,
+                s.lateness_p50_us,
+                s.lateness_p99_us,
+                s.lateness_max_us,
+                s.step_cost_us,
+                s.rtf,
+                s.stale_inputs,
+                s.dropped,
+                flags(s.flags)
+            ),
+            None => writeln!(f, "sim status: none recorded"),
+        }
+    }
+}

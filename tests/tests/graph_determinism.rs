@@ -1,0 +1,46 @@
+//! Lockstep is deterministic: two runs of the same scenario record identical message payloads
+//! on every topic (the sim's status carries wall-clock measurements and is compared only for its
+//! ticks and flags).
+
+use fracsim_msgs::{Message, SimStatus};
+use fracsim_plot::recording::Recording;
+use fracsim_plot::series::by_tick;
+use fracsim_tests::graph::GraphRun;
+
+fn record(tag: &str) -> (GraphRun, Recording) {
+    // The quarter-car with LQR exercises road, controller, sim and recorder.
+    let run = GraphRun::new(tag, "quarter-car-active").unwrap().duration(1.5);
+    run.run().unwrap();
+    let rec = Recording::open(&run.recording).unwrap();
+    (run, rec)
+}
+
+#[test]
+fn two_lockstep_runs_give_identical_payloads() {
+    let (_ra, a) = record("deta");
+    let (_rb, b) = record("detb");
+    let topics: Vec<&String> = a.topics.keys().collect();
+    assert_eq!(topics, b.topics.keys().collect::<Vec<_>>(), "same topics");
+    assert!(topics.len() >= 4, "road, state, command, reference, status: {topics:?}");
+    for topic in topics {
+        if topic == SimStatus::TOPIC {
+            let key = |r: &Recording| -> Vec<(u64, u32)> {
+                by_tick::<SimStatus>(r).unwrap().iter().map(|s| (s.seq, s.flags)).collect()
+            };
+            assert_eq!(key(&a), key(&b), "status ticks and flags");
+            continue;
+        }
+        // Order-independent of receive timing: sort payloads by the record's sequence.
+        let sorted = |r: &Recording| {
+            let mut v: Vec<(u32, Vec<u8>)> =
+                r.topics[topic].messages.iter().map(|m| (m.sequence, m.data.clone())).collect();
+            v.sort();
+            v
+        };
+        let (pa, pb) = (sorted(&a), sorted(&b));
+        assert!(!pa.is_empty(), "{topic} empty");
+        assert_eq!(pa.len(), pb.len(), "{topic}: message count");
+        let first_diff = pa.iter().zip(&pb).position(|(x, y)| x != y);
+        assert_eq!(first_diff, None, "{topic}: payloads differ at message {first_diff:?}");
+    }
+}
