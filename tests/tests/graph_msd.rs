@@ -70,7 +70,10 @@ fn pid_overshoots_like_the_paper() {
     let s = step_response("pid", "msd-pid", 6.0);
     eprintln!(
         "pid: rise {:?} s, settling {:?} s, overshoot {:.3} %, sse {:.2e}",
-        s.metrics.rise_time_s, s.metrics.settling_time_s, s.metrics.overshoot_pct, s.metrics.steady_state_error
+        s.metrics.rise_time_s,
+        s.metrics.settling_time_s,
+        s.metrics.overshoot_pct,
+        s.metrics.steady_state_error
     );
     // Seed 001, Table 2: 13.5 %. The paper's Simulink PID (filter N = 100) at a variable step vs
     // our 1 kHz discrete PID: ±1 percentage point covers the derivative filter's discretisation.

@@ -11,7 +11,7 @@ use fracsim_tests::graph::{send_signal, wait_until, GraphRun};
 fn sigterm_mid_run_finalises_the_recording_and_leaves_nothing_running() {
     // Wall pace: 60 s of simulated time cannot finish before the signal.
     let run = GraphRun::new("term", "half-car").unwrap().set("sim.pace=\"wall\"").duration(60.0);
-    let mut child = run.spawn().unwrap();
+    let child = run.spawn().unwrap();
     // Wait until the recorder has written something, i.e. the graph is running.
     let started = wait_until(Duration::from_secs(30), || {
         std::fs::metadata(&run.recording).map(|m| m.len() > 0).unwrap_or(false)
@@ -38,7 +38,10 @@ fn bad_scenario_is_refused_before_anything_starts() {
     let out = run.command().output().unwrap();
     let stderr = String::from_utf8_lossy(&out.stderr);
     assert_eq!(out.status.code(), Some(2), "{stderr}");
-    assert!(stderr.contains("node: sim") && stderr.contains("sim.half_car") && stderr.contains("m1"), "{stderr}");
+    assert!(
+        stderr.contains("node: sim") && stderr.contains("sim.half_car") && stderr.contains("m1"),
+        "{stderr}"
+    );
     assert!(run.processes_left().is_empty());
     assert!(!run.recording.exists());
     let run = GraphRun::new("unk", "no-such-scenario").unwrap();

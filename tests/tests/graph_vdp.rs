@@ -9,7 +9,8 @@ use fracsim_tests::graph::GraphRun;
 
 #[test]
 fn limit_cycle_neither_grows_nor_decays() {
-    let run = GraphRun::new("vdp", "vdp").unwrap().set("sim.vdp.mu=1").set("sim.vdp.gamma=0.98").duration(60.0);
+    let run =
+        GraphRun::new("vdp", "vdp").unwrap().set("sim.vdp.mu=1").set("sim.vdp.gamma=0.98").duration(60.0);
     run.run().unwrap();
     let rec = Recording::open(&run.recording).unwrap();
     let s = by_tick::<VdpState>(&rec).unwrap();

@@ -80,7 +80,8 @@ pub fn node_of_error(e: &ScenarioError) -> &'static str {
 
 /// Loads a scenario, naming the node on error.
 pub fn load_scenario(path: &std::path::Path, overrides: &[String]) -> Result<Scenario, PlotError> {
-    Scenario::load(path, overrides).map_err(|source| PlotError::Scenario { node: node_of_error(&source).to_string(), source })
+    Scenario::load(path, overrides)
+        .map_err(|source| PlotError::Scenario { node: node_of_error(&source).to_string(), source })
 }
 
 /// The scenario's nodes in the order the launcher starts them: recorder first, sim last.
@@ -116,7 +117,11 @@ pub fn run(cli: &Cli, out: &mut impl Write) -> Result<(), PlotError> {
             writeln!(out, "mode={:?}", sc.sim.mode)?;
             writeln!(out, "pace={:?}", sc.sim.pace)?;
             writeln!(out, "duration_s={}", sc.scenario.duration_s)?;
-            writeln!(out, "out={}", sc.recorder.out.as_ref().map(|p| p.display().to_string()).unwrap_or_default())?;
+            writeln!(
+                out,
+                "out={}",
+                sc.recorder.out.as_ref().map(|p| p.display().to_string()).unwrap_or_default()
+            )?;
             writeln!(out, "nodes={}", nodes.join(" "))?;
         }
         Command::Summary { recording, scenario } => {
@@ -126,7 +131,8 @@ pub fn run(cli: &Cli, out: &mut impl Write) -> Result<(), PlotError> {
         }
         Command::Png { recording, out: png_path } => {
             let rec = Recording::open(recording)?;
-            let model = RecordedModel::detect(&rec).ok_or_else(|| PlotError::NoModel(recording.display().to_string()))?;
+            let model = RecordedModel::detect(&rec)
+                .ok_or_else(|| PlotError::NoModel(recording.display().to_string()))?;
             let panels = series::panels(&rec, model)?;
             let title = recording.file_name().map(|n| n.to_string_lossy().to_string()).unwrap_or_default();
             png::write_png(&panels, &title, png_path)?;

@@ -33,7 +33,9 @@ pub fn tail_amplitude(signal: &Signal, window_s: f64) -> Option<f64> {
         .iter()
         .zip(&signal.values)
         .filter(|(t, _)| **t >= t_end - window_s - 1e-9)
-        .fold((f64::INFINITY, f64::NEG_INFINITY, 0usize), |(lo, hi, n), (_, v)| (lo.min(*v), hi.max(*v), n + 1));
+        .fold((f64::INFINITY, f64::NEG_INFINITY, 0usize), |(lo, hi, n), (_, v)| {
+            (lo.min(*v), hi.max(*v), n + 1)
+        });
     (n >= 2).then_some(0.5 * (hi - lo))
 }
 

@@ -14,7 +14,8 @@ const PANEL_HEIGHT_PX: u32 = 380;
 /// Font family for all text (resolved through fontconfig).
 const FONT: &str = "sans-serif";
 /// Series colours, in order.
-const COLOURS: [RGBColor; 4] = [RGBColor(20, 80, 220), RGBColor(220, 60, 20), RGBColor(0, 140, 0), RGBColor(90, 90, 90)];
+const COLOURS: [RGBColor; 4] =
+    [RGBColor(20, 80, 220), RGBColor(220, 60, 20), RGBColor(0, 140, 0), RGBColor(90, 90, 90)];
 
 /// A failure while drawing or encoding the image.
 #[derive(Debug, thiserror::Error)]
@@ -68,7 +69,10 @@ pub fn write_png(panels: &[Panel], title: &str, path: &Path) -> Result<(), PngEr
         for (i, s) in panel.signals.iter().enumerate() {
             let colour = COLOURS[i % COLOURS.len()];
             chart
-                .draw_series(LineSeries::new(s.t_s.iter().copied().zip(s.values.iter().copied()), colour.stroke_width(2)))
+                .draw_series(LineSeries::new(
+                    s.t_s.iter().copied().zip(s.values.iter().copied()),
+                    colour.stroke_width(2),
+                ))
                 .map_err(|e| err(e.to_string()))?
                 .label(s.name.as_str())
                 .legend(move |(x, y)| PathElement::new([(x, y), (x + 20, y)], colour.stroke_width(2)));

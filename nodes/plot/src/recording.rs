@@ -91,16 +91,17 @@ impl Recording {
     /// Reads every message of `path`. A file cut short keeps the messages before the cut and
     /// says so in [`Recording::truncated`].
     pub fn open(path: &Path) -> Result<Self, RecordingError> {
-        let bytes =
-            std::fs::read(path).map_err(|source| RecordingError::Read { path: path.to_path_buf(), source })?;
-        let mcap_err = |e: mcap::McapError| RecordingError::Mcap { path: path.to_path_buf(), message: e.to_string() };
+        let bytes = std::fs::read(path)
+            .map_err(|source| RecordingError::Read { path: path.to_path_buf(), source })?;
+        let mcap_err =
+            |e: mcap::McapError| RecordingError::Mcap { path: path.to_path_buf(), message: e.to_string() };
         let profile = match mcap::read::LinearReader::new(&bytes).map_err(mcap_err)?.next() {
             Some(Ok(mcap::records::Record::Header(h))) => h.profile,
             Some(Err(e)) => return Err(mcap_err(e)),
             _ => String::new(),
         };
-        let finalised = mcap::read::footer(&bytes).is_ok()
-            && matches!(mcap::read::Summary::read(&bytes), Ok(Some(_)));
+        let finalised =
+            mcap::read::footer(&bytes).is_ok() && matches!(mcap::read::Summary::read(&bytes), Ok(Some(_)));
         let mut topics: BTreeMap<String, TopicRecording> = BTreeMap::new();
         let mut truncated = None;
         for item in mcap::MessageStream::new(&bytes).map_err(mcap_err)? {
@@ -124,7 +125,14 @@ impl Recording {
                 }
             }
         }
-        Ok(Self { path: path.to_path_buf(), size_bytes: bytes.len() as u64, profile, topics, finalised, truncated })
+        Ok(Self {
+            path: path.to_path_buf(),
+            size_bytes: bytes.len() as u64,
+            profile,
+            topics,
+            finalised,
+            truncated,
+        })
     }
 
     /// The messages of `M::TOPIC` decoded as `M` (empty if the topic was not recorded).

@@ -88,7 +88,10 @@ pub fn panels(rec: &Recording, model: RecordedModel) -> Result<Vec<Panel>, Recor
         RecordedModel::HalfCar => {
             let s = by_tick::<HalfCarState>(rec)?;
             vec![
-                panel("y_C (m)", vec![signal("y_C", &s, |m| m.y_c), signal("u1 (road, front)", &s, |m| m.u1)]),
+                panel(
+                    "y_C (m)",
+                    vec![signal("y_C", &s, |m| m.y_c), signal("u1 (road, front)", &s, |m| m.u1)],
+                ),
                 panel("φ (rad)", vec![signal("φ", &s, |m| m.phi)]),
             ]
         }

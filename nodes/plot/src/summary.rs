@@ -118,7 +118,11 @@ fn whole_period_amplitude(what: &str, sig: &Signal, road_input: &Signal) -> Opti
     let period = period_from_crossings(road_input)?;
     let duration = sig.t_s.last()? - sig.t_s.first()?;
     let (_, window_s) = crate::metrics::whole_periods_window(duration, period)?;
-    Some(ModelMetrics::Amplitude { what: what.to_string(), amplitude: tail_amplitude(sig, window_s)?, window_s })
+    Some(ModelMetrics::Amplitude {
+        what: what.to_string(),
+        amplitude: tail_amplitude(sig, window_s)?,
+        window_s,
+    })
 }
 
 fn model_metrics(
@@ -205,7 +209,11 @@ impl fmt::Display for ModelMetrics {
         match self {
             Self::HalfCar(h) => {
                 writeln!(f, "steady state over the last {} road periods ({:.2} s):", h.periods, h.window_s)?;
-                writeln!(f, "  {:<6} {:>10} {:>20} {:>18}", "", "measured", "frequency response", "paper (seed 000)")?;
+                writeln!(
+                    f,
+                    "  {:<6} {:>10} {:>20} {:>18}",
+                    "", "measured", "frequency response", "paper (seed 000)"
+                )?;
                 let paper = |v: Option<f64>| v.map_or("-".to_string(), |p| format!("{p}"));
                 writeln!(
                     f,

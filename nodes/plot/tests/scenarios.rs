@@ -10,7 +10,8 @@ fn scenarios_dir() -> PathBuf {
 
 fn load(name: &str, overrides: &[&str]) -> Scenario {
     let o: Vec<String> = overrides.iter().map(|s| s.to_string()).collect();
-    Scenario::load(&scenarios_dir().join(format!("{name}.toml")), &o).unwrap_or_else(|e| panic!("{name}: {e}"))
+    Scenario::load(&scenarios_dir().join(format!("{name}.toml")), &o)
+        .unwrap_or_else(|e| panic!("{name}: {e}"))
 }
 
 /// The scenario set the issue asks for.
@@ -56,10 +57,7 @@ fn graphs_and_settable_parameters() {
     assert_eq!(fracsim_plot::start_order(&vdp), vec![NodeKind::Recorder, NodeKind::Sim]);
     let sf = load("msd-state-feedback", &[]);
     assert_eq!(sf.sim.model, ModelKind::Msd);
-    assert_eq!(
-        fracsim_plot::start_order(&sf),
-        vec![NodeKind::Recorder, NodeKind::Controller, NodeKind::Sim]
-    );
+    assert_eq!(fracsim_plot::start_order(&sf), vec![NodeKind::Recorder, NodeKind::Controller, NodeKind::Sim]);
     let active = load("quarter-car-active", &[]);
     assert_eq!(
         fracsim_plot::start_order(&active),

@@ -171,9 +171,10 @@ impl Outputs {
     }
 }
 
+/// The input side of the loop per mode (both hold their ports and buffers; boxed, they are built once at start).
 enum ModeInputs {
-    Lockstep(LockstepInputs),
-    Realtime(RealtimeInputs),
+    Lockstep(Box<LockstepInputs>),
+    Realtime(Box<RealtimeInputs>),
 }
 
 /// Runs the sim node until tick N, a signal (`shutdown`), divergence or a failure. `on_ready`
@@ -198,12 +199,14 @@ pub fn run<R: PortOpener + ClockOpener>(
     let mut out = Outputs { model, status, clock, step_ns: scenario.step_ns() };
     let ports = InputPorts::open(InputSet::of(scenario), transports)?;
     let mut inputs = match sim.mode {
-        Mode::Lockstep => {
-            ModeInputs::Lockstep(LockstepInputs::new(ports, Duration::from_millis(sim.input_timeout_ms)))
-        }
-        Mode::Realtime => {
-            ModeInputs::Realtime(RealtimeInputs::new(ports, Duration::from_millis(sim.command_timeout_ms)))
-        }
+        Mode::Lockstep => ModeInputs::Lockstep(Box::new(LockstepInputs::new(
+            ports,
+            Duration::from_millis(sim.input_timeout_ms),
+        ))),
+        Mode::Realtime => ModeInputs::Realtime(Box::new(RealtimeInputs::new(
+            ports,
+            Duration::from_millis(sim.command_timeout_ms),
+        ))),
     };
     let status_every = ((sim.rate_hz / sim.status_rate_hz).round() as u64).max(1);
     let paced = sim.mode == Mode::Realtime || sim.pace == Pace::Wall;
