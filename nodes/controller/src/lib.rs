@@ -20,30 +20,15 @@ pub use reference::ReferenceGenerator;
 use std::time::{Duration, Instant};
 
 use fracsim_dynamics::control::ControlError;
-use fracsim_msgs::{
-    Command, HalfCarState, Message, MsdState, QuarterCarState, Reference, SimStatus, STATUS_FLAG_DIVERGED,
-    STATUS_FLAG_FINISHED,
-};
+use fracsim_msgs::{Command, HalfCarState, Message, MsdState, QuarterCarState, Reference, SimStatus};
 use fracsim_scenario::{ControllerMode, ModelKind, Scenario, ScenarioError};
 use fracsim_transport::ports::{PortOpener, Transports};
 use fracsim_transport::shutdown::Shutdown;
+pub use fracsim_transport::shutdown::{status_stop, StopReason};
 use fracsim_transport::{Publisher, Subscriber, TransportError};
 
 /// Longest the loop blocks waiting for a state before it re-checks status and signals.
 pub const POLL_MS: u64 = 5;
-
-/// Why the node stopped.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum StopReason {
-    /// A SimStatus with the FINISHED flag arrived.
-    Finished,
-    /// A SimStatus with the DIVERGED flag arrived.
-    Diverged,
-    /// SIGINT/SIGTERM (or [`Shutdown::request`]).
-    Signal,
-    /// The last state was answered and no final status came within `sim.input_timeout_ms`.
-    Completed,
-}
 
 /// What the controller node did, with the gains it designed.
 #[derive(Debug, Clone, PartialEq)]
@@ -92,17 +77,6 @@ impl NodeError {
             Self::Config(_) => 2,
             Self::Law { .. } | Self::Transport(_) => 1,
         }
-    }
-}
-
-/// The stop reason a status carries, if any.
-pub fn status_stop(status: &SimStatus) -> Option<StopReason> {
-    if status.flags & STATUS_FLAG_DIVERGED != 0 {
-        Some(StopReason::Diverged)
-    } else if status.flags & STATUS_FLAG_FINISHED != 0 {
-        Some(StopReason::Finished)
-    } else {
-        None
     }
 }
 

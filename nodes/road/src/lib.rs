@@ -21,31 +21,16 @@ pub use profile::RoadSource;
 
 use std::time::{Duration, Instant};
 
-use fracsim_msgs::{
-    HalfCarState, Message, QuarterCarState, RoadInput, SimStatus, Time, STATUS_FLAG_DIVERGED,
-    STATUS_FLAG_FINISHED,
-};
+use fracsim_msgs::{HalfCarState, Message, QuarterCarState, RoadInput, SimStatus, Time};
 use fracsim_scenario::{Mode, ModelKind, Scenario, ScenarioError};
 use fracsim_transport::clock::{FixedRateClock, SystemClock};
 use fracsim_transport::ports::{FanoutPublisher, MergedSubscriber, PortOpener, Transports};
 use fracsim_transport::shutdown::Shutdown;
+pub use fracsim_transport::shutdown::{status_stop, StopReason};
 use fracsim_transport::{Publisher, Subscriber, TransportError};
 
 /// Longest the lockstep loop blocks waiting for a state before it re-checks status and signals.
 pub const POLL_MS: u64 = 5;
-
-/// Why the node stopped.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum StopReason {
-    /// A SimStatus with the FINISHED flag arrived.
-    Finished,
-    /// A SimStatus with the DIVERGED flag arrived.
-    Diverged,
-    /// SIGINT/SIGTERM (or [`Shutdown::request`]).
-    Signal,
-    /// Every sample was published and no final status came within `sim.input_timeout_ms`.
-    Completed,
-}
 
 /// What the road node did.
 #[derive(Debug, Clone, PartialEq)]
@@ -87,17 +72,6 @@ impl NodeError {
             Self::Config(_) | Self::NotAVehicle { .. } => 2,
             Self::Transport(_) => 1,
         }
-    }
-}
-
-/// The stop reason a status carries, if any.
-pub fn status_stop(status: &SimStatus) -> Option<StopReason> {
-    if status.flags & STATUS_FLAG_DIVERGED != 0 {
-        Some(StopReason::Diverged)
-    } else if status.flags & STATUS_FLAG_FINISHED != 0 {
-        Some(StopReason::Finished)
-    } else {
-        None
     }
 }
 

@@ -7,6 +7,8 @@
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::Arc;
 
+use fracsim_msgs::{SimStatus, STATUS_FLAG_DIVERGED, STATUS_FLAG_FINISHED};
+
 use crate::TransportError;
 
 /// Set when SIGINT or SIGTERM arrives.
@@ -42,5 +44,29 @@ impl Shutdown {
     /// Requests shutdown (as a signal would).
     pub fn request(&self) {
         self.flag.store(true, Ordering::Relaxed);
+    }
+}
+
+/// Why a node that follows the sim (road, controller) stopped.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum StopReason {
+    /// A SimStatus with the FINISHED flag arrived.
+    Finished,
+    /// A SimStatus with the DIVERGED flag arrived.
+    Diverged,
+    /// SIGINT/SIGTERM (or [`Shutdown::request`]).
+    Signal,
+    /// The node's work was done and no final status came within `sim.input_timeout_ms`.
+    Completed,
+}
+
+/// The stop reason a sim status carries, if any (DIVERGED wins over FINISHED).
+pub fn status_stop(status: &SimStatus) -> Option<StopReason> {
+    if status.flags & STATUS_FLAG_DIVERGED != 0 {
+        Some(StopReason::Diverged)
+    } else if status.flags & STATUS_FLAG_FINISHED != 0 {
+        Some(StopReason::Finished)
+    } else {
+        None
     }
 }
