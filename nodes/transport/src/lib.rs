@@ -42,10 +42,26 @@ pub trait Publisher<M: Message>: Send {
     }
 }
 
+/// A received sample with the time its publisher sent it, where the transport carries one.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Timed<M> {
+    /// The sample.
+    pub msg: M,
+    /// When the publisher sent it: ns since the UNIX epoch on the sender's system clock
+    /// (DDS source timestamp, iceoryx2 user header); `None` if the transport does not say.
+    pub send_time_ns: Option<u64>,
+}
+
 /// Receives messages of one type from one topic.
 pub trait Subscriber<M: Message>: Send {
     /// The next received sample, if any; never blocks.
     fn try_recv(&mut self) -> Result<Option<M>, TransportError>;
+
+    /// Like [`Subscriber::try_recv`], with the sample's send time. The default reports no send
+    /// time; transports that carry one override it.
+    fn try_recv_timed(&mut self) -> Result<Option<Timed<M>>, TransportError> {
+        Ok(self.try_recv()?.map(|msg| Timed { msg, send_time_ns: None }))
+    }
 
     /// The next sample, waiting at most `timeout` for it (`Ok(None)` when none came).
     ///
@@ -99,6 +115,9 @@ impl<M: Message> Publisher<M> for Box<dyn Publisher<M>> {
 impl<M: Message> Subscriber<M> for Box<dyn Subscriber<M>> {
     fn try_recv(&mut self) -> Result<Option<M>, TransportError> {
         (**self).try_recv()
+    }
+    fn try_recv_timed(&mut self) -> Result<Option<Timed<M>>, TransportError> {
+        (**self).try_recv_timed()
     }
     fn recv_timeout(&mut self, timeout: Duration) -> Result<Option<M>, TransportError> {
         (**self).recv_timeout(timeout)

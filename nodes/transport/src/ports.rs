@@ -24,7 +24,7 @@ use crate::iox::IoxNode;
 use crate::local::LocalBus;
 use crate::ros2::Ros2Node;
 use crate::seq_gap::SeqGapCounter;
-use crate::{poll_until, Publisher, Subscriber, TransportError};
+use crate::{poll_until, Publisher, Subscriber, Timed, TransportError};
 
 /// Something that opens ports of any message type for one transport (iceoryx2 node, local bus,
 /// ROS 2 context). The conformance suite is written against this trait too.
@@ -316,21 +316,29 @@ impl<M: Message> MergedSubscriber<M> {
 
 impl<M: Message> Subscriber<M> for MergedSubscriber<M> {
     fn try_recv(&mut self) -> Result<Option<M>, TransportError> {
+        if self.ports.len() == 1 {
+            return self.ports[0].1.try_recv();
+        }
+        Ok(self.try_recv_timed()?.map(|timed| timed.msg))
+    }
+
+    fn try_recv_timed(&mut self) -> Result<Option<Timed<M>>, TransportError> {
         let n = self.ports.len();
         if n == 1 {
-            return self.ports[0].1.try_recv();
+            return self.ports[0].1.try_recv_timed();
         }
         for i in 0..n {
             let idx = (self.next + i) % n;
-            while let Some(msg) = self.ports[idx].1.try_recv()? {
-                if self.is_duplicate(msg.seq()) {
+            while let Some(timed) = self.ports[idx].1.try_recv_timed()? {
+                let seq = timed.msg.seq();
+                if self.is_duplicate(seq) {
                     self.duplicates += 1;
                     continue;
                 }
-                self.last_seq = Some(msg.seq());
-                self.gaps.observe(msg.seq());
+                self.last_seq = Some(seq);
+                self.gaps.observe(seq);
                 self.next = (idx + 1) % n;
-                return Ok(Some(msg));
+                return Ok(Some(timed));
             }
         }
         Ok(None)
