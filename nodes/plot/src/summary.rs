@@ -75,6 +75,22 @@ pub struct Summary {
     pub last_status: Option<SimStatus>,
 }
 
+/// Sequence numbers missing from sorted, deduplicated `seqs`, on the topic's own stride: the most
+/// common step between neighbours (1 for per-tick topics, the status period for the sim status).
+/// A step shorter than the stride (the final status, off the period) misses nothing.
+pub fn missing_seqs(seqs: &[u32]) -> u64 {
+    let steps: Vec<u32> = seqs.windows(2).map(|w| w[1] - w[0]).collect();
+    let mut counts = std::collections::BTreeMap::<u32, usize>::new();
+    for s in &steps {
+        *counts.entry(*s).or_default() += 1;
+    }
+    // Most common step; among equally common ones the smallest.
+    let Some(stride) = counts.iter().max_by(|a, b| a.1.cmp(b.1).then(b.0.cmp(a.0))).map(|(s, _)| *s) else {
+        return 0;
+    };
+    steps.iter().map(|s| u64::from(s / stride).saturating_sub(1)).sum()
+}
+
 fn topic_stats(rec: &Recording) -> Vec<TopicStats> {
     rec.topics
         .iter()
@@ -83,7 +99,7 @@ fn topic_stats(rec: &Recording) -> Vec<TopicStats> {
             seqs.sort_unstable();
             seqs.dedup();
             let seq_range = seqs.first().zip(seqs.last()).map(|(a, b)| (*a, *b));
-            let missing = seq_range.map_or(0, |(a, b)| u64::from(b - a) + 1 - seqs.len() as u64);
+            let missing = missing_seqs(&seqs);
             TopicStats {
                 topic: name.clone(),
                 schema_name: t.schema_name.clone(),
@@ -318,5 +334,27 @@ impl fmt::Display for Summary {
             ),
             None => writeln!(f, "sim status: none recorded"),
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::missing_seqs;
+
+    #[test]
+    fn per_tick_topic_counts_each_hole() {
+        // 0..=9 without 3, 4 and 7: three missing.
+        assert_eq!(missing_seqs(&[0, 1, 2, 5, 6, 8, 9]), 3);
+        assert_eq!(missing_seqs(&[]), 0);
+        assert_eq!(missing_seqs(&[42]), 0);
+    }
+
+    #[test]
+    fn decimated_topic_counts_on_its_stride() {
+        // A 10 Hz status of a 1 kHz sim: every 100th tick, a final status at 1234; 400 is lost.
+        let seqs = [0, 100, 200, 300, 500, 600, 700, 800, 900, 1000, 1100, 1200, 1234];
+        assert_eq!(missing_seqs(&seqs), 1);
+        let whole: Vec<u32> = (0..=12).map(|k| k * 100).chain([1234]).collect();
+        assert_eq!(missing_seqs(&whole), 0);
     }
 }

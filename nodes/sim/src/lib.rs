@@ -260,7 +260,8 @@ pub fn run<R: PortOpener + ClockOpener>(
             out.publish_status(&mut account, k, &late, STATUS_FLAG_DIVERGED)?;
             return Err(NodeError::Diverged { tick: k, field, value, bound: sim.state_bound });
         }
-        if k % status_every == 0 {
+        // The last tick's status is the final one below (one status per seq).
+        if k % status_every == 0 && k != n {
             let late = lateness(&pacer).unwrap_or_default();
             out.publish_status(&mut account, k, &late, 0)?;
         }

@@ -97,10 +97,12 @@ pub fn drain_status(sub: &mut LocalSubscriber<SimStatus>) -> Vec<SimStatus> {
     out
 }
 
-/// The last status is the final one: FINISHED, not DIVERGED.
+/// The last status is the final one: FINISHED, not DIVERGED, and the only one of its tick.
 pub fn assert_finished(statuses: &[SimStatus], ticks: u64) {
     let last = statuses.last().expect("no status");
     assert_eq!(last.seq, ticks);
     assert_ne!(last.flags & STATUS_FLAG_FINISHED, 0, "{last:?}");
     assert_eq!(last.flags & STATUS_FLAG_DIVERGED, 0, "{last:?}");
+    // One status per tick: the final one replaces the periodic status of the last tick.
+    assert_eq!(statuses.iter().filter(|s| s.seq == ticks).count(), 1, "statuses at tick {ticks}");
 }
