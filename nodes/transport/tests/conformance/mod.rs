@@ -20,6 +20,19 @@ pub enum Overflow {
     KeepNewest,
 }
 
+/// What opening a topic with another payload type does.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[allow(dead_code)] // each test binary constructs only its transport's variant
+pub enum Mismatch {
+    /// The open fails with `IncompatibleTypes` naming the topic and the type (iceoryx2,
+    /// crossbeam).
+    RefusedAtOpen,
+    /// The open succeeds but no sample crosses between the two types (ROS 2 over RustDDS: a
+    /// participant keys its topics by name only, so nothing is checked at open; the ports differ
+    /// in QoS or wire size, so nothing matches or decodes).
+    NotDelivered,
+}
+
 /// What a transport under test provides.
 pub trait Harness {
     /// The transport's port opener.
@@ -30,6 +43,10 @@ pub trait Harness {
     fn capacity(&self) -> usize;
     /// What a burst beyond capacity keeps.
     fn overflow(&self) -> Overflow;
+    /// What a wrong payload type on an open topic does.
+    fn mismatch(&self) -> Mismatch {
+        Mismatch::RefusedAtOpen
+    }
     /// How long to wait after opening ports before the first sample (discovery), if at all.
     fn settle(&self) -> Duration {
         Duration::ZERO
@@ -176,9 +193,17 @@ pub fn large_bursts<H: Harness>(h: &H) {
     assert_eq!(publ.dropped() + sub.missed(), burst - got.len() as u64);
 }
 
-/// Opening a topic with another payload type fails with `IncompatibleTypes` naming the topic,
-/// both for a subscriber and a publisher of the wrong type.
+/// A second payload type on an open topic is refused at open with `IncompatibleTypes` naming
+/// the topic (subscriber and publisher of the wrong type), or, where the transport cannot tell at
+/// open ([`Mismatch::NotDelivered`]), never delivered in either direction.
 pub fn type_mismatch<H: Harness>(h: &H) {
+    match h.mismatch() {
+        Mismatch::RefusedAtOpen => type_mismatch_refused(h),
+        Mismatch::NotDelivered => type_mismatch_not_delivered(h),
+    }
+}
+
+fn type_mismatch_refused<H: Harness>(h: &H) {
     let o = h.opener("mismatch");
     let topic = "/conf/mismatch";
     let _publ = o.open_publisher::<RoadInput>(topic).unwrap();
@@ -192,4 +217,28 @@ pub fn type_mismatch<H: Harness>(h: &H) {
     expect(o.open_publisher::<Command>(topic).map(|_| ()));
     // The right type still opens.
     assert!(o.open_subscriber::<RoadInput>(topic).is_ok());
+}
+
+/// Both types publish 10 samples on one topic: the `RoadInput` subscriber gets exactly its own
+/// type's 10 (none of the `Command`s), the `Command` subscriber gets nothing at all.
+fn type_mismatch_not_delivered<H: Harness>(h: &H) {
+    let o = h.opener("mismatch");
+    let topic = "/conf/mismatch";
+    let mut road_pub = o.open_publisher::<RoadInput>(topic).unwrap();
+    let mut road_sub = o.open_subscriber::<RoadInput>(topic).unwrap();
+    let mut cmd_pub = o.open_publisher::<Command>(topic).unwrap();
+    let mut cmd_sub = o.open_subscriber::<Command>(topic).unwrap();
+    thread::sleep(h.settle());
+    for s in 0..10 {
+        road_pub.publish(&road(s)).unwrap();
+        cmd_pub.publish(&Command { seq: 100 + s, u1: 1.0, ..Command::default() }).unwrap();
+    }
+    let mut got = Vec::new();
+    drain_until(road_sub.as_mut(), &mut got, 20);
+    assert_eq!(seqs(&got), (0..10).collect::<Vec<_>>(), "a Command arrived as a RoadInput");
+    let mut wrong = Vec::new();
+    while let Some(c) = cmd_sub.try_recv().unwrap() {
+        wrong.push(c.seq);
+    }
+    assert!(wrong.is_empty(), "a RoadInput arrived as a Command: seqs {wrong:?}");
 }
