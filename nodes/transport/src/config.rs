@@ -50,6 +50,11 @@ pub const DEFAULT_SUBSCRIBER_BUFFER: usize = 64;
 pub const DEFAULT_CROSSBEAM_CAPACITY: usize = 1024;
 /// Default depth of the bounded queue feeding the ROS 2 publishing thread (samples).
 pub const DEFAULT_ROS2_QUEUE: usize = 256;
+/// Default least keep-last depth of every DDS writer and reader history (samples): 64 ms at
+/// 1 kHz. RustDDS's writer history is also its buffer towards its event-loop thread; with the
+/// QoS depth of 5 a 1 kHz stream lost samples after stalls of > 5 ms on our shared 2-core VM
+/// (the conformance test `no_loss_at_1khz` failed), none with 64.
+pub const DEFAULT_ROS2_HISTORY_DEPTH: usize = 64;
 
 /// iceoryx2 service capacities and file prefix.
 #[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize)]
@@ -105,11 +110,17 @@ pub struct Ros2Config {
     pub domain_id: Option<u16>,
     /// Depth of the bounded queue between the real-time thread and the DDS thread (samples).
     pub queue: usize,
+    /// Least keep-last depth of this node's DDS writer and reader histories (samples). The
+    /// topics' declared QoS (DESIGN §6: state keep-last 5, commands 10, /clock 1) is what they
+    /// are offered and recorded as; history depth is not part of DDS QoS matching, so a deeper
+    /// local history stays compatible with every ROS 2 subscriber while bridging stalls of the
+    /// DDS threads of up to `history_depth` ticks.
+    pub history_depth: usize,
 }
 
 impl Default for Ros2Config {
     fn default() -> Self {
-        Self { domain_id: None, queue: DEFAULT_ROS2_QUEUE }
+        Self { domain_id: None, queue: DEFAULT_ROS2_QUEUE, history_depth: DEFAULT_ROS2_HISTORY_DEPTH }
     }
 }
 
@@ -196,6 +207,7 @@ impl TransportConfig {
         }
         require_count("transport.crossbeam.capacity", self.crossbeam.capacity)?;
         require_count("transport.ros2.queue", self.ros2.queue)?;
+        require_count("transport.ros2.history_depth", self.ros2.history_depth)?;
         if self.ros2.domain_id.is_some_and(|d| d > 232) {
             return Err(invalid("transport.ros2.domain_id", format!("{:?}", self.ros2.domain_id), "0..=232"));
         }
@@ -238,5 +250,10 @@ mod tests {
         assert!(c.validate().unwrap_err().to_string().contains("listed twice"));
         let c = TransportConfig::with_transports(&[]);
         assert!(c.validate().is_err());
+        let mut c = TransportConfig::default();
+        c.ros2.history_depth = 0;
+        assert!(c.validate().unwrap_err().to_string().contains("transport.ros2.history_depth"));
+        let c: TransportConfig = toml::from_str("[ros2]\nhistory_depth = 5\n").unwrap();
+        assert_eq!((c.ros2.history_depth, c.ros2.queue), (5, DEFAULT_ROS2_QUEUE));
     }
 }

@@ -5,12 +5,17 @@
 pub enum TransportError {
     /// The topic exists with another payload type (iceoryx2 `IncompatibleTypes`, or a ROS 2 type
     /// clash).
-    #[error("topic {topic}: another payload type is already using it (we use {our_type})")]
+    #[error(
+        "topic {topic}: {} is already using it (we use {our_type})",
+        .other_type.map_or_else(|| "another payload type".to_string(), |t| format!("type {t}"))
+    )]
     IncompatibleTypes {
         /// Topic name.
         topic: String,
         /// Our type name.
         our_type: &'static str,
+        /// The type already on the topic, where the transport can tell (ROS 2).
+        other_type: Option<&'static str>,
     },
     /// A port could not be opened.
     #[error("topic {topic}: cannot open {what}: {detail}")]

@@ -21,7 +21,7 @@ pub mod shutdown;
 pub use error::TransportError;
 pub use seq_gap::SeqGapCounter;
 
-use std::time::{Duration, Instant};
+use std::time::{Duration, Instant, SystemTime, UNIX_EPOCH};
 
 use fracsim_msgs::Message;
 
@@ -30,6 +30,14 @@ use fracsim_msgs::Message;
 pub const RECV_SPIN_US: u64 = 50;
 /// Longest sleep between polls in [`Subscriber::recv_timeout`]'s default implementation.
 pub const RECV_MAX_SLEEP_US: u64 = 100;
+
+/// The system clock now, ns since the UNIX epoch (the send time transports stamp on samples);
+/// 0 if the clock is before the epoch. Reads the clock only: no allocation.
+pub fn unix_time_ns() -> u64 {
+    SystemTime::now()
+        .duration_since(UNIX_EPOCH)
+        .map_or(0, |d| u64::try_from(d.as_nanos()).unwrap_or(u64::MAX))
+}
 
 /// Sends messages of one type on one topic.
 pub trait Publisher<M: Message>: Send {

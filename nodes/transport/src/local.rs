@@ -6,7 +6,7 @@
 //! subscriber's channel is full the sample is dropped for that subscriber and counted in
 //! [`Publisher::dropped`] (the subscriber keeps the older samples it has not read yet). Like
 //! iceoryx2 with history 0 and ROS 2 volatile QoS, a late subscriber gets only samples published
-//! after it joined.
+//! after it joined. Each sample carries its send time (the publisher's system clock).
 
 use std::any::Any;
 use std::collections::HashMap;
@@ -17,14 +17,17 @@ use crossbeam_channel::{Receiver, RecvTimeoutError, Sender, TryRecvError, TrySen
 use fracsim_msgs::Message;
 
 use crate::seq_gap::SeqGapCounter;
-use crate::{Publisher, Subscriber, TransportError};
+use crate::{unix_time_ns, Publisher, Subscriber, Timed, TransportError};
 
-type SenderList<M> = Arc<RwLock<Vec<Sender<M>>>>;
+/// A queued sample and its send time (ns since the UNIX epoch).
+type Stamped<M> = (M, u64);
+type SenderList<M> = Arc<RwLock<Vec<Sender<Stamped<M>>>>>;
 
 /// A set of in-process topics shared by every clone.
 #[derive(Clone, Default)]
 pub struct LocalBus {
-    topics: Arc<Mutex<HashMap<String, Box<dyn Any + Send>>>>,
+    /// Topic → (payload type name, its `SenderList`).
+    topics: Arc<Mutex<HashMap<String, (&'static str, Box<dyn Any + Send>)>>>,
     capacity: usize,
 }
 
@@ -47,14 +50,15 @@ impl LocalBus {
 
     fn senders<M: Message>(&self, topic: &str) -> Result<SenderList<M>, TransportError> {
         let mut topics = self.topics.lock().unwrap_or_else(PoisonError::into_inner);
-        let entry = topics
-            .entry(topic.to_string())
-            .or_insert_with(|| Box::new(SenderList::<M>::default()) as Box<dyn Any + Send>);
+        let (type_name, entry) = topics.entry(topic.to_string()).or_insert_with(|| {
+            (core::any::type_name::<M>(), Box::new(SenderList::<M>::default()) as Box<dyn Any + Send>)
+        });
         match entry.downcast_ref::<SenderList<M>>() {
             Some(list) => Ok(Arc::clone(list)),
             None => Err(TransportError::IncompatibleTypes {
                 topic: topic.to_string(),
                 our_type: core::any::type_name::<M>(),
+                other_type: Some(*type_name),
             }),
         }
     }
@@ -90,8 +94,9 @@ impl<M: Message> LocalPublisher<M> {
 impl<M: Message> Publisher<M> for LocalPublisher<M> {
     fn publish(&mut self, msg: &M) -> Result<(), TransportError> {
         let subscribers = self.subscribers.read().unwrap_or_else(PoisonError::into_inner);
+        let sent = unix_time_ns();
         for tx in subscribers.iter() {
-            match tx.try_send(*msg) {
+            match tx.try_send((*msg, sent)) {
                 Ok(()) | Err(TrySendError::Disconnected(_)) => {}
                 Err(TrySendError::Full(_)) => self.dropped += 1,
             }
@@ -107,7 +112,7 @@ impl<M: Message> Publisher<M> for LocalPublisher<M> {
 /// Receives `M` from an in-process topic.
 pub struct LocalSubscriber<M: Message> {
     topic: String,
-    rx: Receiver<M>,
+    rx: Receiver<Stamped<M>>,
     gaps: SeqGapCounter,
 }
 
@@ -117,9 +122,9 @@ impl<M: Message> LocalSubscriber<M> {
         &self.topic
     }
 
-    fn got(&mut self, msg: M) -> Option<M> {
+    fn got(&mut self, (msg, sent): Stamped<M>) -> Timed<M> {
         self.gaps.observe(msg.seq());
-        Some(msg)
+        Timed { msg, send_time_ns: Some(sent) }
     }
 
     fn disconnected(&self) -> TransportError {
@@ -129,8 +134,13 @@ impl<M: Message> LocalSubscriber<M> {
 
 impl<M: Message> Subscriber<M> for LocalSubscriber<M> {
     fn try_recv(&mut self) -> Result<Option<M>, TransportError> {
+        Ok(self.try_recv_timed()?.map(|t| t.msg))
+    }
+
+    /// The sample with the time its publisher sent it.
+    fn try_recv_timed(&mut self) -> Result<Option<Timed<M>>, TransportError> {
         match self.rx.try_recv() {
-            Ok(msg) => Ok(self.got(msg)),
+            Ok(sample) => Ok(Some(self.got(sample))),
             Err(TryRecvError::Empty) => Ok(None),
             Err(TryRecvError::Disconnected) => Err(self.disconnected()),
         }
@@ -138,7 +148,7 @@ impl<M: Message> Subscriber<M> for LocalSubscriber<M> {
 
     fn recv_timeout(&mut self, timeout: Duration) -> Result<Option<M>, TransportError> {
         match self.rx.recv_timeout(timeout) {
-            Ok(msg) => Ok(self.got(msg)),
+            Ok(sample) => Ok(Some(self.got(sample).msg)),
             Err(RecvTimeoutError::Timeout) => Ok(None),
             Err(RecvTimeoutError::Disconnected) => Err(self.disconnected()),
         }

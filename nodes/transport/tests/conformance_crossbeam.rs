@@ -47,3 +47,8 @@ fn large_bursts() {
 fn type_mismatch() {
     conformance::type_mismatch(&Crossbeam);
 }
+
+#[test]
+fn send_times() {
+    conformance::send_times(&Crossbeam);
+}

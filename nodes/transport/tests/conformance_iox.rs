@@ -54,3 +54,8 @@ fn large_bursts() {
 fn type_mismatch() {
     conformance::type_mismatch(&Iox::new());
 }
+
+#[test]
+fn send_times() {
+    conformance::send_times(&Iox::new());
+}

@@ -2,10 +2,11 @@
 
 mod conformance;
 
+use std::thread;
 use std::time::{Duration, Instant};
 
-use conformance::{Harness, Mismatch, Overflow};
-use fracsim_msgs::RoadInput;
+use conformance::{Harness, Overflow};
+use fracsim_msgs::{MsdState, RoadInput};
 use fracsim_transport::config::Ros2Config;
 use fracsim_transport::ros2::{Ros2Node, TopicQos};
 
@@ -35,16 +36,15 @@ impl Harness for Ros2 {
         let cfg = Ros2Config { domain_id: Some(self.domain()), ..self.settings.clone() };
         Ros2Node::from_config(&format!("conf_{test}"), &cfg).unwrap()
     }
+    /// The smallest queue on the way: the publisher queue, or the best-effort DDS writer's
+    /// keep-last history (the topic's QoS depth, raised to `history_depth`); the reader holds
+    /// at least as much.
     fn capacity(&self) -> usize {
-        self.settings.queue
+        let writer = TopicQos::for_type::<RoadInput>().depth.max(self.settings.history_depth);
+        writer.min(self.settings.queue)
     }
-    /// The publisher's bounded channel refuses what the DDS thread has not taken yet.
     fn overflow(&self) -> Overflow {
-        Overflow::KeepOldest
-    }
-    /// RustDDS keys a participant's topics by name only: no error at open (see `type_mismatch`).
-    fn mismatch(&self) -> Mismatch {
-        Mismatch::NotDelivered
+        Overflow::KeepNewestInterleaved
     }
     fn settle(&self) -> Duration {
         Duration::from_millis(SETTLE_MS)
@@ -52,33 +52,33 @@ impl Harness for Ros2 {
 }
 
 #[test]
-#[ignore = "fails: best-effort keep-last-5 DDS writer keeps only the last 5 of a burst, uncounted (see report)"]
 fn ordering() {
     conformance::ordering(&Ros2::new(0));
 }
 
 #[test]
-#[ignore = "fails: best-effort keep-last-5 DDS writer keeps only the last 5 of a burst, uncounted (see report)"]
 fn no_loss_at_1khz() {
     conformance::no_loss_at_1khz(&Ros2::new(1));
 }
 
 #[test]
-#[ignore = "fails: best-effort keep-last-5 DDS writer keeps only the last 5 of a burst, uncounted (see report)"]
 fn late_joiner() {
     conformance::late_joiner(&Ros2::new(2));
 }
 
 #[test]
-#[ignore = "fails: best-effort keep-last-5 DDS writer keeps only the last 5 of a burst, uncounted (see report)"]
 fn large_bursts() {
     conformance::large_bursts(&Ros2::new(3));
 }
 
 #[test]
-#[ignore = "fails: best-effort keep-last-5 DDS writer keeps only the last 5 of a burst, uncounted (see report)"]
 fn type_mismatch() {
     conformance::type_mismatch(&Ros2::new(4));
+}
+
+#[test]
+fn send_times() {
+    conformance::send_times(&Ros2::new(6));
 }
 
 /// Discovery within one participant completes well inside `SETTLE_MS`.
@@ -93,4 +93,53 @@ fn discovery() {
     let t_pub = t0.elapsed();
     assert!(sub.wait_for_publishers(1, Duration::from_millis(SETTLE_MS)));
     eprintln!("discovery: writer matched after {t_pub:?}, reader after {:?}", t0.elapsed());
+}
+
+/// Across participants (two nodes, as two processes would be). `MsdState` and `RoadInput` are
+/// both best-effort state topics with the same CDR layout (stamp, seq, four f64), so only the
+/// type name tells them apart. RustDDS 0.15 matches by topic name only — the `MsdState` writer
+/// *is* matched (asserted, so a RustDDS that starts checking types shows up here) — and our
+/// reader discards its samples by the type name the writer announced in discovery, counting them
+/// (`wrong_type`), while the `RoadInput` writer on the same topic is received in full.
+#[test]
+fn type_mismatch_across_nodes_is_not_delivered() {
+    let h = Ros2::new(7);
+    let writer_node = h.opener("mismatch_writer");
+    let reader_node = h.opener("mismatch_reader");
+    let topic = "/conf/mismatch_nodes";
+    let msd_pub = writer_node.create_publisher::<MsdState>(topic, TopicQos::STATE, 16).unwrap();
+    let mut sub = reader_node.create_subscriber::<RoadInput>(topic, TopicQos::STATE, 16).unwrap();
+    // The control: a second writer node with the right type, to know discovery has happened.
+    let road_node = h.opener("mismatch_road");
+    let road_pub = road_node.create_publisher::<RoadInput>(topic, TopicQos::STATE, 16).unwrap();
+    assert!(
+        sub.wait_for_publishers(1, Duration::from_millis(3 * SETTLE_MS)),
+        "the RoadInput writer never matched"
+    );
+    thread::sleep(Duration::from_millis(SETTLE_MS));
+    assert!(
+        msd_pub.wait_for_subscriptions(1, Duration::from_millis(SETTLE_MS)),
+        "RustDDS now checks type names"
+    );
+    for seq in 0..10 {
+        msd_pub.offer(&MsdState { seq: 1000 + seq, y: 1.0, ..MsdState::default() }).unwrap();
+        road_pub.offer(&RoadInput { seq, u1: 2.0, ..RoadInput::default() }).unwrap();
+        thread::sleep(Duration::from_millis(2));
+    }
+    let mut got = Vec::new();
+    let limit = Instant::now() + Duration::from_secs(2);
+    while got.len() < 10 && Instant::now() < limit {
+        if let Some(m) =
+            fracsim_transport::Subscriber::recv_timeout(&mut sub, Duration::from_millis(10)).unwrap()
+        {
+            got.push(m.seq);
+        }
+    }
+    thread::sleep(Duration::from_millis(100));
+    while let Some(m) = sub.poll_next().unwrap() {
+        got.push(m.seq);
+    }
+    assert_eq!(got, (0..10).collect::<Vec<_>>(), "an MsdState arrived as a RoadInput");
+    assert_eq!(sub.counts().wrong_type, 10, "every MsdState sample discarded and counted");
+    assert_eq!(fracsim_transport::Subscriber::missed(&sub), 0);
 }

@@ -8,6 +8,10 @@
 //! behind, the oldest sample is overwritten (iceoryx2 "safe overflow": a slow consumer sees the
 //! newest data, never blocks the publisher) and the loss shows in [`Subscriber::missed`] as a
 //! `seq` gap.
+//!
+//! Every service carries the user header [`SendHeader`] (the publisher's system clock at send),
+//! which is part of the service's static config: every fracsim port of a service agrees on it,
+//! and a foreign port opening the service without it gets `IncompatibleTypes`.
 
 use std::time::Duration;
 
@@ -23,9 +27,20 @@ use iceoryx2::service::builder::publish_subscribe::{
 };
 use iceoryx2::service::port_factory::publish_subscribe::PortFactory;
 
+use iceoryx2::prelude::ZeroCopySend;
+
 use crate::config::Iceoryx2Config;
 use crate::seq_gap::SeqGapCounter;
-use crate::{Publisher, Subscriber, TransportError};
+use crate::{unix_time_ns, Publisher, Subscriber, Timed, TransportError};
+
+/// The iceoryx2 user header of every fracsim sample: when its publisher sent it.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, ZeroCopySend)]
+#[type_name("fracsim_transport::SendHeader")]
+#[repr(C)]
+pub struct SendHeader {
+    /// The publisher's system clock at send, ns since the UNIX epoch (0: not set).
+    pub send_time_ns: u64,
+}
 
 /// The iceoryx2 service flavour we use: inter-process, with thread-safe ports (so a port can be
 /// moved to the thread that uses it; the uncontended lock costs tens of ns per send).
@@ -113,7 +128,7 @@ impl IoxNode {
     fn open_service<M: Message>(
         &self,
         topic: &str,
-    ) -> Result<PortFactory<IoxService, M, ()>, TransportError> {
+    ) -> Result<PortFactory<IoxService, M, SendHeader>, TransportError> {
         let svc = self.service_name(topic);
         let name = ServiceName::new(&svc).map_err(|e| open_err(topic, "service (name)", e))?;
         let s = &self.settings;
@@ -123,6 +138,7 @@ impl IoxNode {
                 .node
                 .service_builder(&name)
                 .publish_subscribe::<M>()
+                .user_header::<SendHeader>()
                 .max_publishers(s.max_publishers)
                 .max_subscribers(s.max_subscribers)
                 .max_nodes(s.max_nodes)
@@ -137,6 +153,7 @@ impl IoxNode {
                     return Err(TransportError::IncompatibleTypes {
                         topic: topic.to_string(),
                         our_type: core::any::type_name::<M>(),
+                        other_type: None,
                     })
                 }
                 Err(e) if attempt < OPEN_RETRIES && is_transient(&e) => {
@@ -187,8 +204,8 @@ fn is_transient(e: &PublishSubscribeOpenOrCreateError) -> bool {
 #[derive(Debug)]
 pub struct IoxPublisher<M: Message> {
     topic: String,
-    publisher: RawPublisher<IoxService, M, ()>,
-    _service: PortFactory<IoxService, M, ()>,
+    publisher: RawPublisher<IoxService, M, SendHeader>,
+    _service: PortFactory<IoxService, M, SendHeader>,
 }
 
 impl<M: Message> IoxPublisher<M> {
@@ -198,10 +215,11 @@ impl<M: Message> IoxPublisher<M> {
     }
 
     /// Loans a sample in shared memory (default-initialised), lets `fill` write it in place and
-    /// sends it: no copy of the message at all.
+    /// sends it with the send time in its [`SendHeader`]: no copy of the message at all.
     pub fn publish_with(&mut self, fill: impl FnOnce(&mut M)) -> Result<(), TransportError> {
         let mut sample = self.publisher.loan().map_err(|e| self.send_err(e))?;
         fill(sample.payload_mut());
+        sample.user_header_mut().send_time_ns = unix_time_ns();
         sample.send().map_err(|e| self.send_err(e))?;
         Ok(())
     }
@@ -213,7 +231,8 @@ impl<M: Message> IoxPublisher<M> {
 
 impl<M: Message> Publisher<M> for IoxPublisher<M> {
     fn publish(&mut self, msg: &M) -> Result<(), TransportError> {
-        let sample = self.publisher.loan_uninit().map_err(|e| self.send_err(e))?;
+        let mut sample = self.publisher.loan_uninit().map_err(|e| self.send_err(e))?;
+        sample.user_header_mut().send_time_ns = unix_time_ns();
         sample.write_payload(*msg).send().map_err(|e| self.send_err(e))?;
         Ok(())
     }
@@ -223,9 +242,9 @@ impl<M: Message> Publisher<M> for IoxPublisher<M> {
 #[derive(Debug)]
 pub struct IoxSubscriber<M: Message> {
     topic: String,
-    subscriber: RawSubscriber<IoxService, M, ()>,
+    subscriber: RawSubscriber<IoxService, M, SendHeader>,
     gaps: SeqGapCounter,
-    _service: PortFactory<IoxService, M, ()>,
+    _service: PortFactory<IoxService, M, SendHeader>,
 }
 
 impl<M: Message> IoxSubscriber<M> {
@@ -237,11 +256,17 @@ impl<M: Message> IoxSubscriber<M> {
 
 impl<M: Message> Subscriber<M> for IoxSubscriber<M> {
     fn try_recv(&mut self) -> Result<Option<M>, TransportError> {
+        Ok(self.try_recv_timed()?.map(|t| t.msg))
+    }
+
+    /// The sample with the send time from its [`SendHeader`].
+    fn try_recv_timed(&mut self) -> Result<Option<Timed<M>>, TransportError> {
         match self.subscriber.receive() {
             Ok(Some(sample)) => {
                 let msg = *sample.payload();
+                let sent = sample.user_header().send_time_ns;
                 self.gaps.observe(msg.seq());
-                Ok(Some(msg))
+                Ok(Some(Timed { msg, send_time_ns: (sent != 0).then_some(sent) }))
             }
             Ok(None) => Ok(None),
             Err(e) => Err(TransportError::Receive { topic: self.topic.clone(), detail: format!("{e:?}") }),

@@ -12,7 +12,8 @@ mod qos;
 mod subscriber;
 
 use std::{
-    sync::{Arc, Mutex},
+    collections::HashMap,
+    sync::{Arc, Mutex, PoisonError},
     thread::{self, JoinHandle},
 };
 
@@ -24,7 +25,7 @@ pub use publisher::{ClockPublisher, PublisherCounts, Ros2Publisher, MATCH_REFRES
 pub use qos::{Delivery, TopicQos, CLOCK_DEPTH, COMMAND_DEPTH, RELIABLE_WRITE_WAIT_MS, STATE_DEPTH};
 pub use subscriber::{Ros2Subscriber, SubscriberCounts};
 
-use crate::config::{Ros2Config, TransportKind};
+use crate::config::{Ros2Config, TransportKind, DEFAULT_ROS2_HISTORY_DEPTH};
 use crate::ports::PortOpener;
 use crate::{Publisher, Subscriber, TransportError};
 
@@ -65,9 +66,16 @@ pub struct Ros2Node {
     name: String,
     domain_id: u16,
     node: Arc<Mutex<ros2_client::Node>>,
+    /// The DDS participant's context (discovery data for the subscribers' type check).
+    context: Context,
     spinner: Option<JoinHandle<()>>,
     clock_created: bool,
     queue_capacity: usize,
+    /// Least keep-last depth of the DDS histories (`[transport.ros2] history_depth`).
+    history_depth: usize,
+    /// Topic name → ROS 2 type of every port opened on this node. RustDDS keys a participant's
+    /// topics by name only, so a second type on the same name would otherwise open silently.
+    topic_types: Mutex<HashMap<String, &'static str>>,
 }
 
 impl Ros2Node {
@@ -104,9 +112,12 @@ impl Ros2Node {
             name,
             domain_id,
             node: Arc::new(Mutex::new(ros_node)),
+            context,
             spinner: Some(handle),
             clock_created: false,
             queue_capacity: DEFAULT_QUEUE_CAPACITY,
+            history_depth: DEFAULT_ROS2_HISTORY_DEPTH,
+            topic_types: Mutex::default(),
         })
     }
 
@@ -121,14 +132,23 @@ impl Ros2Node {
     }
 
     /// Node `fracsim_<node>` configured by the `[transport.ros2]` section: its domain (else
-    /// `ROS_DOMAIN_ID`) and the queue depth of the ports opened through [`PortOpener`].
+    /// `ROS_DOMAIN_ID`), the queue depth of the ports opened through [`PortOpener`] and the
+    /// least DDS history depth of every port. The values are validated.
     pub fn from_config(node: &str, config: &Ros2Config) -> Result<Self, TransportError> {
         let domain = match config.domain_id {
             Some(d) => d,
             None => domain_id_from_env()?,
         };
+        if config.history_depth == 0 {
+            return Err(TransportError::InvalidConfig {
+                field: "transport.ros2.history_depth",
+                value: "0".to_string(),
+                reason: "must be at least 1",
+            });
+        }
         let mut ros2 = Self::with_domain(node, domain)?;
         ros2.queue_capacity = config.queue;
+        ros2.history_depth = config.history_depth;
         Ok(ros2)
     }
 
@@ -144,7 +164,8 @@ impl Ros2Node {
     }
 
     /// A publisher on `topic` (absolute ROS 2 name) with `qos`; `capacity` samples may wait for
-    /// the DDS thread before new ones are dropped.
+    /// the DDS thread before the oldest is discarded. The DDS writer keeps
+    /// `max(qos.depth, history_depth)` samples (see [`Ros2Config::history_depth`]).
     pub fn create_publisher<M: RosMessage + Serialize + Copy + Send + 'static>(
         &self,
         topic: &str,
@@ -152,9 +173,10 @@ impl Ros2Node {
         capacity: usize,
     ) -> Result<Ros2Publisher<M>, TransportError> {
         let dds_topic = self.topic::<M>(topic, qos, capacity)?;
+        let writer_qos = TopicQos { depth: qos.depth.max(self.history_depth), ..qos };
         let writer = self
             .lock(topic)?
-            .create_publisher::<M>(&dds_topic, None)
+            .create_publisher::<M>(&dds_topic, Some(writer_qos.profile()))
             .map_err(|e| open_failed(topic, "ROS 2 publisher", e.to_string()))?;
         Ros2Publisher::start(topic, writer, Arc::clone(&self.node), capacity)
     }
@@ -162,7 +184,7 @@ impl Ros2Node {
     /// A subscriber on `topic` (absolute ROS 2 name) with `qos`; `capacity` samples may wait for
     /// the caller before new ones are dropped.
     ///
-    /// The DDS reader keeps `max(qos.depth, capacity)` samples: history depth is not part of
+    /// The DDS reader keeps `max(qos.depth, capacity, history_depth)` samples: history depth is not part of
     /// DDS QoS matching, and a reader cache of only 5 loses samples whenever the reader thread is
     /// descheduled for 5 ms (measured: ≈ 6 % of a 1 kHz stream on this VM, none with a deeper
     /// cache), although the channel behind it has room for them.
@@ -173,12 +195,14 @@ impl Ros2Node {
         capacity: usize,
     ) -> Result<Ros2Subscriber<M>, TransportError> {
         let dds_topic = self.topic::<M>(topic, qos, capacity)?;
-        let reader_qos = TopicQos { depth: qos.depth.max(capacity), ..qos };
+        let reader_qos = TopicQos { depth: qos.depth.max(capacity).max(self.history_depth), ..qos };
         let reader = self
             .lock(topic)?
             .create_subscription::<M>(&dds_topic, Some(reader_qos.profile()))
             .map_err(|e| open_failed(topic, "ROS 2 subscription", e.to_string()))?;
-        Ros2Subscriber::start(topic, reader, Arc::clone(&self.node), capacity)
+        let dds_type = fracsim_msgs::dds_type_name(M::ROS_TYPE).unwrap_or_default();
+        let writers = subscriber::WriterTypes::new(self.context.clone(), dds_type);
+        Ros2Subscriber::start(topic, reader, Arc::clone(&self.node), writers, capacity)
     }
 
     /// The node's `/clock` publisher (`rosgraph_msgs/msg/Clock`, [`TopicQos::CLOCK`]). DESIGN §3
@@ -196,8 +220,9 @@ impl Ros2Node {
         Ok(ClockPublisher::new(port))
     }
 
-    /// Validates the port arguments and creates the DDS topic `rt/...` of type
-    /// `pkg::msg::dds_::Name_`.
+    /// Validates the port arguments, checks that `topic` carries no other type on this node
+    /// ([`TransportError::IncompatibleTypes`] names both) and creates the DDS topic `rt/...` of
+    /// type `pkg::msg::dds_::Name_`.
     fn topic<M: RosMessage>(
         &self,
         topic: &str,
@@ -221,9 +246,22 @@ impl Ros2Node {
                 format!("type {} is not pkg/msg/Name", M::ROS_TYPE),
             ));
         };
-        self.lock(topic)?
+        let mut types = self.topic_types.lock().unwrap_or_else(PoisonError::into_inner);
+        if let Some(&other) = types.get(topic) {
+            if other != M::ROS_TYPE {
+                return Err(TransportError::IncompatibleTypes {
+                    topic: topic.to_string(),
+                    our_type: M::ROS_TYPE,
+                    other_type: Some(other),
+                });
+            }
+        }
+        let dds_topic = self
+            .lock(topic)?
             .create_topic(&name, MessageTypeName::new(package, type_name), &qos.profile())
-            .map_err(|e| open_failed(topic, "ROS 2 topic", e.to_string()))
+            .map_err(|e| open_failed(topic, "ROS 2 topic", e.to_string()))?;
+        types.insert(topic.to_string(), M::ROS_TYPE);
+        Ok(dds_topic)
     }
 
     fn lock(&self, topic: &str) -> Result<std::sync::MutexGuard<'_, ros2_client::Node>, TransportError> {

@@ -1,4 +1,8 @@
 //! ROS 2 publisher: the caller only `try_send`s into a bounded channel; a DDS thread writes.
+//!
+//! A full channel discards its *oldest* sample to take the new one (keep-last, like the DDS
+//! history behind it): the newest state always goes out, and each discarded sample is counted
+//! here ([`Publisher::dropped`]) and shows as a `seq` gap at every subscriber.
 
 use std::{
     sync::{
@@ -9,7 +13,7 @@ use std::{
     time::{Duration, Instant},
 };
 
-use crossbeam_channel::{RecvTimeoutError, Sender, TrySendError};
+use crossbeam_channel::{Receiver, RecvTimeoutError, Sender, TrySendError};
 use fracsim_msgs::{Clock, Message, Time};
 use serde::Serialize;
 
@@ -23,9 +27,9 @@ const WAIT_POLL_MS: u64 = 2;
 /// Counters shared between a publisher handle and its DDS thread.
 #[derive(Debug, Default)]
 pub(crate) struct PublisherStats {
-    /// Samples accepted into the channel.
+    /// Samples accepted into the channel and not discarded from it.
     pub(crate) queued: AtomicU64,
-    /// Samples refused because the channel was full.
+    /// Samples discarded (oldest first) because the channel was full.
     pub(crate) dropped_full: AtomicU64,
     /// Samples handed to DDS successfully.
     pub(crate) written: AtomicU64,
@@ -40,9 +44,10 @@ pub(crate) struct PublisherStats {
 /// A snapshot of a publisher's counters.
 #[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
 pub struct PublisherCounts {
-    /// Samples accepted into the channel.
+    /// Samples accepted into the channel and not discarded from it.
     pub queued: u64,
-    /// Samples refused because the channel was full (the DDS thread fell behind).
+    /// Samples discarded because the channel was full (the DDS thread fell behind): the oldest
+    /// queued one, so the newest goes out.
     pub dropped_full: u64,
     /// Samples written to DDS.
     pub written: u64,
@@ -52,12 +57,15 @@ pub struct PublisherCounts {
 
 /// Publishes messages of type `M` on one ROS 2 topic without ever blocking the caller.
 ///
-/// `publish` puts a copy into a bounded channel (`try_send`); a dedicated thread writes it to DDS.
-/// When the channel is full the sample is dropped and counted ([`Publisher::dropped`]). Dropping
-/// the handle lets the thread write what is still queued and end.
+/// `publish` puts a copy into a bounded channel (`try_send`); a dedicated thread writes it to DDS
+/// (whose source timestamp is the send time subscribers see). When the channel is full the oldest
+/// queued sample is discarded and counted ([`Publisher::dropped`]). Dropping the handle lets the
+/// thread write what is still queued and end.
 pub struct Ros2Publisher<M> {
     topic: String,
     tx: Option<Sender<M>>,
+    /// The publisher's end for discarding the oldest queued sample of a full channel.
+    evict: Receiver<M>,
     stats: Arc<PublisherStats>,
 }
 
@@ -71,6 +79,7 @@ impl<M: Serialize + Copy + Send + 'static> Ros2Publisher<M> {
         capacity: usize,
     ) -> Result<Self, TransportError> {
         let (tx, rx) = crossbeam_channel::bounded::<M>(capacity);
+        let evict = rx.clone();
         let stats = Arc::new(PublisherStats::default());
         let thread_stats = Arc::clone(&stats);
         thread::Builder::new()
@@ -103,28 +112,38 @@ impl<M: Serialize + Copy + Send + 'static> Ros2Publisher<M> {
                 what: "ROS 2 publishing thread",
                 detail: e.to_string(),
             })?;
-        Ok(Self { topic: topic.to_string(), tx: Some(tx), stats })
+        Ok(Self { topic: topic.to_string(), tx: Some(tx), evict, stats })
     }
 
-    /// Queues one sample for DDS; never blocks. A full queue drops the sample and counts it
-    /// (returns `Ok`); a dead DDS thread is an error.
+    /// Queues one sample for DDS; never blocks. A full queue discards its oldest sample to take
+    /// this one and counts the loss (returns `Ok`); a dead DDS thread is an error.
     pub fn offer(&self, msg: &M) -> Result<(), TransportError> {
+        let disconnected = || TransportError::Disconnected { topic: self.topic.clone() };
         let Some(tx) = &self.tx else {
-            return Err(TransportError::Disconnected { topic: self.topic.clone() });
+            return Err(disconnected());
         };
-        match tx.try_send(*msg) {
+        if self.stats.finished.load(Ordering::Acquire) {
+            return Err(disconnected());
+        }
+        let msg = match tx.try_send(*msg) {
             Ok(()) => {
                 self.stats.queued.fetch_add(1, Ordering::Relaxed);
-                Ok(())
+                return Ok(());
             }
-            Err(TrySendError::Full(_)) => {
-                self.stats.dropped_full.fetch_add(1, Ordering::Relaxed);
-                Ok(())
-            }
-            Err(TrySendError::Disconnected(_)) => {
-                Err(TransportError::Disconnected { topic: self.topic.clone() })
-            }
+            Err(TrySendError::Full(msg)) => msg,
+            Err(TrySendError::Disconnected(_)) => return Err(disconnected()),
+        };
+        // Full: take the oldest out (unless the DDS thread just did) and retry once. Another
+        // thread offering on the same handle may refill the slot; then this sample is the loss.
+        if self.evict.try_recv().is_ok() {
+            self.stats.queued.fetch_sub(1, Ordering::Relaxed);
+            self.stats.dropped_full.fetch_add(1, Ordering::Relaxed);
         }
+        match tx.try_send(msg) {
+            Ok(()) => self.stats.queued.fetch_add(1, Ordering::Relaxed),
+            Err(_) => self.stats.dropped_full.fetch_add(1, Ordering::Relaxed),
+        };
+        Ok(())
     }
 }
 

@@ -8,7 +8,7 @@ use std::time::{Duration, Instant};
 use fracsim_msgs::{Command, RoadInput};
 use fracsim_transport::clock::{FixedRateClock, OverrunPolicy, SystemClock};
 use fracsim_transport::ports::PortOpener;
-use fracsim_transport::{Publisher, Subscriber, TransportError};
+use fracsim_transport::{unix_time_ns, Publisher, Subscriber, TransportError};
 
 /// Which samples a subscriber keeps when a burst exceeds its queue.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -18,19 +18,11 @@ pub enum Overflow {
     KeepOldest,
     /// The newest `capacity` samples are kept, older ones overwritten (iceoryx2 safe overflow).
     KeepNewest,
-}
-
-/// What opening a topic with another payload type does.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-#[allow(dead_code)] // each test binary constructs only its transport's variant
-pub enum Mismatch {
-    /// The open fails with `IncompatibleTypes` naming the topic and the type (iceoryx2,
-    /// crossbeam).
-    RefusedAtOpen,
-    /// The open succeeds but no sample crosses between the two types (ROS 2 over RustDDS: a
-    /// participant keys its topics by name only, so nothing is checked at open; the ports differ
-    /// in QoS or wire size, so nothing matches or decodes).
-    NotDelivered,
+    /// Several queues in a row each keep their newest samples while threads drain them
+    /// concurrently (ROS 2: publisher queue → best-effort DDS writer history → reader channel),
+    /// so which samples in the middle survive depends on scheduling. The newest sample always
+    /// arrives, and the subscriber counts every lost one as a `seq` gap.
+    KeepNewestInterleaved,
 }
 
 /// What a transport under test provides.
@@ -39,14 +31,10 @@ pub trait Harness {
     type Opener: PortOpener;
     /// A fresh opener isolated from every other test (own namespace / bus).
     fn opener(&self, test: &str) -> Self::Opener;
-    /// Samples a subscriber queues before it loses any.
+    /// Samples a burst may hold and still arrive whole (the smallest queue on the way).
     fn capacity(&self) -> usize;
     /// What a burst beyond capacity keeps.
     fn overflow(&self) -> Overflow;
-    /// What a wrong payload type on an open topic does.
-    fn mismatch(&self) -> Mismatch {
-        Mismatch::RefusedAtOpen
-    }
     /// How long to wait after opening ports before the first sample (discovery), if at all.
     fn settle(&self) -> Duration {
         Duration::ZERO
@@ -78,6 +66,31 @@ fn seqs(v: &[RoadInput]) -> Vec<u64> {
     v.iter().map(|m| m.seq).collect()
 }
 
+/// Publishes `range` in chunks of half the harness capacity, draining into `got` after each
+/// chunk until it has arrived (so no queue on the way ever overflows).
+fn publish_chunked<H: Harness, P, S>(
+    h: &H,
+    publ: &mut P,
+    sub: &mut S,
+    range: std::ops::Range<u64>,
+    got: &mut Vec<RoadInput>,
+) where
+    P: Publisher<RoadInput> + ?Sized,
+    S: Subscriber<RoadInput> + ?Sized,
+{
+    let chunk = (h.capacity() / 2).max(1) as u64;
+    let mut seq = range.start;
+    while seq < range.end {
+        let end = (seq + chunk).min(range.end);
+        for s in seq..end {
+            publ.publish(&road(s)).unwrap();
+        }
+        let want = got.len() + (end - seq) as usize;
+        seq = end;
+        drain_until(sub, got, want);
+    }
+}
+
 /// 2000 samples published in chunks of half the queue and drained between chunks arrive
 /// complete, in order, with every field intact.
 pub fn ordering<H: Harness>(h: &H) {
@@ -87,17 +100,8 @@ pub fn ordering<H: Harness>(h: &H) {
     let mut sub = o.open_subscriber::<RoadInput>(topic).unwrap();
     thread::sleep(h.settle());
     let total = 2000u64;
-    let chunk = (h.capacity() / 2).max(1) as u64;
     let mut got = Vec::with_capacity(total as usize);
-    let mut seq = 0;
-    while seq < total {
-        let end = (seq + chunk).min(total);
-        for s in seq..end {
-            publ.publish(&road(s)).unwrap();
-        }
-        seq = end;
-        drain_until(sub.as_mut(), &mut got, seq as usize);
-    }
+    publish_chunked(h, publ.as_mut(), sub.as_mut(), 0..total, &mut got);
     assert_eq!(seqs(&got), (0..total).collect::<Vec<_>>());
     assert!(got.iter().all(|m| *m == road(m.seq)), "a field changed in transit");
     assert_eq!(publ.dropped() + sub.missed(), 0);
@@ -133,13 +137,20 @@ pub fn no_loss_at_1khz<H: Harness>(h: &H) {
         drain(sub.as_mut(), &mut got);
     }
     let dropped = producer.join().unwrap();
-    assert_eq!(seqs(&got), (0..n).collect::<Vec<_>>());
+    let s = seqs(&got);
+    let lost: Vec<u64> = (0..n).filter(|q| s.binary_search(q).is_err()).collect();
+    eprintln!(
+        "1 kHz for {n} ticks: received {}, lost {lost:?}, missed {}, dropped {dropped}",
+        s.len(),
+        sub.missed()
+    );
+    assert_eq!(s, (0..n).collect::<Vec<_>>());
     assert_eq!((dropped, sub.missed()), (0, 0));
 }
 
 /// Expected late-joiner behaviour (volatile, like ROS 2's default durability and iceoryx2 with
-/// history 0): a subscriber that joins after samples 0..10 were published gets none of them and
-/// every sample from 10 on.
+/// history 0): a subscriber that joins (and, for DDS, has matched) after samples 0..10 were
+/// published gets none of them and every sample from 10 on, nothing lost.
 pub fn late_joiner<H: Harness>(h: &H) {
     let o = h.opener("late_joiner");
     let topic = "/conf/late_joiner";
@@ -150,17 +161,20 @@ pub fn late_joiner<H: Harness>(h: &H) {
     }
     let mut sub = o.open_subscriber::<RoadInput>(topic).unwrap();
     thread::sleep(h.settle());
-    for s in 10..20 {
-        publ.publish(&road(s)).unwrap();
-    }
     let mut got = Vec::new();
-    drain_until(sub.as_mut(), &mut got, 10);
+    publish_chunked(h, publ.as_mut(), sub.as_mut(), 10..20, &mut got);
+    // Anything still in flight from before the join would show up here.
+    thread::sleep(Duration::from_millis(50));
+    drain(sub.as_mut(), &mut got);
     assert_eq!(seqs(&got), (10..20).collect::<Vec<_>>());
+    assert_eq!(sub.missed(), 0, "the join is not a gap: the first sample seen starts the count");
 }
 
 /// A burst of exactly `capacity` undrained samples arrives whole; a burst of 10 000 keeps
 /// `capacity` of them (the oldest or the newest, per transport) and every lost sample is counted
-/// (dropped at the publisher or seen as a `seq` gap by the subscriber).
+/// once (dropped at the publisher or seen as a `seq` gap by the subscriber). For
+/// [`Overflow::KeepNewestInterleaved`] the survivors are some increasing subset ending with the
+/// newest sample, and the subscriber's gaps count every other one.
 pub fn large_bursts<H: Harness>(h: &H) {
     let o = h.opener("bursts");
     let cap = h.capacity() as u64;
@@ -183,27 +197,51 @@ pub fn large_bursts<H: Harness>(h: &H) {
         publ.publish(&road(s)).unwrap();
     }
     got.clear();
-    drain_until(sub.as_mut(), &mut got, cap as usize);
     let expected: Vec<u64> = match h.overflow() {
         Overflow::KeepOldest => (first..first + cap).collect(),
         Overflow::KeepNewest => (end - cap..end).collect(),
+        Overflow::KeepNewestInterleaved => {
+            return bursts_interleaved(publ.as_ref(), sub.as_mut(), first..end)
+        }
     };
+    drain_until(sub.as_mut(), &mut got, cap as usize);
     assert_eq!(seqs(&got), expected);
     // Every sample of the burst is either received or counted as lost.
     assert_eq!(publ.dropped() + sub.missed(), burst - got.len() as u64);
 }
 
-/// A second payload type on an open topic is refused at open with `IncompatibleTypes` naming
-/// the topic (subscriber and publisher of the wrong type), or, where the transport cannot tell at
-/// open ([`Mismatch::NotDelivered`]), never delivered in either direction.
-pub fn type_mismatch<H: Harness>(h: &H) {
-    match h.mismatch() {
-        Mismatch::RefusedAtOpen => type_mismatch_refused(h),
-        Mismatch::NotDelivered => type_mismatch_not_delivered(h),
+/// The tail of [`large_bursts`] for [`Overflow::KeepNewestInterleaved`]: drain until the newest
+/// sample of `burst` arrived, then check the accounting.
+fn bursts_interleaved<P, S>(publ: &P, sub: &mut S, burst: std::ops::Range<u64>)
+where
+    P: Publisher<RoadInput> + ?Sized,
+    S: Subscriber<RoadInput> + ?Sized,
+{
+    let newest = burst.end - 1;
+    let mut got = Vec::new();
+    let limit = Instant::now() + Duration::from_secs(5);
+    while got.last().is_none_or(|m: &RoadInput| m.seq < newest) && Instant::now() < limit {
+        if let Some(m) = sub.recv_timeout(Duration::from_millis(10)).unwrap() {
+            got.push(m);
+        }
     }
+    let s = seqs(&got);
+    let sent = burst.end - burst.start;
+    let (received, missed, dropped) = (s.len() as u64, sub.missed(), publ.dropped());
+    eprintln!("burst of {sent}: received {received}, missed (seq gaps) {missed}, dropped at the publisher {dropped}");
+    assert_eq!(s.last(), Some(&newest), "the newest sample of the burst must arrive");
+    assert!(s.windows(2).all(|w| w[0] < w[1]), "out of order or duplicated");
+    assert!(s.first().is_some_and(|&f| f >= burst.start), "a sample from before the burst");
+    // Each sample is received or counted as a gap, exactly once.
+    assert_eq!(received + missed, sent);
+    // The burst overflowed, and the publisher's own drops are among the gaps.
+    assert!(missed > 0 && dropped <= missed, "missed {missed}, dropped at the publisher {dropped}");
 }
 
-fn type_mismatch_refused<H: Harness>(h: &H) {
+/// A second payload type on an open topic is refused at open with `IncompatibleTypes` naming
+/// the topic and our type (subscriber and publisher of the wrong type); the right type still
+/// opens.
+pub fn type_mismatch<H: Harness>(h: &H) {
     let o = h.opener("mismatch");
     let topic = "/conf/mismatch";
     let _publ = o.open_publisher::<RoadInput>(topic).unwrap();
@@ -219,26 +257,39 @@ fn type_mismatch_refused<H: Harness>(h: &H) {
     assert!(o.open_subscriber::<RoadInput>(topic).is_ok());
 }
 
-/// Both types publish 10 samples on one topic: the `RoadInput` subscriber gets exactly its own
-/// type's 10 (none of the `Command`s), the `Command` subscriber gets nothing at all.
-fn type_mismatch_not_delivered<H: Harness>(h: &H) {
-    let o = h.opener("mismatch");
-    let topic = "/conf/mismatch";
-    let mut road_pub = o.open_publisher::<RoadInput>(topic).unwrap();
-    let mut road_sub = o.open_subscriber::<RoadInput>(topic).unwrap();
-    let mut cmd_pub = o.open_publisher::<Command>(topic).unwrap();
-    let mut cmd_sub = o.open_subscriber::<Command>(topic).unwrap();
+/// Every received sample carries its send time, and it lies between the system clock just before
+/// `publish` and just after the sample was received (same host, same clock). No tolerance: the
+/// transports stamp at or after `publish` is called (ROS 2: RTPS time, 2^-32 s ≈ 0.23 ns
+/// resolution, stamped at the DDS write, microseconds after `publish`).
+pub fn send_times<H: Harness>(h: &H) {
+    let o = h.opener("send_times");
+    let topic = "/conf/send_times";
+    let mut publ = o.open_publisher::<RoadInput>(topic).unwrap();
+    let mut sub = o.open_subscriber::<RoadInput>(topic).unwrap();
     thread::sleep(h.settle());
-    for s in 0..10 {
-        road_pub.publish(&road(s)).unwrap();
-        cmd_pub.publish(&Command { seq: 100 + s, u1: 1.0, ..Command::default() }).unwrap();
+    let n = 50u64;
+    let mut latencies_ns = Vec::with_capacity(n as usize);
+    for seq in 0..n {
+        let before = unix_time_ns();
+        publ.publish(&road(seq)).unwrap();
+        let limit = Instant::now() + Duration::from_secs(2);
+        let timed = loop {
+            if let Some(t) = sub.try_recv_timed().unwrap() {
+                break t;
+            }
+            assert!(Instant::now() < limit, "sample {seq} did not arrive");
+            thread::yield_now();
+        };
+        let after = unix_time_ns();
+        assert_eq!(timed.msg, road(seq));
+        let sent = timed.send_time_ns.expect("the transport must carry a send time");
+        assert!(before <= sent && sent <= after, "sent {sent} outside [{before}, {after}]");
+        latencies_ns.push(after - sent);
     }
-    let mut got = Vec::new();
-    drain_until(road_sub.as_mut(), &mut got, 20);
-    assert_eq!(seqs(&got), (0..10).collect::<Vec<_>>(), "a Command arrived as a RoadInput");
-    let mut wrong = Vec::new();
-    while let Some(c) = cmd_sub.try_recv().unwrap() {
-        wrong.push(c.seq);
-    }
-    assert!(wrong.is_empty(), "a RoadInput arrived as a Command: seqs {wrong:?}");
+    latencies_ns.sort_unstable();
+    eprintln!(
+        "send → receive (µs): median {:.1}, max {:.1}",
+        latencies_ns[latencies_ns.len() / 2] as f64 / 1e3,
+        latencies_ns[latencies_ns.len() - 1] as f64 / 1e3
+    );
 }
