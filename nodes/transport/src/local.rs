@@ -22,12 +22,14 @@ use crate::{unix_time_ns, Publisher, Subscriber, Timed, TransportError};
 /// A queued sample and its send time (ns since the UNIX epoch).
 type Stamped<M> = (M, u64);
 type SenderList<M> = Arc<RwLock<Vec<Sender<Stamped<M>>>>>;
+/// One topic: its payload type name and its `SenderList` (type-erased).
+type TopicEntry = (&'static str, Box<dyn Any + Send>);
 
 /// A set of in-process topics shared by every clone.
 #[derive(Clone, Default)]
 pub struct LocalBus {
     /// Topic → (payload type name, its `SenderList`).
-    topics: Arc<Mutex<HashMap<String, (&'static str, Box<dyn Any + Send>)>>>,
+    topics: Arc<Mutex<HashMap<String, TopicEntry>>>,
     capacity: usize,
 }
 

@@ -19,7 +19,7 @@ impl Harness for Crossbeam {
         CAPACITY
     }
     fn overflow(&self) -> Overflow {
-        Overflow::KeepOldest
+        Overflow::RefuseNewest
     }
 }
 

@@ -26,7 +26,7 @@ impl Harness for Iox {
         self.settings.subscriber_buffer
     }
     fn overflow(&self) -> Overflow {
-        Overflow::KeepNewest
+        Overflow::OverwriteOldest
     }
 }
 

@@ -44,7 +44,7 @@ impl Harness for Ros2 {
         writer.min(self.settings.queue)
     }
     fn overflow(&self) -> Overflow {
-        Overflow::KeepNewestInterleaved
+        Overflow::Interleaved
     }
     fn settle(&self) -> Duration {
         Duration::from_millis(SETTLE_MS)

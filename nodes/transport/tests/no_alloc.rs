@@ -2,6 +2,8 @@
 //! on the measuring thread while a flag is set.
 //!
 //! - crossbeam ports, the fan-out / merge facade, the fixed-rate clock and lockstep waits: none.
+//! - ROS 2 ports on the caller's side (queue hand-off, including discarding the oldest sample of
+//!   a full queue, and timed receives): none; the DDS threads allocate on their own.
 //! - iceoryx2 0.10 itself heap-allocates one small `Arc` per loaned sample
 //!   (`SampleMutUninit::new` → `ChunkMutSharedState::new`); its safe API offers no way around it.
 //!   Our iceoryx2 ports must add nothing on top: the same count as raw iceoryx2.
@@ -9,7 +11,6 @@
 
 use std::alloc::{GlobalAlloc, Layout, System};
 use std::cell::Cell;
-use std::sync::atomic::{AtomicU64, Ordering};
 use std::time::Duration;
 
 use fracsim_msgs::HalfCarState;
@@ -18,19 +19,22 @@ use fracsim_transport::config::{TransportConfig, TransportKind};
 use fracsim_transport::iox::{IoxNode, IoxService};
 use fracsim_transport::lockstep::LockstepInput;
 use fracsim_transport::ports::Transports;
+use fracsim_transport::ros2::{Ros2Node, TopicQos};
 use fracsim_transport::{Publisher, Subscriber};
 use iceoryx2::prelude::{NodeBuilder, ServiceName};
 
 struct Counting;
 
-static ALLOCATIONS: AtomicU64 = AtomicU64::new(0);
+// Per thread, so tests running in parallel (each measuring on its own thread) do not count
+// each other's allocations.
 thread_local! {
     static COUNTING: Cell<bool> = const { Cell::new(false) };
+    static ALLOCATIONS: Cell<u64> = const { Cell::new(0) };
 }
 
 fn note() {
     if COUNTING.with(Cell::get) {
-        ALLOCATIONS.fetch_add(1, Ordering::SeqCst);
+        ALLOCATIONS.with(|n| n.set(n.get() + 1));
     }
 }
 
@@ -58,13 +62,13 @@ static GLOBAL: Counting = Counting;
 
 /// Allocations made by `n` calls of `f` on this thread.
 fn allocations(n: u64, f: &mut dyn FnMut(u64)) -> u64 {
-    let before = ALLOCATIONS.load(Ordering::SeqCst);
+    let before = ALLOCATIONS.with(Cell::get);
     COUNTING.with(|c| c.set(true));
     for i in 0..n {
         f(i);
     }
     COUNTING.with(|c| c.set(false));
-    ALLOCATIONS.load(Ordering::SeqCst) - before
+    ALLOCATIONS.with(Cell::get) - before
 }
 
 fn state(seq: u64) -> HalfCarState {
@@ -141,4 +145,38 @@ fn our_iceoryx2_ports_allocate_no_more_than_raw_iceoryx2() {
     assert_eq!(our, raw, "our ports add allocations on top of iceoryx2");
     // Upstream's count (1 Arc per loan, measured): flag it if it ever grows.
     assert!(raw <= 2 * N, "iceoryx2 allocates {raw} times for {N} messages");
+}
+
+#[test]
+fn ros2_publish_and_timed_receive_do_not_allocate_on_the_caller() {
+    let domain = (std::process::id() % 200 + 21) as u16;
+    let node = Ros2Node::with_domain("noalloc", domain.min(232)).unwrap();
+    // A small queue, so a tight loop also takes the full-queue path (discard the oldest).
+    let mut publ = node.create_publisher::<HalfCarState>("/noalloc/ros2", TopicQos::STATE, 8).unwrap();
+    let mut sub = node.create_subscriber::<HalfCarState>("/noalloc/ros2", TopicQos::STATE, 64).unwrap();
+    assert!(publ.wait_for_subscriptions(1, Duration::from_secs(3)));
+    let mut timed = 0;
+    let count = allocations(N, &mut |seq| {
+        publ.publish(&state(seq)).unwrap();
+        while let Some(t) = sub.try_recv_timed().unwrap() {
+            timed += u64::from(t.send_time_ns.is_some());
+        }
+    });
+    assert_eq!(count, 0, "allocations on the caller's side of the ROS 2 ports (full queue)");
+    assert!(publ.dropped() > 0, "the loop never filled the 8-sample queue: path not exercised");
+    // Paced, so samples do arrive and the timed receive path is measured too.
+    assert!(sub.wait_for_publishers(1, Duration::from_secs(3)));
+    let count = allocations(50, &mut |seq| {
+        publ.publish(&state(N + seq)).unwrap();
+        std::thread::sleep(Duration::from_millis(2));
+        while let Some(t) = sub.try_recv_timed().unwrap() {
+            timed += u64::from(t.send_time_ns.is_some());
+        }
+    });
+    assert_eq!(count, 0, "allocations on the caller's side of the ROS 2 ports (paced)");
+    assert!(timed > 0, "nothing received: the timed receive path was not exercised");
+    eprintln!(
+        "ROS 2: {N} publishes, {} discarded from the full queue, {timed} timed receives",
+        publ.dropped()
+    );
 }

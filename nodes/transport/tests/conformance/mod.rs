@@ -15,14 +15,14 @@ use fracsim_transport::{unix_time_ns, Publisher, Subscriber, TransportError};
 #[allow(dead_code)] // each test binary constructs only its transport's variant
 pub enum Overflow {
     /// The first `capacity` samples are kept, later ones dropped at the publisher (crossbeam).
-    KeepOldest,
+    RefuseNewest,
     /// The newest `capacity` samples are kept, older ones overwritten (iceoryx2 safe overflow).
-    KeepNewest,
+    OverwriteOldest,
     /// Several queues in a row each keep their newest samples while threads drain them
     /// concurrently (ROS 2: publisher queue → best-effort DDS writer history → reader channel),
     /// so which samples in the middle survive depends on scheduling. The newest sample always
     /// arrives, and the subscriber counts every lost one as a `seq` gap.
-    KeepNewestInterleaved,
+    Interleaved,
 }
 
 /// What a transport under test provides.
@@ -173,7 +173,7 @@ pub fn late_joiner<H: Harness>(h: &H) {
 /// A burst of exactly `capacity` undrained samples arrives whole; a burst of 10 000 keeps
 /// `capacity` of them (the oldest or the newest, per transport) and every lost sample is counted
 /// once (dropped at the publisher or seen as a `seq` gap by the subscriber). For
-/// [`Overflow::KeepNewestInterleaved`] the survivors are some increasing subset ending with the
+/// [`Overflow::Interleaved`] the survivors are some increasing subset ending with the
 /// newest sample, and the subscriber's gaps count every other one.
 pub fn large_bursts<H: Harness>(h: &H) {
     let o = h.opener("bursts");
@@ -198,11 +198,9 @@ pub fn large_bursts<H: Harness>(h: &H) {
     }
     got.clear();
     let expected: Vec<u64> = match h.overflow() {
-        Overflow::KeepOldest => (first..first + cap).collect(),
-        Overflow::KeepNewest => (end - cap..end).collect(),
-        Overflow::KeepNewestInterleaved => {
-            return bursts_interleaved(publ.as_ref(), sub.as_mut(), first..end)
-        }
+        Overflow::RefuseNewest => (first..first + cap).collect(),
+        Overflow::OverwriteOldest => (end - cap..end).collect(),
+        Overflow::Interleaved => return bursts_interleaved(publ.as_ref(), sub.as_mut(), first..end),
     };
     drain_until(sub.as_mut(), &mut got, cap as usize);
     assert_eq!(seqs(&got), expected);
@@ -210,7 +208,7 @@ pub fn large_bursts<H: Harness>(h: &H) {
     assert_eq!(publ.dropped() + sub.missed(), burst - got.len() as u64);
 }
 
-/// The tail of [`large_bursts`] for [`Overflow::KeepNewestInterleaved`]: drain until the newest
+/// The tail of [`large_bursts`] for [`Overflow::Interleaved`]: drain until the newest
 /// sample of `burst` arrived, then check the accounting.
 fn bursts_interleaved<P, S>(publ: &P, sub: &mut S, burst: std::ops::Range<u64>)
 where
