@@ -19,7 +19,7 @@ impl Harness for Crossbeam {
         CAPACITY
     }
     fn overflow(&self) -> Overflow {
-        Overflow::KeepOldest
+        Overflow::RefuseNewest
     }
 }
 
@@ -46,4 +46,9 @@ fn large_bursts() {
 #[test]
 fn type_mismatch() {
     conformance::type_mismatch(&Crossbeam);
+}
+
+#[test]
+fn send_times() {
+    conformance::send_times(&Crossbeam);
 }

@@ -26,7 +26,7 @@ impl Harness for Iox {
         self.settings.subscriber_buffer
     }
     fn overflow(&self) -> Overflow {
-        Overflow::KeepNewest
+        Overflow::OverwriteOldest
     }
 }
 
@@ -53,4 +53,9 @@ fn large_bursts() {
 #[test]
 fn type_mismatch() {
     conformance::type_mismatch(&Iox::new());
+}
+
+#[test]
+fn send_times() {
+    conformance::send_times(&Iox::new());
 }
