@@ -4,7 +4,10 @@
 //! - Header profile `ros2`; one schema per message type (encoding `ros2msg`, name
 //!   `fracsim_msgs/msg/X`, text from [`fracsim_msgs::ros2msg_schema`]); channels with message
 //!   encoding `cdr` and `offered_qos_profiles` metadata; payload = [`sink::CDR_LE_HEADER`] ++
-//!   little-endian CDR; MCAP sequence = `seq as u32`; log and publish time = receive time.
+//!   little-endian CDR; MCAP sequence = `seq as u32`; log time = receive time, publish time =
+//!   the sample's send time where the transport carries one (else the receive time).
+//! - Channel metadata `topic_type_hash` (RIHS01, [`type_hash`]) and, at finalisation, the
+//!   `rosbag2` metadata record ([`rosbag2_metadata`]) so `ros2 bag info/play` rebuild the bag.
 //! - Chunks (zstd or uncompressed) close at `recorder.chunk_size_bytes` and at least every
 //!   `recorder.flush_interval_ms`, so a crash loses at most about one flush interval.
 //! - Finalised (summary, metadata record `fracsim_recorder`, footer) on a SimStatus with
@@ -14,9 +17,11 @@
 #![cfg_attr(not(test), deny(clippy::unwrap_used, clippy::expect_used, clippy::panic))]
 
 mod error;
+pub mod rosbag2_metadata;
 pub mod sink;
 pub mod summary;
 pub mod topics;
+pub mod type_hash;
 
 pub use error::{NodeError, EXIT_CONFIG, EXIT_RUNTIME};
 pub use summary::{RecordingSummary, StopReason, TopicSummary};

@@ -1,6 +1,8 @@
 //! The MCAP file (DESIGN §6, §8): header profile `ros2`, one `ros2msg` schema per type, `cdr`
 //! channels with `offered_qos_profiles`, chunks closed by size and by a flush interval, and a
 //! `fracsim_recorder` metadata record with the per-topic counts and gaps at the end.
+//! Channels also carry `topic_type_hash` (RIHS01, [`crate::type_hash`]); the end of the file
+//! holds the `rosbag2` metadata record ([`crate::rosbag2_metadata`]) that `ros2 bag` reads.
 
 use std::collections::BTreeMap;
 use std::fs::File;
@@ -13,7 +15,9 @@ use fracsim_msgs::{ros2msg_schema, Message};
 use fracsim_scenario::{Compression, RecorderSection, ScenarioError};
 use fracsim_transport::ros2::{Delivery, TopicQos};
 
+use crate::rosbag2_metadata::{BagMetadata, BagTopic, ROSBAG2_METADATA_NAME, SERIALIZED_METADATA_KEY};
 use crate::summary::{RecordingSummary, StopReason, TopicStats};
+use crate::type_hash::type_hash_of;
 use crate::NodeError;
 
 /// CDR encapsulation header for little-endian plain CDR, before every message payload.
@@ -26,6 +30,8 @@ pub const SCHEMA_ENCODING: &str = "ros2msg";
 pub const MESSAGE_ENCODING: &str = "cdr";
 /// Channel metadata key holding the publisher's QoS as rosbag2 writes it (YAML).
 pub const QOS_METADATA_KEY: &str = "offered_qos_profiles";
+/// Channel metadata key holding the ROS 2 type hash (`RIHS01_…`) as rosbag2 writes it.
+pub const TYPE_HASH_METADATA_KEY: &str = "topic_type_hash";
 /// Name of the metadata record with the per-topic summary, written at finalisation.
 pub const SUMMARY_METADATA_NAME: &str = "fracsim_recorder";
 /// Output buffer between the MCAP writer and the file (bytes).
@@ -101,6 +107,8 @@ pub struct McapSink {
     path: PathBuf,
     writer: mcap::Writer<BufWriter<File>>,
     topics: Vec<TopicStats>,
+    /// Per topic (same order): its `offered_qos_profiles` and `topic_type_hash` metadata.
+    channel_meta: Vec<(String, String)>,
     buf: Vec<u8>,
     flush_interval: Duration,
     last_flush: Instant,
@@ -129,6 +137,7 @@ impl McapSink {
             path: path.to_path_buf(),
             writer,
             topics: Vec::new(),
+            channel_meta: Vec::new(),
             buf: Vec::with_capacity(256),
             flush_interval: options.flush_interval,
             last_flush: Instant::now(),
@@ -146,29 +155,49 @@ impl McapSink {
         NodeError::Mcap { path: self.path.clone(), source }
     }
 
-    /// Registers `topic` carrying `M`: its schema (once per type) and a channel.
+    /// Registers `topic` carrying `M`: its schema (once per type) and a channel with
+    /// `offered_qos_profiles` and `topic_type_hash` metadata.
     pub fn add_topic<M: Message>(&mut self, topic: &str) -> Result<TopicHandle, NodeError> {
+        let hash = type_hash_of::<M>()
+            .map_err(|e| NodeError::Encode { topic: topic.to_string(), detail: format!("type hash: {e}") })?;
         let schema_id = self
             .writer
             .add_schema(M::ROS_TYPE, SCHEMA_ENCODING, ros2msg_schema::<M>().as_bytes())
             .map_err(|e| self.mcap_err(e))?;
-        let metadata =
-            BTreeMap::from([(QOS_METADATA_KEY.to_string(), offered_qos_yaml(TopicQos::for_type::<M>()))]);
+        let qos = offered_qos_yaml(TopicQos::for_type::<M>());
+        let metadata = BTreeMap::from([
+            (QOS_METADATA_KEY.to_string(), qos.clone()),
+            (TYPE_HASH_METADATA_KEY.to_string(), hash.clone()),
+        ]);
         let channel_id = self
             .writer
             .add_channel(schema_id, topic, MESSAGE_ENCODING, &metadata)
             .map_err(|e| self.mcap_err(e))?;
         self.topics.push(TopicStats::new(topic, M::ROS_TYPE, channel_id));
+        self.channel_meta.push((qos, hash));
         Ok(TopicHandle(self.topics.len() - 1))
     }
 
     /// Writes one sample on `handle`'s channel, received at `log_time_ns` (ns since the UNIX
-    /// epoch; also its publish time until senders stamp one).
+    /// epoch), which is also its publish time ([`McapSink::write_timed`] with no send time).
     pub fn write<M: Message>(
         &mut self,
         handle: TopicHandle,
         msg: &M,
         log_time_ns: u64,
+    ) -> Result<(), NodeError> {
+        self.write_timed(handle, msg, log_time_ns, None)
+    }
+
+    /// Writes one sample on `handle`'s channel: MCAP log time = `log_time_ns` (when it was
+    /// received), publish time = `publish_time_ns` (when it was sent) or, if the transport
+    /// did not say, the log time. Both in ns since the UNIX epoch.
+    pub fn write_timed<M: Message>(
+        &mut self,
+        handle: TopicHandle,
+        msg: &M,
+        log_time_ns: u64,
+        publish_time_ns: Option<u64>,
     ) -> Result<(), NodeError> {
         let Some(stats) = self.topics.get_mut(handle.0) else {
             return Err(NodeError::Encode {
@@ -186,7 +215,7 @@ impl McapSink {
             // MCAP sequence numbers are 32 bit; the tick index wraps after 2^32 ticks (~50 days at 1 kHz).
             sequence: seq as u32,
             log_time: log_time_ns,
-            publish_time: log_time_ns,
+            publish_time: publish_time_ns.unwrap_or(log_time_ns),
         };
         stats.observe(seq, log_time_ns);
         let result = self.writer.write_to_known_channel(&header, &self.buf);
@@ -219,7 +248,39 @@ impl McapSink {
         &self.topics
     }
 
-    /// Writes the summary metadata record and the MCAP summary and footer, and closes the file.
+    /// rosbag2's metadata of the file so far: topics in channel order with their counts, start
+    /// and duration from the log times.
+    pub fn bag_metadata(&self) -> BagMetadata {
+        let written = || self.topics.iter().filter(|t| t.count > 0);
+        let start = written().map(|t| t.first_log_ns).min().unwrap_or(0);
+        let end = written().map(|t| t.last_log_ns).max().unwrap_or(start);
+        let topics = self
+            .topics
+            .iter()
+            .zip(&self.channel_meta)
+            .map(|(t, (qos, hash))| BagTopic {
+                name: t.topic.clone(),
+                type_name: t.ros_type.clone(),
+                serialization_format: MESSAGE_ENCODING.to_string(),
+                offered_qos_profiles: qos.clone(),
+                type_description_hash: hash.clone(),
+                message_count: t.count,
+            })
+            .collect();
+        let relative_file_path = self
+            .path
+            .file_name()
+            .map_or_else(|| self.path.display().to_string(), |n| n.to_string_lossy().into_owned());
+        BagMetadata {
+            relative_file_path,
+            starting_time_ns: start,
+            duration_ns: end.saturating_sub(start),
+            topics,
+        }
+    }
+
+    /// Writes the `rosbag2` and summary metadata records and the MCAP summary and footer, and
+    /// closes the file.
     /// `transport_missed[i]` is what topic `i`'s subscriber counted lost.
     pub fn finish(
         mut self,
@@ -240,6 +301,12 @@ impl McapSink {
             metadata.insert(format!("{}.last_seq", t.topic), seq(t.last_seq));
             metadata.insert(format!("{}.gaps", t.topic), t.gaps.to_string());
         }
+        let bag = mcap::records::Metadata {
+            name: ROSBAG2_METADATA_NAME.to_string(),
+            metadata: BTreeMap::from([(SERIALIZED_METADATA_KEY.to_string(), self.bag_metadata().to_yaml())]),
+        };
+        let result = self.writer.write_metadata(&bag);
+        result.map_err(|e| self.mcap_err(e))?;
         let record = mcap::records::Metadata { name: SUMMARY_METADATA_NAME.to_string(), metadata };
         let result = self.writer.write_metadata(&record);
         result.map_err(|e| self.mcap_err(e))?;
@@ -257,3 +324,7 @@ impl McapSink {
         Ok(RecordingSummary { path: self.path, bytes, stop, timed_flushes: self.timed_flushes, topics })
     }
 }
+
+#[cfg(test)]
+#[path = "sink_tests.rs"]
+mod tests;

@@ -9,7 +9,7 @@ use fracsim_msgs::{
 };
 use fracsim_scenario::{ModelKind, NodeKind, Scenario, ScenarioError};
 use fracsim_transport::ports::{MergedSubscriber, PortOpener, Transports};
-use fracsim_transport::Subscriber;
+use fracsim_transport::{Subscriber, Timed};
 
 use crate::sink::{McapSink, TopicHandle};
 use crate::summary::StopReason;
@@ -136,8 +136,8 @@ impl<M: Message> Tap for TypedTap<M> {
         };
         let mut drained = Drained::default();
         while drained.samples < MAX_DRAIN_PER_PASS {
-            let Some(msg) = self.sub.try_recv()? else { break };
-            sink.write(handle, &msg, unix_now_ns())?;
+            let Some(Timed { msg, send_time_ns }) = self.sub.try_recv_timed()? else { break };
+            sink.write_timed(handle, &msg, unix_now_ns(), send_time_ns)?;
             drained.samples += 1;
             if drained.stop.is_none() {
                 drained.stop = (self.stop_on)(&msg);
