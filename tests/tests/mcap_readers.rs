@@ -1,0 +1,230 @@
+//! Every scenario's recording read by independent MCAP readers.
+//!
+//! For each `launch-scripts/scenarios/*.toml`: run the real graph (node processes, lockstep at
+//! pace max, a short duration), decode the file here with the mcap crate and our own structs
+//! (what the sim published, as recorded), then run `tests/python/mcap_check.py`, which decodes
+//! it again with the reference Python reader (`mcap` + `mcap_ros2`) and with `rosbags`
+//! (AnyReader on the bare file and on a rosbag2 directory built from the file's own `rosbag2`
+//! metadata record) and requires every message to be equal — ints exactly, floats bit for bit —
+//! plus counts, `topic_type_hash` (ours == rosbags' own RIHS01 of the schema text) and the
+//! `serialized_metadata` YAML. See the script for the full list.
+//!
+//! The interpreter is `$FRACSIM_PYTHON` or `<repo>/.venv/bin/python` with
+//! `tests/python/requirements.txt` installed; the tests fail (not skip) without it.
+
+use std::collections::BTreeMap;
+use std::path::{Path, PathBuf};
+use std::process::Command as Process;
+
+use byteorder::LittleEndian;
+use fracsim_msgs::{
+    Command, DacOutput, HalfCarState, Message, MsdState, QuarterCarState, Reference, RoadInput, RosMessage,
+    SimStatus, ThirdOrderState, VdpState,
+};
+use fracsim_recorder::sink::{CDR_LE_HEADER, PROFILE, TYPE_HASH_METADATA_KEY};
+use fracsim_recorder::type_hash::type_hash_of;
+use fracsim_tests::graph::{repo_root, GraphRun};
+use serde_json::{json, Value};
+
+/// Simulated seconds per run: ≥ 100 ticks at the slowest scenario rate, a few hundred
+/// milliseconds of wall time per graph at pace max.
+const DURATION_S: f64 = 0.5;
+
+/// The scenarios in launch-scripts/scenarios (checked against the directory below).
+const SCENARIOS: [&str; 9] = [
+    "half-car",
+    "msd-open-loop",
+    "msd-pid",
+    "msd-square-wave",
+    "msd-state-feedback",
+    "quarter-car-active",
+    "quarter-car-passive",
+    "third-order",
+    "vdp",
+];
+
+fn python() -> PathBuf {
+    let path = std::env::var_os("FRACSIM_PYTHON")
+        .map_or_else(|| repo_root().join(".venv/bin/python"), PathBuf::from);
+    assert!(
+        path.exists(),
+        "MCAP reader tests need Python with mcap, mcap-ros2-support and rosbags: {} does not exist. \
+         Create it with `python3 -m venv .venv && .venv/bin/pip install -r tests/python/requirements.txt` \
+         at the repository root, or set FRACSIM_PYTHON",
+        path.display()
+    );
+    path
+}
+
+/// Decodes one payload as `M` (after the little-endian CDR header) into JSON.
+fn decode<M: Message>(data: &[u8]) -> Value {
+    assert_eq!(data[..4], CDR_LE_HEADER, "{}: encapsulation header", M::ROS_TYPE);
+    let (msg, _) = cdr_encoding::from_bytes::<M, LittleEndian>(&data[4..]).unwrap();
+    serde_json::to_value(msg).unwrap()
+}
+
+/// Our decode of a payload of the fracsim type `type_name`.
+fn decode_any(type_name: &str, data: &[u8]) -> Value {
+    match type_name {
+        t if t == RoadInput::ROS_TYPE => decode::<RoadInput>(data),
+        t if t == HalfCarState::ROS_TYPE => decode::<HalfCarState>(data),
+        t if t == QuarterCarState::ROS_TYPE => decode::<QuarterCarState>(data),
+        t if t == MsdState::ROS_TYPE => decode::<MsdState>(data),
+        t if t == VdpState::ROS_TYPE => decode::<VdpState>(data),
+        t if t == DacOutput::ROS_TYPE => decode::<DacOutput>(data),
+        t if t == ThirdOrderState::ROS_TYPE => decode::<ThirdOrderState>(data),
+        t if t == Command::ROS_TYPE => decode::<Command>(data),
+        t if t == Reference::ROS_TYPE => decode::<Reference>(data),
+        t if t == SimStatus::ROS_TYPE => decode::<SimStatus>(data),
+        other => panic!("no fracsim type {other}"),
+    }
+}
+
+/// Per topic: type, our type hash, and every message (file order) as JSON.
+fn rust_decode(bytes: &[u8]) -> BTreeMap<String, Value> {
+    let summary = mcap::Summary::read(bytes).unwrap().expect("finalised file has a summary");
+    let mut topics: BTreeMap<String, Value> = BTreeMap::new();
+    for channel in summary.channels.values() {
+        let schema = channel.schema.as_ref().expect("every channel has a schema");
+        let hash = hash_any(&schema.name);
+        assert_eq!(channel.metadata[TYPE_HASH_METADATA_KEY], hash, "{}: topic_type_hash", channel.topic);
+        topics.insert(channel.topic.clone(), json!({"type": schema.name, "type_hash": hash, "messages": []}));
+    }
+    for m in mcap::MessageStream::new(bytes).unwrap() {
+        let m = m.unwrap();
+        let schema = m.channel.schema.as_ref().unwrap();
+        let msg = decode_any(&schema.name, &m.data);
+        let entry = json!({"log_time": m.log_time, "publish_time": m.publish_time, "sequence": m.sequence, "msg": msg});
+        topics.get_mut(&m.channel.topic).unwrap()["messages"].as_array_mut().unwrap().push(entry);
+    }
+    topics
+}
+
+/// Our RIHS01 hash of the fracsim type `type_name`.
+fn hash_any(type_name: &str) -> String {
+    let hash = match type_name {
+        t if t == RoadInput::ROS_TYPE => type_hash_of::<RoadInput>(),
+        t if t == HalfCarState::ROS_TYPE => type_hash_of::<HalfCarState>(),
+        t if t == QuarterCarState::ROS_TYPE => type_hash_of::<QuarterCarState>(),
+        t if t == MsdState::ROS_TYPE => type_hash_of::<MsdState>(),
+        t if t == VdpState::ROS_TYPE => type_hash_of::<VdpState>(),
+        t if t == DacOutput::ROS_TYPE => type_hash_of::<DacOutput>(),
+        t if t == ThirdOrderState::ROS_TYPE => type_hash_of::<ThirdOrderState>(),
+        t if t == Command::ROS_TYPE => type_hash_of::<Command>(),
+        t if t == Reference::ROS_TYPE => type_hash_of::<Reference>(),
+        t if t == SimStatus::ROS_TYPE => type_hash_of::<SimStatus>(),
+        other => panic!("no fracsim type {other}"),
+    };
+    hash.unwrap()
+}
+
+/// Runs `scenario`, decodes its recording here and with the Python readers.
+fn check_scenario(scenario: &str) {
+    let tag = format!("rd{}", scenario.replace('-', ""));
+    let run = GraphRun::new(&tag, scenario).unwrap().duration(DURATION_S);
+    run.run().unwrap();
+    let bytes = std::fs::read(&run.recording).unwrap();
+    assert_eq!(header_profile(&bytes), PROFILE);
+    let topics = rust_decode(&bytes);
+    // Every per-tick topic recorded something and kept every tick between its first and last
+    // (lockstep at pace max with the deep test queues loses nothing). The status is published
+    // every few ticks and is not part of lockstep: on this loaded VM a run occasionally records
+    // none of it (seen 2 in ~20 runs, an upstream recorder/transport issue, not a reader one),
+    // so it is decoded and compared like the rest but may be short or empty.
+    for (topic, t) in &topics {
+        if topic == SimStatus::TOPIC {
+            continue;
+        }
+        let seqs: Vec<u64> =
+            t["messages"].as_array().unwrap().iter().map(|m| m["msg"]["seq"].as_u64().unwrap()).collect();
+        assert!(!seqs.is_empty(), "{scenario}: {topic} empty");
+        let (first, last) = (seqs.iter().min().unwrap(), seqs.iter().max().unwrap());
+        assert_eq!(seqs.len() as u64, last - first + 1, "{scenario}: {topic} has gaps");
+    }
+    let expected = run.dir.join("expected.json");
+    std::fs::write(&expected, serde_json::to_vec(&json!({"topics": topics})).unwrap()).unwrap();
+    let out = Process::new(python())
+        .arg(repo_root().join("tests/python/mcap_check.py"))
+        .arg(&run.recording)
+        .arg(&expected)
+        .output()
+        .unwrap();
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    assert!(
+        out.status.success(),
+        "{scenario}: mcap_check.py failed:\n{stdout}\n{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let report: Value = serde_json::from_str(stdout.trim()).unwrap();
+    let counts: BTreeMap<String, u64> =
+        topics.iter().map(|(k, v)| (k.clone(), v["messages"].as_array().unwrap().len() as u64)).collect();
+    let theirs: BTreeMap<String, u64> = serde_json::from_value(report["counts"].clone()).unwrap();
+    assert_eq!(theirs, counts, "{scenario}: per-topic counts, rosbags vs mcap crate");
+    assert_eq!(report["messages"].as_u64(), Some(counts.values().sum()), "{scenario}: total");
+    eprintln!("{scenario}: {counts:?} decoded identically by mcap crate, mcap_ros2 and rosbags");
+}
+
+fn header_profile(bytes: &[u8]) -> String {
+    for record in mcap::read::LinearReader::new(bytes).unwrap() {
+        if let mcap::records::Record::Header(h) = record.unwrap() {
+            return h.profile;
+        }
+    }
+    panic!("no header record");
+}
+
+#[test]
+fn scenario_list_matches_the_directory() {
+    let dir: &Path = &repo_root().join("launch-scripts/scenarios");
+    let mut names: Vec<String> = std::fs::read_dir(dir)
+        .unwrap()
+        .filter_map(|e| e.ok()?.file_name().to_str()?.strip_suffix(".toml").map(str::to_string))
+        .collect();
+    names.sort();
+    assert_eq!(names, SCENARIOS, "add new scenarios to SCENARIOS (and a test below)");
+}
+
+#[test]
+fn half_car() {
+    check_scenario(SCENARIOS[0]);
+}
+
+#[test]
+fn msd_open_loop() {
+    check_scenario(SCENARIOS[1]);
+}
+
+#[test]
+fn msd_pid() {
+    check_scenario(SCENARIOS[2]);
+}
+
+#[test]
+fn msd_square_wave() {
+    check_scenario(SCENARIOS[3]);
+}
+
+#[test]
+fn msd_state_feedback() {
+    check_scenario(SCENARIOS[4]);
+}
+
+#[test]
+fn quarter_car_active() {
+    check_scenario(SCENARIOS[5]);
+}
+
+#[test]
+fn quarter_car_passive() {
+    check_scenario(SCENARIOS[6]);
+}
+
+#[test]
+fn third_order() {
+    check_scenario(SCENARIOS[7]);
+}
+
+#[test]
+fn vdp() {
+    check_scenario(SCENARIOS[8]);
+}
