@@ -1,0 +1,90 @@
+//! Replay errors: each names the file, topic, field or value it concerns.
+
+use std::path::PathBuf;
+
+use fracsim_dynamics::ParamError;
+use fracsim_scenario::ScenarioError;
+use fracsim_transport::TransportError;
+
+/// Exit code for bad input: a missing or unreadable recording, a file that is not MCAP, a
+/// channel of unknown type, a bad option or transport configuration.
+pub const EXIT_INPUT: u8 = 2;
+/// Exit code for a runtime failure (transport, signal handler).
+pub const EXIT_RUNTIME: u8 = 1;
+
+/// What can stop the replay node.
+#[derive(Debug, thiserror::Error)]
+pub enum ReplayError {
+    /// The recording could not be read.
+    #[error("{path}: cannot read recording: {source}")]
+    Read {
+        /// The recording.
+        path: PathBuf,
+        /// The I/O error.
+        source: std::io::Error,
+    },
+    /// The file is not MCAP (or its first records are unreadable).
+    #[error("{path}: not an MCAP file: {detail}")]
+    NotMcap {
+        /// The recording.
+        path: PathBuf,
+        /// The reader's message.
+        detail: String,
+    },
+    /// A channel to be played has a schema or message encoding replay cannot decode.
+    #[error("{path}: channel {topic}: {what} {value:?} is not one replay can play ({expected})")]
+    UnknownChannel {
+        /// The recording.
+        path: PathBuf,
+        /// The channel's topic.
+        topic: String,
+        /// `schema name` or `message encoding`.
+        what: &'static str,
+        /// The value found in the file.
+        value: String,
+        /// What would have been accepted.
+        expected: String,
+    },
+    /// A recorded payload could not be decoded as its channel's type.
+    #[error("{path}: channel {topic}, message {index}: cannot decode {ros_type}: {detail}")]
+    Decode {
+        /// The recording.
+        path: PathBuf,
+        /// The channel's topic.
+        topic: String,
+        /// Index of the message within its channel (from 0).
+        index: u64,
+        /// The channel's type.
+        ros_type: String,
+        /// The decoder's message.
+        detail: String,
+    },
+    /// A `--topics` entry is malformed or names no channel of the recording.
+    #[error("--topics {value}: {reason}")]
+    Topics {
+        /// The rejected entry.
+        value: String,
+        /// What is wrong with it.
+        reason: String,
+    },
+    /// A numeric option is out of range (`--rate`).
+    #[error("--{} {}: {}", .0.field, .0.value, .0.reason)]
+    Param(#[from] ParamError),
+    /// A `--set` override or the `[transport]` section of `--scenario` is invalid.
+    #[error(transparent)]
+    Config(#[from] ScenarioError),
+    /// A port could not be opened or used.
+    #[error(transparent)]
+    Transport(#[from] TransportError),
+}
+
+impl ReplayError {
+    /// The process exit code: [`EXIT_INPUT`] for bad input, [`EXIT_RUNTIME`] otherwise.
+    pub fn exit_code(&self) -> u8 {
+        match self {
+            Self::Transport(TransportError::InvalidConfig { .. }) => EXIT_INPUT,
+            Self::Transport(_) => EXIT_RUNTIME,
+            _ => EXIT_INPUT,
+        }
+    }
+}

@@ -1,0 +1,121 @@
+//! `fracsim-replay`: parses the command line, sets up logging to stderr and calls
+//! [`fracsim_replay::run`]. Exit codes: 0 ok, 2 bad input, 1 runtime failure.
+#![forbid(unsafe_code)]
+
+use std::io::Write;
+use std::path::PathBuf;
+use std::process::ExitCode;
+
+use clap::Parser;
+use fracsim_replay::{parse_topics, Rate, ReplayError, ReplayOptions, EXIT_INPUT, EXIT_RUNTIME};
+use fracsim_transport::ports::Transports;
+use fracsim_transport::ros2::Ros2Node;
+use fracsim_transport::shutdown::Shutdown;
+use tracing_subscriber::EnvFilter;
+
+/// Plays an MCAP recording back onto the same iceoryx2 and ROS 2 topics at the recorded rate,
+/// publishing /clock from the recorded stamps (unless the recording has its own /clock).
+///
+/// Messages go out in file order at `logTime` differences divided by --rate, on absolute
+/// deadlines from the first message. Only channels with schema `fracsim_msgs/msg/*` or
+/// `rosgraph_msgs/msg/Clock` and encoding `cdr` can be played. Prints `fracsim-replay ready`
+/// once its ports are open and a summary at the end; SIGINT/SIGTERM stop it cleanly.
+#[derive(Debug, Parser)]
+#[command(name = "fracsim-replay", version, about, long_about)]
+struct Cli {
+    /// The recording to play (MCAP, ROS 2 profile, e.g. from fracsim-recorder).
+    #[arg(value_name = "IN.mcap")]
+    input: PathBuf,
+    /// Speed factor: recorded seconds per wall second (2 = twice as fast); 0 or `max` = as fast
+    /// as possible.
+    #[arg(long, value_name = "F", default_value = "1.0", value_parser = parse_rate, allow_negative_numbers = true)]
+    rate: Rate,
+    /// As fast as possible (same as --rate 0).
+    #[arg(long, conflicts_with = "rate")]
+    max: bool,
+    /// Start over after the last message, until SIGINT/SIGTERM.
+    #[arg(long = "loop")]
+    looping: bool,
+    /// Play only these topics, comma-separated (e.g. /fracsim/road,/fracsim/command).
+    #[arg(long, value_name = "/a,/b")]
+    topics: Option<String>,
+    /// Scenario file whose [transport] section to use (the rest of it is only validated).
+    #[arg(long, value_name = "FILE")]
+    scenario: Option<PathBuf>,
+    /// Override a transport key, e.g. `--set transport.transports=["iceoryx2"]` (repeatable).
+    #[arg(long = "set", value_name = "transport.KEY=VALUE")]
+    overrides: Vec<String>,
+}
+
+fn parse_rate(text: &str) -> Result<Rate, String> {
+    // clap names the option and the text; the reason is ours.
+    Rate::parse(text).map_err(|e| e.reason.to_string())
+}
+
+fn fail(code: u8, e: &dyn std::fmt::Display) -> ExitCode {
+    eprintln!("fracsim-replay: {e}");
+    ExitCode::from(code)
+}
+
+fn options(cli: &Cli) -> Result<ReplayOptions, ReplayError> {
+    let topics = cli.topics.as_deref().map(parse_topics).transpose()?.unwrap_or_default();
+    let rate = if cli.max { Rate::Max } else { cli.rate };
+    Ok(ReplayOptions { rate, looping: cli.looping, topics })
+}
+
+fn main() -> ExitCode {
+    // clap exits with status 2 on usage errors (a bad --rate among them) and 0 for --help.
+    let cli = Cli::parse();
+    tracing_subscriber::fmt()
+        .with_writer(std::io::stderr)
+        .with_env_filter(EnvFilter::try_from_default_env().unwrap_or_else(|_| EnvFilter::new("info")))
+        .init();
+    let options = match options(&cli) {
+        Ok(o) => o,
+        Err(e) => return fail(e.exit_code(), &e),
+    };
+    let transport = match fracsim_replay::transport_config(cli.scenario.as_deref(), &cli.overrides) {
+        Ok(t) => t,
+        Err(e) => return fail(e.exit_code(), &e),
+    };
+    let shutdown = match Shutdown::install() {
+        Ok(s) => s,
+        Err(e) => return fail(EXIT_RUNTIME, &e),
+    };
+    // Read and check the recording before any port exists: bad input exits 2 with nothing opened.
+    let recording = match fracsim_replay::Recording::open(&cli.input) {
+        Ok(r) => r,
+        Err(e) => return fail(EXIT_INPUT, &e),
+    };
+    let transports = match Transports::<Ros2Node>::open_node(fracsim_replay::NODE_NAME, &transport) {
+        Ok(t) => t,
+        Err(e) => {
+            let e = ReplayError::from(e);
+            return fail(e.exit_code(), &e);
+        }
+    };
+    let replay = match fracsim_replay::Replay::from_recording(recording, options, &transports) {
+        Ok(r) => r,
+        Err(e) => return fail(e.exit_code(), &e),
+    };
+    tracing::info!(
+        path = %cli.input.display(),
+        topics = ?replay.topics(),
+        messages = replay.recording().messages,
+        span_s = replay.recording().span_s(),
+        "replaying"
+    );
+    {
+        let mut out = std::io::stdout().lock();
+        // A closed stdout only loses the ready line; the launcher then times out and says so.
+        let _ = writeln!(out, "{}", fracsim_replay::READY_LINE).and_then(|()| out.flush());
+    }
+    match replay.run(&shutdown) {
+        Ok(summary) => {
+            print!("{summary}");
+            let _ = std::io::stdout().flush();
+            ExitCode::SUCCESS
+        }
+        Err(e) => fail(e.exit_code(), &e),
+    }
+}

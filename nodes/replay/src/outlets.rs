@@ -1,0 +1,183 @@
+//! One type-erased outlet per played channel: it decodes the recorded CDR payload into the
+//! matching `fracsim_msgs` struct and publishes it typed on the channel's topic. Dispatch is by
+//! the channel's schema name over every message type (the recorder's `topics.rs` pattern).
+
+use fracsim_msgs::{
+    Clock, Command, DacOutput, HalfCarState, Message, MsdState, QuarterCarState, Reference, RoadInput,
+    RosMessage, SimStatus, ThirdOrderState, Time, VdpState, CLOCK_TOPIC,
+};
+use fracsim_transport::ports::{FanoutPublisher, NoRos2, PortOpener, Transports};
+use fracsim_transport::ros2::{Ros2Node, Ros2Publisher, TopicQos};
+use fracsim_transport::{Publisher, TransportError};
+
+use crate::recording::decode_cdr;
+
+/// Depth of the queue between the replay loop and the `/clock` DDS thread (samples).
+pub const CLOCK_QUEUE: usize = 16;
+
+/// Every schema name replay can play: the `fracsim_msgs` types and `rosgraph_msgs/msg/Clock`.
+pub const PLAYABLE_TYPES: [&str; 11] = [
+    HalfCarState::ROS_TYPE,
+    QuarterCarState::ROS_TYPE,
+    MsdState::ROS_TYPE,
+    VdpState::ROS_TYPE,
+    DacOutput::ROS_TYPE,
+    ThirdOrderState::ROS_TYPE,
+    RoadInput::ROS_TYPE,
+    Reference::ROS_TYPE,
+    Command::ROS_TYPE,
+    SimStatus::ROS_TYPE,
+    Clock::ROS_TYPE,
+];
+
+/// A ROS 2 opener that can make a `/clock` publisher (`None` without a ROS 2 context).
+pub trait ClockOpener {
+    /// The `/clock` publisher (`rosgraph_msgs/msg/Clock`, [`TopicQos::CLOCK`]), or `None`.
+    fn open_clock(&self) -> Result<Option<Ros2Publisher<Clock>>, TransportError>;
+}
+
+impl ClockOpener for Ros2Node {
+    fn open_clock(&self) -> Result<Option<Ros2Publisher<Clock>>, TransportError> {
+        Ok(Some(self.create_publisher::<Clock>(CLOCK_TOPIC, TopicQos::CLOCK, CLOCK_QUEUE)?))
+    }
+}
+
+impl ClockOpener for NoRos2 {
+    fn open_clock(&self) -> Result<Option<Ros2Publisher<Clock>>, TransportError> {
+        Ok(None)
+    }
+}
+
+/// The `/clock` publisher of `transports` when ROS 2 is selected and available.
+pub fn open_clock<R: PortOpener + ClockOpener>(
+    transports: &Transports<R>,
+) -> Result<Option<Ros2Publisher<Clock>>, TransportError> {
+    match transports.ros2() {
+        Some(ros2) if transports.config().uses(fracsim_transport::config::TransportKind::Ros2) => {
+            ros2.open_clock()
+        }
+        _ => Ok(None),
+    }
+}
+
+/// Why an outlet could not play a payload.
+#[derive(Debug, thiserror::Error)]
+pub enum OutletError {
+    /// The payload is not a CDR encoding of the channel's type.
+    #[error("{0}")]
+    Decode(String),
+    /// Publishing failed.
+    #[error(transparent)]
+    Transport(#[from] TransportError),
+}
+
+/// Plays one channel.
+pub trait Outlet: Send {
+    /// The topic published on.
+    fn topic(&self) -> &str;
+    /// The ROS 2 type published.
+    fn ros_type(&self) -> &'static str;
+    /// Decodes `payload` (CDR with its encapsulation header) and publishes it; returns the
+    /// message's simulation stamp (the clock time for `/clock`).
+    fn play(&mut self, payload: &[u8]) -> Result<Time, OutletError>;
+    /// Messages published.
+    fn published(&self) -> u64;
+    /// Samples the publishers dropped (a ROS 2 queue that was full).
+    fn dropped(&self) -> u64;
+    /// Whether this outlet is the recording's own `/clock` channel.
+    fn is_clock(&self) -> bool {
+        false
+    }
+}
+
+struct TypedOutlet<M: Message> {
+    topic: String,
+    port: FanoutPublisher<M>,
+    published: u64,
+}
+
+impl<M: Message> Outlet for TypedOutlet<M> {
+    fn topic(&self) -> &str {
+        &self.topic
+    }
+    fn ros_type(&self) -> &'static str {
+        M::ROS_TYPE
+    }
+    fn play(&mut self, payload: &[u8]) -> Result<Time, OutletError> {
+        let msg: M = decode_cdr(payload).map_err(OutletError::Decode)?;
+        self.port.publish(&msg)?;
+        self.published += 1;
+        Ok(msg.stamp())
+    }
+    fn published(&self) -> u64 {
+        self.published
+    }
+    fn dropped(&self) -> u64 {
+        self.port.dropped()
+    }
+}
+
+/// The recording's own `/clock` channel, published over ROS 2 only (like the sim's).
+struct ClockOutlet {
+    topic: String,
+    port: Ros2Publisher<Clock>,
+    published: u64,
+}
+
+impl Outlet for ClockOutlet {
+    fn topic(&self) -> &str {
+        &self.topic
+    }
+    fn ros_type(&self) -> &'static str {
+        Clock::ROS_TYPE
+    }
+    fn play(&mut self, payload: &[u8]) -> Result<Time, OutletError> {
+        let msg: Clock = decode_cdr(payload).map_err(OutletError::Decode)?;
+        self.port.offer(&msg)?;
+        self.published += 1;
+        Ok(msg.clock)
+    }
+    fn published(&self) -> u64 {
+        self.published
+    }
+    fn dropped(&self) -> u64 {
+        self.port.lost()
+    }
+    fn is_clock(&self) -> bool {
+        true
+    }
+}
+
+fn typed<M: Message, R: PortOpener>(
+    transports: &Transports<R>,
+    topic: &str,
+) -> Result<Option<Box<dyn Outlet>>, TransportError> {
+    let port = transports.publisher::<M>(topic)?;
+    Ok(Some(Box::new(TypedOutlet { topic: topic.to_string(), port, published: 0 })))
+}
+
+/// An outlet publishing `schema_name` (one of [`PLAYABLE_TYPES`]) on `topic`. `Ok(None)` for a
+/// `rosgraph_msgs/msg/Clock` channel without ROS 2 (there is nowhere to publish it) and for a
+/// schema name that is not playable (the caller has rejected those already).
+pub fn open_outlet<R: PortOpener + ClockOpener>(
+    transports: &Transports<R>,
+    schema_name: &str,
+    topic: &str,
+) -> Result<Option<Box<dyn Outlet>>, TransportError> {
+    match schema_name {
+        t if t == HalfCarState::ROS_TYPE => typed::<HalfCarState, R>(transports, topic),
+        t if t == QuarterCarState::ROS_TYPE => typed::<QuarterCarState, R>(transports, topic),
+        t if t == MsdState::ROS_TYPE => typed::<MsdState, R>(transports, topic),
+        t if t == VdpState::ROS_TYPE => typed::<VdpState, R>(transports, topic),
+        t if t == DacOutput::ROS_TYPE => typed::<DacOutput, R>(transports, topic),
+        t if t == ThirdOrderState::ROS_TYPE => typed::<ThirdOrderState, R>(transports, topic),
+        t if t == RoadInput::ROS_TYPE => typed::<RoadInput, R>(transports, topic),
+        t if t == Reference::ROS_TYPE => typed::<Reference, R>(transports, topic),
+        t if t == Command::ROS_TYPE => typed::<Command, R>(transports, topic),
+        t if t == SimStatus::ROS_TYPE => typed::<SimStatus, R>(transports, topic),
+        t if t == Clock::ROS_TYPE => Ok(open_clock(transports)?.map(|port| {
+            Box::new(ClockOutlet { topic: topic.to_string(), port, published: 0 }) as Box<dyn Outlet>
+        })),
+        _ => Ok(None),
+    }
+}
