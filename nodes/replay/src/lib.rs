@@ -227,14 +227,16 @@ impl Replay {
         let mut passes = 0;
         let mut recorded_ns = 0u64;
         let mut sent_span: Option<(Duration, Duration)> = None;
+        // Log-time range of the messages sent in the current pass.
+        let mut pass_log: Option<(u64, u64)> = None;
         let stop = 'passes: loop {
+            recorded_ns += pass_log.take().map_or(0, |(lo, hi)| hi - lo);
             passes += 1;
             if passes > 1 {
                 tracing::info!(pass = passes, "--loop: starting over at the first message (seq restarts)");
             }
             let schedule = Schedule::new(clock.now(), recording.first_log_ns, options.rate);
             let mut counts: BTreeMap<u16, u64> = BTreeMap::new();
-            let mut pass_log: Option<(u64, u64)> = None;
             for (channel, log_ns, data) in recording.messages() {
                 let Some(outlet) = outlets.get_mut(&channel) else { continue };
                 if shutdown.requested() {
@@ -266,7 +268,6 @@ impl Replay {
                 pass_log =
                     Some(pass_log.map_or((log_ns, log_ns), |(lo, hi)| (lo.min(log_ns), hi.max(log_ns))));
             }
-            recorded_ns += pass_log.map_or(0, |(lo, hi)| hi - lo);
             if !options.looping || pass_log.is_none() {
                 break StopReason::Finished;
             }
@@ -277,6 +278,8 @@ impl Replay {
                 derived.last = None;
             }
         };
+        // The last pass, also when a shutdown cut it short.
+        recorded_ns += pass_log.map_or(0, |(lo, hi)| hi - lo);
         let wall_s = sent_span.map_or(0.0, |(first, last)| (last - first).as_secs_f64());
         let recorded_s = recorded_ns as f64 * 1e-9;
         let mut topics: Vec<TopicCount> = outlets

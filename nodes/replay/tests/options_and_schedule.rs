@@ -3,7 +3,7 @@
 
 use std::time::Duration;
 
-use fracsim_replay::schedule::{wait_until, SPIN_MARGIN_US};
+use fracsim_replay::schedule::wait_until;
 use fracsim_replay::{parse_topics, transport_config, Rate, ReplayError, Schedule, EXIT_INPUT};
 use fracsim_transport::clock::{MockClock, MonotonicClock};
 use fracsim_transport::config::TransportKind;
@@ -45,10 +45,9 @@ fn the_wait_sleeps_then_spins_to_the_deadline() {
     let deadline = Duration::from_millis(30);
     assert!(wait_until(&clock, deadline, || false));
     let now = clock.now();
-    // Sleeps stop SPIN_MARGIN_US short; spins of 100 ns then reach the deadline, overshooting
+    // Sleeps stop schedule::SPIN_MARGIN_US short; spins of 100 ns then reach the deadline, overshooting
     // by less than one spin step.
     assert!(now >= deadline && now - deadline < Duration::from_nanos(100), "{now:?}");
-    assert!(SPIN_MARGIN_US > 0);
     // A stop request ends the wait early, before the deadline.
     let clock = MockClock::new();
     let mut polls = 0;

@@ -338,7 +338,7 @@ fn an_undecodable_payload_names_topic_and_index() {
     let replay =
         Replay::open(&path, ReplayOptions { rate: Rate::Max, ..Default::default() }, &bus_transports(&bus))
             .unwrap();
-    let e = replay.run_with_clock(&MockClock::new(), &Shutdown::manual()).err().expect("decode error");
+    let e = replay.run_with_clock(&MockClock::new(), &Shutdown::manual()).expect_err("decode error");
     let t = e.to_string();
     assert!(
         t.contains("/fracsim/command") && t.contains("message 1") && t.contains("fracsim_msgs/msg/Command"),
