@@ -20,6 +20,9 @@ const STATES: u64 = 501;
 /// overflows a queue; 90 % tolerates a few stalls and still fails a stream that loses a tenth.
 const MIN_FRACTION: f64 = 0.90;
 
+/// Fraction of the `/clock` samples that must arrive (keep-last 1, see below).
+const CLOCK_MIN_FRACTION: f64 = 0.5;
+
 fn domain() -> u16 {
     (1 + std::process::id().wrapping_mul(7).wrapping_add(57) % 200) as u16
 }
@@ -78,7 +81,11 @@ fn states_and_a_clock_from_their_stamps_reach_a_ros2_subscriber() {
         std::thread::sleep(Duration::from_millis(10));
     }
     eprintln!("received {} of {STATES} clocks, {} of {STATES} states", clocks.len(), got_states.len());
-    assert!(clocks.len() as f64 >= MIN_FRACTION * STATES as f64, "{} clocks", clocks.len());
+    // /clock is keep-last 1 (DESIGN §6): it promises the newest time, not every sample, and its
+    // one-deep DDS writer history loses samples a stalled DDS thread did not send in time
+    // (measured: 445 of 501). Half of them, and the end of the run, must arrive.
+    assert!(clocks.len() as f64 >= CLOCK_MIN_FRACTION * STATES as f64, "{} clocks", clocks.len());
+    assert!(clocks.last().is_some_and(|c| c.as_nanos() >= 450_000_000), "last clock {:?}", clocks.last());
     assert!(got_states.len() as f64 >= MIN_FRACTION * STATES as f64, "{} states", got_states.len());
     // Clock = the states' stamps, strictly increasing, ending at the last state's (0.5 s).
     assert!(clocks.windows(2).all(|w| w[0] < w[1]), "clock not increasing");
