@@ -14,12 +14,14 @@
 #![cfg_attr(not(test), deny(clippy::unwrap_used, clippy::expect_used, clippy::panic))]
 
 mod error;
+pub mod recover;
+pub mod rotation;
 pub mod sink;
 pub mod summary;
 pub mod topics;
 
 pub use error::{NodeError, EXIT_CONFIG, EXIT_RUNTIME};
-pub use summary::{RecordingSummary, StopReason, TopicSummary};
+pub use summary::{RecordedFile, RecordingSummary, StopReason, TopicSummary};
 
 use std::path::Path;
 use std::time::{Duration, Instant};
@@ -28,7 +30,8 @@ use fracsim_scenario::Scenario;
 use fracsim_transport::ports::{PortOpener, Transports};
 use fracsim_transport::shutdown::Shutdown;
 
-use crate::sink::{prepare_output, McapSink, SinkOptions};
+use crate::rotation::{RotatingSink, RotationPolicy};
+use crate::sink::SinkOptions;
 use crate::topics::{open_tap, recorded_topics, Tap};
 
 /// How long the recorder keeps draining after the final SimStatus (the last state and any
@@ -40,7 +43,7 @@ pub const IDLE_SLEEP_US: u64 = 500;
 
 /// The recorder with its ports and file open.
 pub struct Recorder {
-    sink: McapSink,
+    sink: RotatingSink,
     taps: Vec<Box<dyn Tap>>,
 }
 
@@ -56,10 +59,11 @@ impl Recorder {
         let topics = recorded_topics(scenario)?;
         let path = scenario.recording_path(unix_time_s);
         let options = SinkOptions::from_section(&scenario.recorder);
+        let rotation = RotationPolicy::from_section(&scenario.recorder);
         // Refuse an existing file before opening any port.
-        prepare_output(&path, options.overwrite)?;
+        RotatingSink::prepare(&path, rotation, options.overwrite)?;
         let mut taps = topics.into_iter().map(|t| open_tap(transports, t)).collect::<Result<Vec<_>, _>>()?;
-        let mut sink = McapSink::create(&path, &options)?;
+        let mut sink = RotatingSink::create(&path, &options, rotation)?;
         for tap in &mut taps {
             tap.register(&mut sink)?;
         }
@@ -69,7 +73,7 @@ impl Recorder {
         Ok(Self { sink, taps })
     }
 
-    /// The recording file.
+    /// The recording file being written (the current one of a rotated recording).
     pub fn path(&self) -> &Path {
         self.sink.path()
     }

@@ -1,22 +1,53 @@
-//! `fracsim-recorder`: parses the command line, sets up logging and calls [`fracsim_recorder::run`].
+//! `fracsim-recorder`: parses the command line, sets up logging and calls [`fracsim_recorder::run`]
+//! (`--scenario FILE ...`, the default) or [`fracsim_recorder::recover::recover`] (`recover IN OUT`).
 #![forbid(unsafe_code)]
 
 use std::io::Write;
+use std::path::PathBuf;
 use std::process::ExitCode;
 
-use clap::Parser;
+use clap::{CommandFactory, Parser, Subcommand};
 use fracsim_recorder::{EXIT_CONFIG, EXIT_RUNTIME};
 use fracsim_scenario::{NodeKind, ScenarioArgs};
 use fracsim_transport::ports::Transports;
 use fracsim_transport::shutdown::Shutdown;
 use tracing_subscriber::EnvFilter;
 
-/// Records every topic of a scenario's graph to MCAP (ROS 2 profile).
+/// Records every topic of a scenario's graph to MCAP (ROS 2 profile): `fracsim-recorder
+/// --scenario FILE ...`; or rewrites a truncated recording: `fracsim-recorder recover IN OUT`.
 #[derive(Debug, Parser)]
-#[command(name = "fracsim-recorder", version, about)]
+#[command(name = "fracsim-recorder", version, about, args_conflicts_with_subcommands = true)]
 struct Cli {
+    #[command(subcommand)]
+    command: Option<Tool>,
     #[command(flatten)]
-    args: ScenarioArgs,
+    args: Option<ScenarioArgs>,
+}
+
+#[derive(Debug, Subcommand)]
+enum Tool {
+    /// Rewrite a recording cut short (e.g. by SIGKILL) into a finalised MCAP file: keeps every
+    /// schema, channel, metadata record and every message of every complete chunk.
+    Recover {
+        /// The truncated recording.
+        input: PathBuf,
+        /// The file to write.
+        output: PathBuf,
+        /// Replace OUT if it exists.
+        #[arg(long)]
+        force: bool,
+    },
+}
+
+fn recover(input: &std::path::Path, output: &std::path::Path, force: bool) -> ExitCode {
+    match fracsim_recorder::recover::recover(input, output, force) {
+        Ok(report) => {
+            print!("{report}");
+            let _ = std::io::stdout().flush();
+            ExitCode::SUCCESS
+        }
+        Err(e) => fail(e.exit_code(), &e),
+    }
 }
 
 fn fail(code: u8, e: &dyn std::fmt::Display) -> ExitCode {
@@ -27,11 +58,23 @@ fn fail(code: u8, e: &dyn std::fmt::Display) -> ExitCode {
 fn main() -> ExitCode {
     // clap exits with status 2 on usage errors and 0 for --help.
     let cli = Cli::parse();
+    let args = match (cli.command, cli.args) {
+        (Some(Tool::Recover { input, output, force }), _) => return recover(&input, &output, force),
+        (None, Some(args)) => args,
+        (None, None) => {
+            let mut cmd = Cli::command();
+            let e = cmd.error(
+                clap::error::ErrorKind::MissingRequiredArgument,
+                "give --scenario FILE or a subcommand",
+            );
+            e.exit()
+        }
+    };
     tracing_subscriber::fmt()
         .with_writer(std::io::stderr)
         .with_env_filter(EnvFilter::try_from_default_env().unwrap_or_else(|_| EnvFilter::new("info")))
         .init();
-    let scenario = match cli.args.load() {
+    let scenario = match args.load() {
         Ok(s) => s,
         Err(e) => return fail(EXIT_CONFIG, &e),
     };

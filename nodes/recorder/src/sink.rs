@@ -13,7 +13,7 @@ use fracsim_msgs::{ros2msg_schema, Message};
 use fracsim_scenario::{Compression, RecorderSection, ScenarioError};
 use fracsim_transport::ros2::{Delivery, TopicQos};
 
-use crate::summary::{RecordingSummary, StopReason, TopicStats};
+use crate::summary::{RecordedFile, RecordingSummary, StopReason, TopicStats};
 use crate::NodeError;
 
 /// CDR encapsulation header for little-endian plain CDR, before every message payload.
@@ -62,6 +62,13 @@ impl SinkOptions {
 /// Index of a topic registered with [`McapSink::add_topic`].
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub struct TopicHandle(usize);
+
+impl TopicHandle {
+    /// Registration order of the topic (0 for the first [`McapSink::add_topic`]).
+    pub fn index(self) -> usize {
+        self.0
+    }
+}
 
 /// The rosbag2 `offered_qos_profiles` YAML (string enums, rosbag2 metadata version ≥ 9) of a
 /// topic published with `qos` (volatile, keep-last, automatic liveliness, no deadline).
@@ -214,6 +221,12 @@ impl McapSink {
         Ok(())
     }
 
+    /// Writes a metadata record (e.g. the rotation record) into the file.
+    pub fn write_metadata(&mut self, record: &mcap::records::Metadata) -> Result<(), NodeError> {
+        let result = self.writer.write_metadata(record);
+        result.map_err(|e| self.mcap_err(e))
+    }
+
     /// Statistics of every topic so far, in channel order.
     pub fn stats(&self) -> &[TopicStats] {
         &self.topics
@@ -254,6 +267,15 @@ impl McapSink {
         file.sync_all().map_err(|source| NodeError::Io { path: self.path.clone(), source })?;
         let bytes =
             file.metadata().map_err(|source| NodeError::Io { path: self.path.clone(), source })?.len();
-        Ok(RecordingSummary { path: self.path, bytes, stop, timed_flushes: self.timed_flushes, topics })
+        let messages = topics.iter().map(|t| t.count).sum();
+        let files = vec![RecordedFile { path: self.path.clone(), bytes, messages }];
+        Ok(RecordingSummary {
+            path: self.path,
+            bytes,
+            stop,
+            timed_flushes: self.timed_flushes,
+            topics,
+            files,
+        })
     }
 }

@@ -16,6 +16,8 @@ pub enum StopReason {
     Shutdown,
     /// A runtime error stopped the loop (the file was still finalised).
     Error,
+    /// The file was closed by rotation; the run went on in the next file.
+    Rotated,
 }
 
 impl StopReason {
@@ -26,6 +28,7 @@ impl StopReason {
             Self::Diverged => "diverged",
             Self::Shutdown => "shutdown",
             Self::Error => "error",
+            Self::Rotated => "rotated",
         }
     }
 }
@@ -124,19 +127,32 @@ pub struct TopicSummary {
     pub rate_hz: f64,
 }
 
-/// A finished recording.
-#[derive(Debug, Clone, PartialEq)]
-pub struct RecordingSummary {
+/// One file of a recording.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct RecordedFile {
     /// The MCAP file.
     pub path: PathBuf,
     /// Its size (bytes).
+    pub bytes: u64,
+    /// Messages in it.
+    pub messages: u64,
+}
+
+/// A finished recording.
+#[derive(Debug, Clone, PartialEq)]
+pub struct RecordingSummary {
+    /// The MCAP file (the first one of a rotated recording).
+    pub path: PathBuf,
+    /// Its size (bytes; of every file together when rotated).
     pub bytes: u64,
     /// Why recording stopped.
     pub stop: StopReason,
     /// Chunks closed by the flush interval (not by size).
     pub timed_flushes: u64,
-    /// Per topic, in channel order.
+    /// Per topic over the whole run (all files), in channel order.
     pub topics: Vec<TopicSummary>,
+    /// Every file written, in order (one without rotation).
+    pub files: Vec<RecordedFile>,
 }
 
 impl RecordingSummary {
@@ -171,6 +187,17 @@ impl fmt::Display for RecordingSummary {
             self.total_messages(),
             self.total_gaps()
         )?;
+        if self.files.len() > 1 {
+            for file in &self.files {
+                writeln!(
+                    f,
+                    "  file {} ({} bytes, {} messages)",
+                    file.path.display(),
+                    file.bytes,
+                    file.messages
+                )?;
+            }
+        }
         writeln!(
             f,
             "  {:<28} {:>8} {:>9} {:>9} {:>6} {:>7} {:>10}",

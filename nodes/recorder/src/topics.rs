@@ -11,7 +11,8 @@ use fracsim_scenario::{ModelKind, NodeKind, Scenario, ScenarioError};
 use fracsim_transport::ports::{MergedSubscriber, PortOpener, Transports};
 use fracsim_transport::Subscriber;
 
-use crate::sink::{McapSink, TopicHandle};
+use crate::rotation::RotatingSink;
+use crate::sink::TopicHandle;
 use crate::summary::StopReason;
 use crate::NodeError;
 
@@ -83,9 +84,9 @@ pub trait Tap: Send {
     /// The topic.
     fn topic(&self) -> &'static str;
     /// Adds the topic's schema and channel to the file.
-    fn register(&mut self, sink: &mut McapSink) -> Result<(), NodeError>;
+    fn register(&mut self, sink: &mut RotatingSink) -> Result<(), NodeError>;
     /// Writes every waiting sample (at most [`MAX_DRAIN_PER_PASS`]).
-    fn drain(&mut self, sink: &mut McapSink) -> Result<Drained, NodeError>;
+    fn drain(&mut self, sink: &mut RotatingSink) -> Result<Drained, NodeError>;
     /// Samples the subscriber reported lost in transport.
     fn missed(&self) -> u64;
 }
@@ -122,12 +123,12 @@ impl<M: Message> Tap for TypedTap<M> {
         self.topic
     }
 
-    fn register(&mut self, sink: &mut McapSink) -> Result<(), NodeError> {
+    fn register(&mut self, sink: &mut RotatingSink) -> Result<(), NodeError> {
         self.handle = Some(sink.add_topic::<M>(self.topic)?);
         Ok(())
     }
 
-    fn drain(&mut self, sink: &mut McapSink) -> Result<Drained, NodeError> {
+    fn drain(&mut self, sink: &mut RotatingSink) -> Result<Drained, NodeError> {
         let Some(handle) = self.handle else {
             return Err(NodeError::Encode {
                 topic: self.topic.to_string(),

@@ -30,7 +30,7 @@ mod sim;
 pub use args::ScenarioArgs;
 pub use controller::{ControllerMode, ControllerSection, GainDesign, ReferenceKind, ReferenceSection};
 pub use error::ScenarioError;
-pub use recorder::{Compression, RecorderSection};
+pub use recorder::{Compression, RecorderSection, MIN_ROTATE_SIZE_BYTES};
 pub use road::{BumpSection, HarmonicSection, Iso8608Section, RoadProfileKind, RoadSection, StepSection};
 pub use sim::{Mode, ModelKind, Pace, SimSection};
 

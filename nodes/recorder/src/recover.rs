@@ -1,0 +1,455 @@
+//! `fracsim-recorder recover IN OUT`: rewrites a recording cut short (SIGKILL, power loss, full
+//! disk) into a finalised MCAP file.
+//!
+//! IN is read front to back with the mcap crate's streaming [`mcap::sans_io::LinearReader`]
+//! (whole chunks, never the summary), so memory stays at about one chunk. Everything up to the
+//! last complete record is kept: the header's profile and library, every schema and channel
+//! (with its metadata and id), every message of every complete chunk (and any outside chunks),
+//! metadata records and attachments. Reading stops at the data end record (a finalised IN) or
+//! at the first record that is cut off or damaged; the bytes from there on are reported as
+//! dropped. OUT gets a fresh summary and footer (zstd chunks), so seeking readers and rosbags
+//! open it.
+
+use std::collections::BTreeMap;
+use std::fmt;
+use std::fs::File;
+use std::io::{BufReader, BufWriter, Read};
+use std::path::{Path, PathBuf};
+
+use mcap::records::{op, Record};
+use mcap::sans_io::{LinearReadEvent, LinearReader, LinearReaderOptions};
+
+/// Exit code for a bad invocation: IN missing or not MCAP, OUT existing without `--force`.
+pub const EXIT_RECOVER_USAGE: u8 = 2;
+/// Exit code when reading IN or writing OUT fails part-way.
+pub const EXIT_RECOVER_IO: u8 = 1;
+/// Chunk size of OUT (bytes, uncompressed).
+pub const RECOVER_CHUNK_SIZE_BYTES: u64 = 1024 * 1024;
+/// Bytes of the MCAP magic at the start of a file.
+const MAGIC_BYTES: u64 = 8;
+/// Opcode and length prefix of every record (bytes).
+const RECORD_PREFIX_BYTES: u64 = 9;
+/// Read size from IN (bytes).
+const READ_BYTES: usize = 256 * 1024;
+
+/// Why a recovery failed; each names the file.
+#[derive(Debug, thiserror::Error)]
+pub enum RecoverError {
+    /// IN cannot be opened (missing, unreadable).
+    #[error("{path}: cannot open input: {source}")]
+    Input {
+        /// IN.
+        path: PathBuf,
+        /// The I/O error.
+        source: std::io::Error,
+    },
+    /// IN does not start with the MCAP magic and a header record.
+    #[error("{path}: not an MCAP file: {detail}")]
+    NotMcap {
+        /// IN.
+        path: PathBuf,
+        /// What is missing.
+        detail: String,
+    },
+    /// OUT exists and `--force` was not given.
+    #[error("{path}: output exists (pass --force to replace it)")]
+    OutputExists {
+        /// OUT.
+        path: PathBuf,
+    },
+    /// OUT and IN are the same file.
+    #[error("{path}: output is the input file")]
+    SameFile {
+        /// OUT.
+        path: PathBuf,
+    },
+    /// Reading IN failed part-way (not a truncation: an I/O error).
+    #[error("{path}: read error: {source}")]
+    Read {
+        /// IN.
+        path: PathBuf,
+        /// The I/O error.
+        source: std::io::Error,
+    },
+    /// Creating or writing OUT failed.
+    #[error("{path}: {detail}")]
+    Write {
+        /// OUT.
+        path: PathBuf,
+        /// The writer's or file system's message.
+        detail: String,
+    },
+}
+
+impl RecoverError {
+    /// The process exit code: [`EXIT_RECOVER_USAGE`] for a bad IN or OUT, [`EXIT_RECOVER_IO`]
+    /// for a failure part-way.
+    pub fn exit_code(&self) -> u8 {
+        match self {
+            Self::Input { .. } | Self::NotMcap { .. } | Self::OutputExists { .. } | Self::SameFile { .. } => {
+                EXIT_RECOVER_USAGE
+            }
+            Self::Read { .. } | Self::Write { .. } => EXIT_RECOVER_IO,
+        }
+    }
+}
+
+/// Messages recovered on one channel.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct ChannelRecovery {
+    /// MCAP channel id (the same in OUT).
+    pub channel_id: u16,
+    /// Topic.
+    pub topic: String,
+    /// Messages copied.
+    pub messages: u64,
+    /// Log time of the last message copied (ns), if any.
+    pub last_log_time_ns: Option<u64>,
+}
+
+/// What [`recover`] copied.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct RecoveryReport {
+    /// IN.
+    pub input: PathBuf,
+    /// OUT.
+    pub output: PathBuf,
+    /// Size of IN (bytes).
+    pub input_bytes: u64,
+    /// Bytes of IN up to the end of the last complete record read.
+    pub kept_bytes: u64,
+    /// Bytes at the end of IN that were not a complete record (`input_bytes - kept_bytes`, or 0
+    /// when IN was finalised: its summary is rebuilt, not dropped).
+    pub dropped_tail_bytes: u64,
+    /// Why reading stopped before the end (a cut-off or damaged record), `None` if IN ended
+    /// cleanly.
+    pub tail_error: Option<String>,
+    /// Whether IN had its data end record (it was finalised already).
+    pub input_finalised: bool,
+    /// Complete chunks read.
+    pub chunks: u64,
+    /// Per channel, in id order.
+    pub channels: Vec<ChannelRecovery>,
+    /// Schemas copied.
+    pub schemas: u64,
+    /// Metadata records copied.
+    pub metadata_records: u64,
+    /// Attachments copied.
+    pub attachments: u64,
+    /// Messages on a channel never defined (skipped).
+    pub orphan_messages: u64,
+    /// Size of OUT (bytes).
+    pub output_bytes: u64,
+}
+
+impl RecoveryReport {
+    /// Messages copied over all channels.
+    pub fn messages(&self) -> u64 {
+        self.channels.iter().map(|c| c.messages).sum()
+    }
+
+    /// Log time of the last message copied on any channel (ns).
+    pub fn last_log_time_ns(&self) -> Option<u64> {
+        self.channels.iter().filter_map(|c| c.last_log_time_ns).max()
+    }
+
+    /// The channel on `topic`, if one was recovered.
+    pub fn channel(&self, topic: &str) -> Option<&ChannelRecovery> {
+        self.channels.iter().find(|c| c.topic == topic)
+    }
+}
+
+impl fmt::Display for RecoveryReport {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        writeln!(
+            f,
+            "recovered {} -> {}: {} messages in {} chunks, {} schemas, {} channels, {} metadata, {} attachments",
+            self.input.display(),
+            self.output.display(),
+            self.messages(),
+            self.chunks,
+            self.schemas,
+            self.channels.len(),
+            self.metadata_records,
+            self.attachments
+        )?;
+        let tail = self.tail_error.as_deref().unwrap_or("none");
+        writeln!(
+            f,
+            "  input {} bytes, kept {}, dropped at the tail {} (input finalised: {}; tail: {tail})",
+            self.input_bytes, self.kept_bytes, self.dropped_tail_bytes, self.input_finalised
+        )?;
+        match self.last_log_time_ns() {
+            Some(t) => writeln!(f, "  last log time {}.{:09} s", t / 1_000_000_000, t % 1_000_000_000)?,
+            None => writeln!(f, "  no messages")?,
+        }
+        if self.orphan_messages > 0 {
+            writeln!(f, "  {} messages on undefined channels skipped", self.orphan_messages)?;
+        }
+        writeln!(f, "  {:<32} {:>9}  last_log_time_s", "topic", "messages")?;
+        for c in &self.channels {
+            let last =
+                c.last_log_time_ns.map_or_else(|| "-".to_string(), |t| format!("{:.6}", t as f64 * 1e-9));
+            writeln!(f, "  {:<32} {:>9}  {last}", c.topic, c.messages)?;
+        }
+        writeln!(f, "  output {} bytes", self.output_bytes)
+    }
+}
+
+/// OUT being written, with what went in so far.
+struct Copier {
+    path: PathBuf,
+    writer: mcap::Writer<BufWriter<File>>,
+    channels: BTreeMap<u16, ChannelRecovery>,
+    schemas: u64,
+    metadata_records: u64,
+    attachments: u64,
+    orphan_messages: u64,
+}
+
+impl Copier {
+    fn err(&self, e: impl fmt::Display) -> RecoverError {
+        RecoverError::Write { path: self.path.clone(), detail: e.to_string() }
+    }
+
+    /// Copies one record of IN's data section (top level or inside a chunk).
+    fn copy(&mut self, record: Record<'_>) -> Result<(), RecoverError> {
+        match record {
+            Record::Schema { header, data } => {
+                let r = self.writer.add_schema_with_id(header.id, &header.name, &header.encoding, &data);
+                r.map_err(|e| self.err(e))?;
+                self.schemas += 1;
+            }
+            Record::Channel(ch) => {
+                let r = self.writer.add_channel_with_id(
+                    ch.id,
+                    ch.schema_id,
+                    &ch.topic,
+                    &ch.message_encoding,
+                    &ch.metadata,
+                );
+                r.map_err(|e| self.err(e))?;
+                self.channels.entry(ch.id).or_insert(ChannelRecovery {
+                    channel_id: ch.id,
+                    topic: ch.topic,
+                    messages: 0,
+                    last_log_time_ns: None,
+                });
+            }
+            Record::Message { header, data } => {
+                let Some(stats) = self.channels.get_mut(&header.channel_id) else {
+                    self.orphan_messages += 1;
+                    return Ok(());
+                };
+                stats.messages += 1;
+                stats.last_log_time_ns =
+                    Some(stats.last_log_time_ns.map_or(header.log_time, |t| t.max(header.log_time)));
+                let r = self.writer.write_to_known_channel(&header, &data);
+                r.map_err(|e| self.err(e))?;
+            }
+            Record::Metadata(m) => {
+                let r = self.writer.write_metadata(&m);
+                r.map_err(|e| self.err(e))?;
+                self.metadata_records += 1;
+            }
+            Record::Attachment { header, data, .. } => {
+                let attachment = mcap::Attachment {
+                    log_time: header.log_time,
+                    create_time: header.create_time,
+                    name: header.name,
+                    media_type: header.media_type,
+                    data,
+                };
+                let r = self.writer.attach(&attachment);
+                r.map_err(|e| self.err(e))?;
+                self.attachments += 1;
+            }
+            // Indexes, statistics and summary records are rebuilt by the writer.
+            _ => {}
+        }
+        Ok(())
+    }
+}
+
+/// Where reading IN stopped.
+struct ReadEnd {
+    kept_bytes: u64,
+    finalised: bool,
+    chunks: u64,
+    tail_error: Option<String>,
+}
+
+/// Reads IN's first record, which must be the header.
+fn read_header(input: &Path, reader: &mut Source) -> Result<mcap::records::Header, RecoverError> {
+    let not_mcap = |detail: String| RecoverError::NotMcap { path: input.to_path_buf(), detail };
+    match reader.next_record() {
+        Ok(Some((op::HEADER, body))) => match mcap::parse_record(op::HEADER, &body) {
+            Ok(Record::Header(h)) => Ok(h),
+            Ok(_) | Err(_) => Err(not_mcap("damaged header record".into())),
+        },
+        Ok(Some((opcode, _))) => {
+            Err(not_mcap(format!("first record has opcode {opcode:#04x}, not a header")))
+        }
+        Ok(None) => Err(not_mcap("no header record".into())),
+        Err(SourceError::Io(source)) => Err(RecoverError::Read { path: input.to_path_buf(), source }),
+        Err(SourceError::Mcap(e)) => Err(not_mcap(e.to_string())),
+    }
+}
+
+enum SourceError {
+    Io(std::io::Error),
+    Mcap(mcap::McapError),
+}
+
+/// IN as a stream of whole top-level records, counting the bytes consumed.
+struct Source {
+    file: BufReader<File>,
+    reader: LinearReader,
+    consumed: u64,
+}
+
+impl Source {
+    fn new(file: File, len: u64) -> Self {
+        let options = LinearReaderOptions::default()
+            .with_emit_chunks(true)
+            .with_skip_end_magic(true)
+            .with_record_length_limit(usize::try_from(len).unwrap_or(usize::MAX));
+        Self {
+            file: BufReader::with_capacity(READ_BYTES, file),
+            reader: LinearReader::new_with_options(options),
+            consumed: MAGIC_BYTES,
+        }
+    }
+
+    /// The next top-level record (opcode, body), `None` at a clean end of file.
+    fn next_record(&mut self) -> Result<Option<(u8, Vec<u8>)>, SourceError> {
+        while let Some(event) = self.reader.next_event() {
+            match event.map_err(SourceError::Mcap)? {
+                LinearReadEvent::ReadRequest(need) => {
+                    let buf = self.reader.insert(need.min(READ_BYTES));
+                    let n = self.file.read(buf).map_err(SourceError::Io)?;
+                    self.reader.notify_read(n);
+                }
+                LinearReadEvent::Record { data, opcode } => {
+                    let body = data.to_vec();
+                    self.consumed += RECORD_PREFIX_BYTES + body.len() as u64;
+                    return Ok(Some((opcode, body)));
+                }
+            }
+        }
+        Ok(None)
+    }
+}
+
+/// Copies every record of IN's data section into `out` until its data end record, a clean end
+/// of file or the first cut-off or damaged record.
+fn copy_data_section(input: &Path, src: &mut Source, out: &mut Copier) -> Result<ReadEnd, RecoverError> {
+    let mut end = ReadEnd { kept_bytes: src.consumed, finalised: false, chunks: 0, tail_error: None };
+    loop {
+        let (opcode, body) = match src.next_record() {
+            Ok(Some(r)) => r,
+            Ok(None) => return Ok(end),
+            Err(SourceError::Io(source)) => {
+                return Err(RecoverError::Read { path: input.to_path_buf(), source })
+            }
+            Err(SourceError::Mcap(e)) => {
+                end.tail_error = Some(e.to_string());
+                return Ok(end);
+            }
+        };
+        if opcode == op::DATA_END {
+            end.kept_bytes = src.consumed;
+            end.finalised = true;
+            return Ok(end);
+        }
+        let record = match mcap::parse_record(opcode, &body) {
+            Ok(r) => r,
+            Err(e) => {
+                end.tail_error = Some(format!("record with opcode {opcode:#04x}: {e}"));
+                return Ok(end);
+            }
+        };
+        if let Record::Chunk { header, data } = record {
+            // Decode the whole chunk before copying any of it: a damaged chunk is dropped whole.
+            let records = mcap::read::ChunkReader::new(header, &data)
+                .and_then(|reader| reader.collect::<Result<Vec<_>, _>>());
+            match records {
+                Ok(records) => {
+                    for r in records {
+                        out.copy(r)?;
+                    }
+                    end.chunks += 1;
+                }
+                Err(e) => {
+                    end.tail_error = Some(format!("chunk at byte {}: {e}", end.kept_bytes));
+                    return Ok(end);
+                }
+            }
+        } else {
+            out.copy(record)?;
+        }
+        end.kept_bytes = src.consumed;
+    }
+}
+
+/// Rewrites `input` (possibly truncated) into a finalised MCAP file at `output`, replacing an
+/// existing `output` only with `force`. See the module docs for what is kept.
+pub fn recover(input: &Path, output: &Path, force: bool) -> Result<RecoveryReport, RecoverError> {
+    let file =
+        File::open(input).map_err(|source| RecoverError::Input { path: input.to_path_buf(), source })?;
+    let input_bytes =
+        file.metadata().map_err(|source| RecoverError::Input { path: input.to_path_buf(), source })?.len();
+    if output.exists() {
+        let same = std::fs::canonicalize(input).ok() == std::fs::canonicalize(output).ok();
+        if same {
+            return Err(RecoverError::SameFile { path: output.to_path_buf() });
+        }
+        if !force {
+            return Err(RecoverError::OutputExists { path: output.to_path_buf() });
+        }
+    }
+    let mut src = Source::new(file, input_bytes);
+    let header = read_header(input, &mut src)?;
+    let write_err =
+        |e: &dyn fmt::Display| RecoverError::Write { path: output.to_path_buf(), detail: e.to_string() };
+    let out_file = File::create(output).map_err(|e| write_err(&e))?;
+    let writer = mcap::WriteOptions::new()
+        .profile(header.profile)
+        .library(header.library)
+        .compression(Some(mcap::Compression::Zstd))
+        .compression_threads(0)
+        .chunk_size(Some(RECOVER_CHUNK_SIZE_BYTES))
+        .create(BufWriter::new(out_file))
+        .map_err(|e| write_err(&e))?;
+    let mut out = Copier {
+        path: output.to_path_buf(),
+        writer,
+        channels: BTreeMap::new(),
+        schemas: 0,
+        metadata_records: 0,
+        attachments: 0,
+        orphan_messages: 0,
+    };
+    let end = copy_data_section(input, &mut src, &mut out)?;
+    out.writer.finish().map_err(|e| write_err(&e))?;
+    let file = out.writer.into_inner().into_inner().map_err(|e| write_err(&e.into_error()))?;
+    file.sync_all().map_err(|e| write_err(&e))?;
+    let output_bytes = file.metadata().map_err(|e| write_err(&e))?.len();
+    let dropped_tail_bytes = if end.finalised { 0 } else { input_bytes.saturating_sub(end.kept_bytes) };
+    Ok(RecoveryReport {
+        input: input.to_path_buf(),
+        output: output.to_path_buf(),
+        input_bytes,
+        kept_bytes: end.kept_bytes,
+        dropped_tail_bytes,
+        tail_error: end.tail_error,
+        input_finalised: end.finalised,
+        chunks: end.chunks,
+        channels: out.channels.into_values().collect(),
+        schemas: out.schemas,
+        metadata_records: out.metadata_records,
+        attachments: out.attachments,
+        orphan_messages: out.orphan_messages,
+        output_bytes,
+    })
+}

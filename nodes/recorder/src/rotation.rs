@@ -1,0 +1,235 @@
+//! Rotation for long HIL runs: a [`RotatingSink`] wraps [`McapSink`] and, when
+//! `recorder.rotate_size_bytes` or `recorder.rotate_duration_s` is set, closes the current file
+//! and starts `<stem>_<index>.mcap` (index 0, 1, 2, … beside `recorder.out`). Every file is a
+//! complete MCAP file on its own (header, every schema and channel re-registered with the same
+//! ids, its own `fracsim_recorder` metadata record with its per-file counts, summary, footer),
+//! plus a [`ROTATION_METADATA_NAME`] record naming its index and neighbours. Sequence continuity
+//! and gaps are counted over the whole run, across file boundaries, in the [`RecordingSummary`]
+//! (which lists the files). Without rotation the recording is exactly `recorder.out`.
+
+use std::collections::BTreeMap;
+use std::path::{Path, PathBuf};
+use std::time::{Duration, Instant};
+
+use fracsim_msgs::Message;
+use fracsim_scenario::RecorderSection;
+
+use crate::sink::{prepare_output, McapSink, SinkOptions, TopicHandle};
+use crate::summary::{RecordedFile, RecordingSummary, StopReason, TopicStats};
+use crate::NodeError;
+
+/// Name of the metadata record every rotated file carries (`file_index`, `previous_file`,
+/// `run_first_file`, and per topic `<topic>.run_count` / `<topic>.run_gaps` so far).
+pub const ROTATION_METADATA_NAME: &str = "fracsim_recorder_rotation";
+
+/// When to start a new file.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct RotationPolicy {
+    /// Bytes on disk after which the file is closed at its next flush (`None`: no size limit).
+    pub max_bytes: Option<u64>,
+    /// Wall time after which the file is closed (`None`: no time limit).
+    pub max_duration: Option<Duration>,
+}
+
+impl RotationPolicy {
+    /// The policy of a `[recorder]` section (0 = off for either limit).
+    pub fn from_section(section: &RecorderSection) -> Self {
+        let max_duration = (section.rotate_duration_s > 0.0 && section.rotate_duration_s.is_finite())
+            .then(|| Duration::from_secs_f64(section.rotate_duration_s));
+        Self { max_bytes: (section.rotate_size_bytes > 0).then_some(section.rotate_size_bytes), max_duration }
+    }
+
+    /// Whether the recording is split at all.
+    pub fn enabled(&self) -> bool {
+        self.max_bytes.is_some() || self.max_duration.is_some()
+    }
+
+    /// The path of file `index`: `base` itself without rotation, else `<stem>_<index>.mcap` in
+    /// `base`'s directory.
+    pub fn file_path(&self, base: &Path, index: usize) -> PathBuf {
+        if !self.enabled() {
+            return base.to_path_buf();
+        }
+        let stem = base.file_stem().map_or_else(|| "recording".into(), |s| s.to_string_lossy().into_owned());
+        base.with_file_name(format!("{stem}_{index}.mcap"))
+    }
+}
+
+/// Registers topic `M` with a fresh file (`McapSink::add_topic::<M>`).
+type Register = fn(&mut McapSink, &str) -> Result<TopicHandle, NodeError>;
+
+/// The recording: one [`McapSink`] at a time, rotated by [`RotationPolicy`].
+pub struct RotatingSink {
+    base: PathBuf,
+    options: SinkOptions,
+    policy: RotationPolicy,
+    current: McapSink,
+    opened: Instant,
+    topics: Vec<(String, Register)>,
+    run_stats: Vec<TopicStats>,
+    files: Vec<RecordedFile>,
+    timed_flushes: u64,
+}
+
+impl RotatingSink {
+    /// Creates the first file (`base`, or `<stem>_0.mcap` with rotation).
+    pub fn create(base: &Path, options: &SinkOptions, policy: RotationPolicy) -> Result<Self, NodeError> {
+        let current = McapSink::create(&policy.file_path(base, 0), options)?;
+        Ok(Self {
+            base: base.to_path_buf(),
+            options: *options,
+            policy,
+            current,
+            opened: Instant::now(),
+            topics: Vec::new(),
+            run_stats: Vec::new(),
+            files: Vec::new(),
+            timed_flushes: 0,
+        })
+    }
+
+    /// Refuses the first file of a recording at `base` if it exists (unless `overwrite`).
+    pub fn prepare(base: &Path, policy: RotationPolicy, overwrite: bool) -> Result<(), NodeError> {
+        prepare_output(&policy.file_path(base, 0), overwrite)
+    }
+
+    /// The file being written now.
+    pub fn path(&self) -> &Path {
+        self.current.path()
+    }
+
+    /// Files closed so far (the current one not included).
+    pub fn closed_files(&self) -> &[RecordedFile] {
+        &self.files
+    }
+
+    /// Registers `topic` carrying `M` in this and every later file.
+    pub fn add_topic<M: Message>(&mut self, topic: &str) -> Result<TopicHandle, NodeError> {
+        let register: Register = McapSink::add_topic::<M>;
+        let handle = register(&mut self.current, topic)?;
+        let channel_id = self.current.stats().get(handle.index()).map_or(0, |s| s.channel_id);
+        self.run_stats.push(TopicStats::new(topic, M::ROS_TYPE, channel_id));
+        self.topics.push((topic.to_string(), register));
+        Ok(handle)
+    }
+
+    /// Writes one sample (see [`McapSink::write`]) and counts it for the whole run.
+    pub fn write<M: Message>(
+        &mut self,
+        handle: TopicHandle,
+        msg: &M,
+        log_time_ns: u64,
+    ) -> Result<(), NodeError> {
+        self.current.write(handle, msg, log_time_ns)?;
+        // `write` succeeded, so the handle indexes a registered topic.
+        if let Some(stats) = self.run_stats.get_mut(handle.index()) {
+            stats.observe(msg.seq(), log_time_ns);
+        }
+        Ok(())
+    }
+
+    /// Closes the open chunk when the flush interval is due (see [`McapSink::flush_if_due`]),
+    /// then starts the next file if the policy says so. Returns whether it flushed.
+    pub fn flush_if_due(&mut self, now: Instant) -> Result<bool, NodeError> {
+        let flushed = self.current.flush_if_due(now)?;
+        let by_time = self.policy.max_duration.is_some_and(|d| now.duration_since(self.opened) >= d);
+        let by_size = flushed && self.policy.max_bytes.is_some_and(|max| self.bytes_on_disk() >= max);
+        if by_time || by_size {
+            self.rotate()?;
+        }
+        Ok(flushed)
+    }
+
+    /// Closes the open chunk and flushes the file.
+    pub fn flush(&mut self) -> Result<(), NodeError> {
+        self.current.flush()
+    }
+
+    fn bytes_on_disk(&self) -> u64 {
+        std::fs::metadata(self.current.path()).map_or(0, |m| m.len())
+    }
+
+    /// The per-run metadata record of the file being closed.
+    fn rotation_record(&self) -> mcap::records::Metadata {
+        let index = self.files.len();
+        let name = |p: &Path| p.file_name().map_or_else(String::new, |n| n.to_string_lossy().into_owned());
+        let mut metadata = BTreeMap::from([
+            ("file_index".to_string(), index.to_string()),
+            ("run_first_file".to_string(), name(&self.policy.file_path(&self.base, 0))),
+            (
+                "previous_file".to_string(),
+                if index == 0 { String::new() } else { name(&self.policy.file_path(&self.base, index - 1)) },
+            ),
+        ]);
+        for s in &self.run_stats {
+            metadata.insert(format!("{}.run_count", s.topic), s.count.to_string());
+            metadata.insert(format!("{}.run_gaps", s.topic), s.gaps.missed().to_string());
+        }
+        mcap::records::Metadata { name: ROTATION_METADATA_NAME.to_string(), metadata }
+    }
+
+    /// Writes the rotation record (with rotation) into the current file.
+    fn tag_current(&mut self) -> Result<(), NodeError> {
+        if self.policy.enabled() {
+            let record = self.rotation_record();
+            self.current.write_metadata(&record)?;
+        }
+        Ok(())
+    }
+
+    /// Finishes the current file and opens the next with every topic re-registered.
+    fn rotate(&mut self) -> Result<(), NodeError> {
+        let index = self.files.len() + 1;
+        let mut next = McapSink::create(&self.policy.file_path(&self.base, index), &self.options)?;
+        for (i, (topic, register)) in self.topics.iter().enumerate() {
+            let handle = register(&mut next, topic)?;
+            if handle.index() != i {
+                return Err(NodeError::Encode {
+                    topic: topic.clone(),
+                    detail: "re-registered out of order".into(),
+                });
+            }
+        }
+        // Schemas and channels reach the disk at once, as in the first file.
+        next.flush()?;
+        // A rotated file's subscribers have lost nothing of their own: transport losses are
+        // reported once, in the last file and the run summary.
+        self.tag_current()?;
+        let old = std::mem::replace(&mut self.current, next);
+        let messages = old.stats().iter().map(|s| s.count).sum();
+        let summary = old.finish(StopReason::Rotated, &[])?;
+        self.timed_flushes += summary.timed_flushes;
+        self.files.push(RecordedFile { path: summary.path, bytes: summary.bytes, messages });
+        self.opened = Instant::now();
+        Ok(())
+    }
+
+    /// Finalises the last file and returns the summary of the whole run (counts and gaps over
+    /// every file; `path` is the first file, `bytes` the total). `transport_missed[i]` is what
+    /// topic `i`'s subscriber counted lost.
+    pub fn finish(
+        mut self,
+        stop: StopReason,
+        transport_missed: &[u64],
+    ) -> Result<RecordingSummary, NodeError> {
+        self.tag_current()?;
+        let messages = self.current.stats().iter().map(|s| s.count).sum();
+        let Self { current, mut files, timed_flushes, run_stats, .. } = self;
+        let last = current.finish(stop, transport_missed)?;
+        let timed_flushes = timed_flushes + last.timed_flushes;
+        files.push(RecordedFile { path: last.path.clone(), bytes: last.bytes, messages });
+        let topics = run_stats
+            .iter()
+            .enumerate()
+            .map(|(i, t)| t.summary(transport_missed.get(i).copied().unwrap_or(0)))
+            .collect();
+        Ok(RecordingSummary {
+            path: files.first().map_or(last.path, |f| f.path.clone()),
+            bytes: files.iter().map(|f| f.bytes).sum(),
+            stop,
+            timed_flushes,
+            topics,
+            files,
+        })
+    }
+}
