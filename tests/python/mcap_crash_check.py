@@ -22,7 +22,8 @@ def stream(path):
     with open(path, "rb") as f:
         reader = NonSeekingReader(f, decoder_factories=[DecoderFactory()])
         try:
-            for schema, channel, message, decoded in reader.iter_decoded_messages():
+            # File order (log_time_order=False): sorting would read everything before yielding.
+            for schema, channel, message, decoded in reader.iter_decoded_messages(log_time_order=False):
                 t = topics.setdefault(channel.topic, {"count": 0, "last_log_time": 0})
                 t["count"] += 1
                 t["last_log_time"] = max(t["last_log_time"], message.log_time)

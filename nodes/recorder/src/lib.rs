@@ -6,7 +6,11 @@
 //!   encoding `cdr` and `offered_qos_profiles` metadata; payload = [`sink::CDR_LE_HEADER`] ++
 //!   little-endian CDR; MCAP sequence = `seq as u32`; log and publish time = receive time.
 //! - Chunks (zstd or uncompressed) close at `recorder.chunk_size_bytes` and at least every
-//!   `recorder.flush_interval_ms`, so a crash loses at most about one flush interval.
+//!   `recorder.flush_interval_ms`, so a crash loses at most about one flush interval (plus one
+//!   pass, [`IDLE_SLEEP_US`]); [`recover::recover`] (`fracsim-recorder recover IN OUT`) rewrites
+//!   a cut file into a finalised one.
+//! - With `recorder.rotate_size_bytes` / `recorder.rotate_duration_s` the run is split into
+//!   complete files `<stem>_<index>.mcap` ([`rotation`]).
 //! - Finalised (summary, metadata record `fracsim_recorder`, footer) on a SimStatus with
 //!   FINISHED or DIVERGED (after draining [`DRAIN_AFTER_FINAL_STATUS_MS`] more), on SIGINT /
 //!   SIGTERM, and after a runtime error.

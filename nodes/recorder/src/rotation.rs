@@ -22,7 +22,7 @@ use crate::NodeError;
 /// `run_first_file`, and per topic `<topic>.run_count` / `<topic>.run_gaps` so far).
 pub const ROTATION_METADATA_NAME: &str = "fracsim_recorder_rotation";
 
-/// When to start a new file.
+/// When to start a new file (a file without messages is never closed by time).
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct RotationPolicy {
     /// Bytes on disk after which the file is closed at its next flush (`None`: no size limit).
@@ -132,7 +132,10 @@ impl RotatingSink {
     /// then starts the next file if the policy says so. Returns whether it flushed.
     pub fn flush_if_due(&mut self, now: Instant) -> Result<bool, NodeError> {
         let flushed = self.current.flush_if_due(now)?;
-        let by_time = self.policy.max_duration.is_some_and(|d| now.duration_since(self.opened) >= d);
+        // An idle recorder does not leave a trail of empty files.
+        let has_messages = self.current.stats().iter().any(|s| s.count > 0);
+        let by_time =
+            has_messages && self.policy.max_duration.is_some_and(|d| now.duration_since(self.opened) >= d);
         let by_size = flushed && self.policy.max_bytes.is_some_and(|max| self.bytes_on_disk() >= max);
         if by_time || by_size {
             self.rotate()?;
