@@ -131,6 +131,12 @@ fn truncated_at_many_offsets_recovers_exactly_the_complete_chunks() {
         }
     }
     assert_eq!(full_recoveries, 1);
+    eprintln!(
+        "recover: {} cuts of a {} B file with {} chunks",
+        cuts.len(),
+        good.len(),
+        summary.chunk_indexes.len()
+    );
     // The whole file back: every state and status, with channel metadata kept.
     std::fs::write(&input, &good).unwrap();
     recover(&input, &output, true).unwrap();

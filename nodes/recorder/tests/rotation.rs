@@ -94,6 +94,7 @@ fn size_rotation_splits_into_complete_files_and_counts_gaps_across_them() {
     }
     let want: Vec<u64> = (0..N).filter(|k| !skipped.contains(k)).collect();
     assert_eq!(all_seqs, want, "every message exactly once, in order, across the files");
+    eprintln!("size rotation: {} files, {} skipped ticks", summary.files.len(), skipped.len());
     let t = &summary.topics[0];
     assert_eq!(t.count, want.len() as u64);
     // One gap per skipped tick, the boundary ones included (per-file counters cannot see them).
@@ -136,6 +137,7 @@ fn duration_rotation_in_a_recorder_run_loses_nothing() {
     let expect = (elapsed_s + 0.2) / 0.15;
     let n = summary.files.len() as f64;
     assert!(n >= 3.0 && n <= expect.ceil() + 1.0, "{n} files over {elapsed_s:.2} s");
+    eprintln!("duration rotation: {n} files over {elapsed_s:.2} s");
     let mut seqs = Vec::new();
     for (i, f) in summary.files.iter().enumerate() {
         let bytes = std::fs::read(&f.path).unwrap();
