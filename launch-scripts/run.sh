@@ -200,17 +200,24 @@ fi
 
 echo "$me: running $name (logs in $logdir), recording to $out" >&2
 # Wait for the sim to finish, a signal, or another node to die.
+died=""
 while alive sim && [ -z "$interrupted" ]; do
     for n in "${nodes[@]}"; do
         if [ "$n" != sim ] && ! alive "$n"; then
             reap "$n"
-            [ "${status[$n]}" -eq 0 ] || break 2
+            if [ "${status[$n]}" -ne 0 ]; then
+                died="$n"
+                break 2
+            fi
         fi
     done
     sleep 0.2
 done
 if [ -n "$interrupted" ]; then
     echo "$me: SIG$interrupted: stopping sim, road, controller, recorder" >&2
+    stop_all
+elif [ -n "$died" ]; then
+    echo "$me: $died exited with ${status[$died]} mid-run: stopping the other nodes" >&2
     stop_all
 else
     reap sim
@@ -236,9 +243,18 @@ for n in "${nodes[@]}"; do
     fi
 done
 
+rotated=()
+for f in "${out%.mcap}"_[0-9]*.mcap; do [ -f "$f" ] && rotated+=("$f"); done
 if [ -f "$out" ]; then
     echo
     "$plot" summary "$out" --scenario "$scenario" "${sets[@]}" 2>&1 || code=1
+elif [ "${#rotated[@]}" -gt 0 ]; then
+    # recorder.rotate_*: one summary per file, in order.
+    mapfile -t rotated < <(printf '%s\n' "${rotated[@]}" | sort -V)
+    for f in "${rotated[@]}"; do
+        echo
+        "$plot" summary "$f" --scenario "$scenario" "${sets[@]}" 2>&1 || code=1
+    done
 else
     echo "$me: no recording at $out" >&2
     code=1

@@ -84,15 +84,11 @@ fn sigkill_loses_at_most_a_flush_interval_and_recover_makes_a_rosbags_readable_f
     // The recorder starts first; the graph runs once the sim is up.
     assert!(wait_until(Duration::from_secs(30), || pid_of("fracsim-sim", &run.id).is_some()), "no sim");
     let recorder = pid_of("fracsim-recorder", &run.id).expect("recorder process");
-    let sim = pid_of("fracsim-sim", &run.id).expect("sim process");
     // ~2.5 s of data: about 25 timed flushes.
     std::thread::sleep(Duration::from_millis(2500));
     send_signal(recorder, "KILL").unwrap();
     let kill_ns = unix_ns();
-    // Stop the rest by ending the sim (run.sh, having seen the recorder die, waits for the sim
-    // and then stops the other nodes).
-    std::thread::sleep(Duration::from_millis(300));
-    send_signal(sim, "TERM").unwrap();
+    // run.sh sees the recorder die and stops the other nodes itself (sim first).
     let status = child.wait().unwrap();
     assert!(!status.success(), "a killed recorder is a failed run");
     assert!(

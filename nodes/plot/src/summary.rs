@@ -300,7 +300,11 @@ fn flags(bits: u32) -> String {
 
 impl fmt::Display for Summary {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        let state = if self.finalised { "finalised" } else { "NOT finalised (no footer/summary)" };
+        let state = if self.finalised {
+            "finalised"
+        } else {
+            "NOT finalised (no footer/summary; `fracsim-recorder recover IN OUT` rewrites it)"
+        };
         writeln!(f, "recording: {} ({:.1} kB, {state})", self.path, self.size_bytes as f64 / 1e3)?;
         if let Some(t) = &self.truncated {
             writeln!(f, "  read stopped early: {t}")?;

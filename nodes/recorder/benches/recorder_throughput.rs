@@ -1,7 +1,8 @@
 //! Recorder write throughput (messages/s), zstd vs uncompressed:
 //! 1. the MCAP sink alone (encode + chunk + compress + write), half-car graph topics round-robin;
-//! 2. end to end over the crossbeam bus: a publisher thread sends every topic of the half-car
-//!    graph at 10 kHz (in 1 ms bursts of 10 ticks) while the recorder runs; gaps and drops counted.
+//! 2. end to end over the crossbeam bus: a publisher thread sends every topic of the contract
+//!    (10 topics) at 10 kHz — 100 k msg/s, in 1 ms bursts of 10 ticks — while the recorder node's
+//!    own loop records them; what it recorded, gaps and drops are counted.
 //!
 //! `cargo bench -p fracsim-recorder --bench recorder_throughput`
 
@@ -9,12 +10,14 @@ use std::path::{Path, PathBuf};
 use std::time::{Duration, Instant};
 
 use fracsim_msgs::{
-    Command, HalfCarState, Message, Reference, RoadInput, SimStatus, Time, STATUS_FLAG_FINISHED,
+    Command, DacOutput, HalfCarState, Message, MsdState, QuarterCarState, Reference, RoadInput, SimStatus,
+    ThirdOrderState, Time, VdpState, STATUS_FLAG_FINISHED,
 };
 use fracsim_recorder::sink::{McapSink, SinkOptions};
-use fracsim_recorder::StopReason;
+use fracsim_recorder::topics::ALL_TOPICS;
+use fracsim_recorder::{Recorder, StopReason};
 use fracsim_scenario::{Compression, Scenario};
-use fracsim_transport::local::LocalBus;
+use fracsim_transport::local::{LocalBus, LocalPublisher};
 use fracsim_transport::ports::Transports;
 use fracsim_transport::shutdown::Shutdown;
 use fracsim_transport::Publisher;
@@ -50,6 +53,7 @@ fn sink_only(compression: Compression) -> Result<(), Box<dyn std::error::Error>>
         chunk_size_bytes: 256 * 1024,
         flush_interval: Duration::from_millis(100),
         overwrite: true,
+        status_every_ticks: 1,
     };
     let mut sink = McapSink::create(&out, &options)?;
     let hs = sink.add_topic::<HalfCarState>(HalfCarState::TOPIC)?;
@@ -78,14 +82,77 @@ fn sink_only(compression: Compression) -> Result<(), Box<dyn std::error::Error>>
     Ok(())
 }
 
+/// Publishes one sample of every topic for tick `k`.
+struct AllTopics {
+    road: LocalPublisher<RoadInput>,
+    half_car: LocalPublisher<HalfCarState>,
+    quarter_car: LocalPublisher<QuarterCarState>,
+    msd: LocalPublisher<MsdState>,
+    vdp: LocalPublisher<VdpState>,
+    dac: LocalPublisher<DacOutput>,
+    third_order: LocalPublisher<ThirdOrderState>,
+    command: LocalPublisher<Command>,
+    reference: LocalPublisher<Reference>,
+    status: LocalPublisher<SimStatus>,
+}
+
+impl AllTopics {
+    fn open(bus: &LocalBus) -> Result<Self, Box<dyn std::error::Error>> {
+        Ok(Self {
+            road: bus.publisher(RoadInput::TOPIC)?,
+            half_car: bus.publisher(HalfCarState::TOPIC)?,
+            quarter_car: bus.publisher(QuarterCarState::TOPIC)?,
+            msd: bus.publisher(MsdState::TOPIC)?,
+            vdp: bus.publisher(VdpState::TOPIC)?,
+            dac: bus.publisher(DacOutput::TOPIC)?,
+            third_order: bus.publisher(ThirdOrderState::TOPIC)?,
+            command: bus.publisher(Command::TOPIC)?,
+            reference: bus.publisher(Reference::TOPIC)?,
+            status: bus.publisher(SimStatus::TOPIC)?,
+        })
+    }
+
+    fn publish(&mut self, k: u64, status_flags: u32) -> Result<(), Box<dyn std::error::Error>> {
+        let x = k as f64 * 1e-4;
+        self.road.publish(&stamped(k, RoadInput { u1: x.sin(), u2: x.cos(), ..Default::default() }))?;
+        self.half_car.publish(&half_car(k))?;
+        self.quarter_car.publish(&stamped(k, QuarterCarState { z_s: x, ..Default::default() }))?;
+        self.msd.publish(&stamped(k, MsdState { y: x, ..Default::default() }))?;
+        self.vdp.publish(&stamped(k, VdpState { x, y: -x, ..Default::default() }))?;
+        self.dac.publish(&stamped(k, DacOutput { code_x: (k % 4096) as u16, ..Default::default() }))?;
+        self.third_order.publish(&stamped(k, ThirdOrderState { x, ..Default::default() }))?;
+        self.command.publish(&stamped(k, Command { u1: -x, ..Default::default() }))?;
+        self.reference.publish(&stamped(k, Reference { r: 1.0, ..Default::default() }))?;
+        self.status.publish(&stamped(k, SimStatus { flags: status_flags, ..Default::default() }))?;
+        Ok(())
+    }
+
+    fn dropped(&self) -> u64 {
+        self.road.dropped()
+            + self.half_car.dropped()
+            + self.quarter_car.dropped()
+            + self.msd.dropped()
+            + self.vdp.dropped()
+            + self.dac.dropped()
+            + self.third_order.dropped()
+            + self.command.dropped()
+            + self.reference.dropped()
+            + self.status.dropped()
+    }
+}
+
+/// The recorder node's own loop ([`Recorder::open_topics`] + `run`) records every topic while a
+/// publisher thread offers all of them at [`E2E_RATE_HZ`] (10 ticks per 1 ms burst).
 fn end_to_end(compression: Compression) -> Result<(), Box<dyn std::error::Error>> {
     let out = path(&format!("e2e-{compression:?}"));
     let name = match compression {
         Compression::Zstd => "zstd",
         Compression::None => "none",
     };
+    // The status goes out every tick here, so the recorder counts its gaps with stride 1.
     let text = format!(
-        "[scenario]\nname = \"bench\"\nduration_s = {E2E_SECONDS}.0\n[sim]\nmodel = \"half_car\"\nrate_hz = {E2E_RATE_HZ}.0\n\
+        "[scenario]\nname = \"bench\"\nduration_s = {E2E_SECONDS}.0\n[sim]\nmodel = \"half_car\"\n\
+         rate_hz = {E2E_RATE_HZ}.0\nstatus_rate_hz = {E2E_RATE_HZ}.0\n\
          [controller]\nmode = \"passive\"\n[transport]\ntransports = [\"crossbeam\"]\n\
          [recorder]\nout = {out:?}\ncompression = \"{name}\"\n"
     );
@@ -97,42 +164,35 @@ fn end_to_end(compression: Compression) -> Result<(), Box<dyn std::error::Error>
     let (sc, b, sd) = (scenario.clone(), bus.clone(), shutdown.clone());
     let recorder = std::thread::spawn(move || {
         let transports = Transports::open("recorder", &sc.transport, Some(b)).map_err(|e| e.to_string())?;
-        fracsim_recorder::run(&sc, &transports, &sd, |_| {
-            let _ = tx.send(());
-        })
-        .map_err(|e| e.to_string())
+        let unix_s = fracsim_recorder::topics::unix_now_ns() / 1_000_000_000;
+        let recorder =
+            Recorder::open_topics(&sc, &transports, &ALL_TOPICS, unix_s).map_err(|e| e.to_string())?;
+        let _ = tx.send(());
+        recorder.run(&sd).map_err(|e| e.to_string())
     });
     rx.recv_timeout(Duration::from_secs(10))?;
-    let mut state = bus.publisher::<HalfCarState>(HalfCarState::TOPIC)?;
-    let mut road = bus.publisher::<RoadInput>(RoadInput::TOPIC)?;
-    let mut cmd = bus.publisher::<Command>(Command::TOPIC)?;
-    let mut reference = bus.publisher::<Reference>(Reference::TOPIC)?;
-    let mut status = bus.publisher::<SimStatus>(SimStatus::TOPIC)?;
+    let mut publishers = AllTopics::open(&bus)?;
     let ticks = E2E_RATE_HZ * E2E_SECONDS;
     let start = Instant::now();
     for k in 0..ticks {
-        state.publish(&half_car(k))?;
-        road.publish(&stamped(k, RoadInput { u1: k as f64, ..Default::default() }))?;
-        reference.publish(&stamped(k, Reference::default()))?;
-        cmd.publish(&stamped(k, Command { u1: 1.0, ..Default::default() }))?;
-        if k % 1000 == 0 {
-            status.publish(&stamped(k, SimStatus::default()))?;
-        }
+        publishers.publish(k, 0)?;
         if (k + 1) % BURST_TICKS == 0 {
             let due = start + Duration::from_nanos((k + 1) * 1_000_000_000 / E2E_RATE_HZ);
             std::thread::sleep(due.saturating_duration_since(Instant::now()));
         }
     }
-    status.publish(&stamped(ticks, SimStatus { flags: STATUS_FLAG_FINISHED, ..Default::default() }))?;
+    publishers.publish(ticks, STATUS_FLAG_FINISHED)?;
     let publish_s = start.elapsed().as_secs_f64();
     let summary = recorder.join().map_err(|_| "recorder thread panicked")??;
-    let dropped = state.dropped() + road.dropped() + cmd.dropped() + reference.dropped() + status.dropped();
+    let offered = (ticks + 1) * ALL_TOPICS.len() as u64;
     let n = summary.total_messages();
     println!(
-        "e2e {compression:?}: {n} msgs over {publish_s:.2} s = {:.0} msg/s offered at {E2E_RATE_HZ} Hz x 4 topics; \
-         dropped at the bus {dropped}, gaps {}, timed flushes {}, file {} bytes",
+        "e2e {compression:?}: {n} of {offered} msgs over {publish_s:.2} s = {:.0} msg/s sustained \
+         ({} topics at {E2E_RATE_HZ} Hz); dropped at the bus {}, gaps {}, timed flushes {}, file {} bytes",
         n as f64 / publish_s,
-        summary.total_gaps() - summary.topic(SimStatus::TOPIC).map_or(0, |t| t.gaps),
+        ALL_TOPICS.len(),
+        publishers.dropped(),
+        summary.total_gaps(),
         summary.timed_flushes,
         summary.bytes
     );

@@ -66,12 +66,24 @@ impl Recorder {
     ) -> Result<Self, NodeError> {
         scenario.recorder.validate()?;
         let topics = recorded_topics(scenario)?;
+        Self::open_topics(scenario, transports, &topics, unix_time_s)
+    }
+
+    /// Like [`Recorder::open`], recording exactly `topics` (each one of [`topics::ALL_TOPICS`])
+    /// whatever the scenario's graph: for graphs with outside publishers, and the benchmark.
+    pub fn open_topics<R: PortOpener>(
+        scenario: &Scenario,
+        transports: &Transports<R>,
+        topics: &[&'static str],
+        unix_time_s: u64,
+    ) -> Result<Self, NodeError> {
+        scenario.recorder.validate()?;
         let path = scenario.recording_path(unix_time_s);
-        let options = SinkOptions::from_section(&scenario.recorder);
+        let options = SinkOptions::from_section(&scenario.recorder, scenario.sim.status_every_ticks());
         let rotation = RotationPolicy::from_section(&scenario.recorder);
         // Refuse an existing file before opening any port.
         RotatingSink::prepare(&path, rotation, options.overwrite)?;
-        let mut taps = topics.into_iter().map(|t| open_tap(transports, t)).collect::<Result<Vec<_>, _>>()?;
+        let mut taps = topics.iter().map(|&t| open_tap(transports, t)).collect::<Result<Vec<_>, _>>()?;
         let mut sink = RotatingSink::create(&path, &options, rotation)?;
         for tap in &mut taps {
             tap.register(&mut sink)?;

@@ -108,7 +108,7 @@ impl RotatingSink {
         let register: Register = McapSink::add_topic::<M>;
         let handle = register(&mut self.current, topic)?;
         let channel_id = self.current.stats().get(handle.index()).map_or(0, |s| s.channel_id);
-        self.run_stats.push(TopicStats::new(topic, M::ROS_TYPE, channel_id));
+        self.run_stats.push(TopicStats::new(topic, M::ROS_TYPE, channel_id, self.options.seq_stride(topic)));
         self.topics.push((topic.to_string(), register));
         Ok(handle)
     }

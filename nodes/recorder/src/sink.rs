@@ -11,7 +11,7 @@ use std::path::{Path, PathBuf};
 use std::time::{Duration, Instant};
 
 use byteorder::LittleEndian;
-use fracsim_msgs::{ros2msg_schema, Message};
+use fracsim_msgs::{ros2msg_schema, Message, SimStatus};
 use fracsim_scenario::{Compression, RecorderSection, ScenarioError};
 use fracsim_transport::ros2::{Delivery, TopicQos};
 
@@ -51,17 +51,34 @@ pub struct SinkOptions {
     pub flush_interval: Duration,
     /// Replace an existing file.
     pub overwrite: bool,
+    /// Ticks between two SimStatus messages (gap counting on the status topic; 1 = every tick).
+    pub status_every_ticks: u64,
 }
 
 impl SinkOptions {
-    /// The options of a `[recorder]` section.
-    pub fn from_section(section: &RecorderSection) -> Self {
+    /// The options of a `[recorder]` section; the status period comes from the sim's section.
+    pub fn from_section(section: &RecorderSection, status_every_ticks: u64) -> Self {
         Self {
             compression: section.compression,
             chunk_size_bytes: section.chunk_size_bytes,
             flush_interval: Duration::from_millis(section.flush_interval_ms),
             overwrite: section.overwrite,
+            status_every_ticks,
         }
+    }
+
+    /// The `seq` stride of `topic`: the status period for the sim status, else 1.
+    pub fn seq_stride(&self, topic: &str) -> u64 {
+        seq_stride(topic, self.status_every_ticks)
+    }
+}
+
+/// The `seq` stride of `topic`: `status_every_ticks` for the sim status, else 1.
+pub fn seq_stride(topic: &str, status_every_ticks: u64) -> u64 {
+    if topic == SimStatus::TOPIC {
+        status_every_ticks
+    } else {
+        1
     }
 }
 
@@ -118,6 +135,7 @@ pub struct McapSink {
     channel_meta: Vec<(String, String)>,
     buf: Vec<u8>,
     flush_interval: Duration,
+    status_every_ticks: u64,
     last_flush: Instant,
     unflushed: bool,
     timed_flushes: u64,
@@ -147,6 +165,7 @@ impl McapSink {
             channel_meta: Vec::new(),
             buf: Vec::with_capacity(256),
             flush_interval: options.flush_interval,
+            status_every_ticks: options.status_every_ticks,
             last_flush: Instant::now(),
             unflushed: false,
             timed_flushes: 0,
@@ -180,7 +199,12 @@ impl McapSink {
             .writer
             .add_channel(schema_id, topic, MESSAGE_ENCODING, &metadata)
             .map_err(|e| self.mcap_err(e))?;
-        self.topics.push(TopicStats::new(topic, M::ROS_TYPE, channel_id));
+        self.topics.push(TopicStats::new(
+            topic,
+            M::ROS_TYPE,
+            channel_id,
+            seq_stride(topic, self.status_every_ticks),
+        ));
         self.channel_meta.push((qos, hash));
         Ok(TopicHandle(self.topics.len() - 1))
     }

@@ -15,6 +15,7 @@ fn options() -> SinkOptions {
         chunk_size_bytes: 4096,
         flush_interval: Duration::from_millis(100),
         overwrite: true,
+        status_every_ticks: 1,
     }
 }
 
@@ -90,5 +91,24 @@ fn channels_carry_type_hash_and_file_ends_with_rosbag2_metadata() {
         yaml.contains(&format!("type_description_hash: \"{}\"\n    message_count: 5\n", want[1].1)),
         "{yaml}"
     );
+    let _ = std::fs::remove_file(&path);
+}
+
+#[test]
+fn status_gaps_count_on_the_status_period() {
+    let path = temp_path("status-gaps");
+    let mut sink = McapSink::create(&path, &SinkOptions { status_every_ticks: 100, ..options() }).unwrap();
+    let hs = sink.add_topic::<MsdState>(MsdState::TOPIC).unwrap();
+    let hst = sink.add_topic::<SimStatus>(SimStatus::TOPIC).unwrap();
+    // States every tick with tick 3 lost; statuses every 100 ticks with 300 lost, the final one
+    // off the period at 512.
+    for k in [0, 1, 2, 4, 5] {
+        sink.write(hs, &msd(k), 1 + k).unwrap();
+    }
+    for k in [0, 100, 200, 400, 500, 512] {
+        sink.write(hst, &SimStatus { seq: k, ..Default::default() }, 10 + k).unwrap();
+    }
+    let summary = sink.finish(StopReason::Finished, &[0, 0]).unwrap();
+    assert_eq!(summary.topics.iter().map(|t| t.gaps).collect::<Vec<_>>(), vec![1, 1]);
     let _ = std::fs::remove_file(&path);
 }

@@ -57,8 +57,9 @@ pub struct TopicStats {
 }
 
 impl TopicStats {
-    /// Empty statistics for a topic.
-    pub fn new(topic: &str, ros_type: &str, channel_id: u16) -> Self {
+    /// Empty statistics for a topic whose `seq` steps by `seq_stride` (see
+    /// [`SeqGapCounter::with_stride`]).
+    pub fn new(topic: &str, ros_type: &str, channel_id: u16, seq_stride: u64) -> Self {
         Self {
             topic: topic.to_string(),
             ros_type: ros_type.to_string(),
@@ -67,7 +68,7 @@ impl TopicStats {
             first_seq: None,
             first_log_ns: 0,
             last_log_ns: 0,
-            gaps: SeqGapCounter::new(),
+            gaps: SeqGapCounter::with_stride(seq_stride),
             rewinds: 0,
         }
     }

@@ -20,6 +20,20 @@ use crate::NodeError;
 /// others or the flush deadline for long (≈ 4 ms of a 1 MHz stream).
 pub const MAX_DRAIN_PER_PASS: usize = 4096;
 
+/// Every message topic of the contract (DESIGN §9) that the recorder can record.
+pub const ALL_TOPICS: [&str; 10] = [
+    RoadInput::TOPIC,
+    HalfCarState::TOPIC,
+    QuarterCarState::TOPIC,
+    MsdState::TOPIC,
+    VdpState::TOPIC,
+    DacOutput::TOPIC,
+    ThirdOrderState::TOPIC,
+    Command::TOPIC,
+    Reference::TOPIC,
+    SimStatus::TOPIC,
+];
+
 /// The state topic of `model`.
 pub fn state_topic(model: ModelKind) -> &'static str {
     match model {

@@ -136,8 +136,8 @@ fn msd_graph_round_trips_every_topic_and_finalises_on_finished() {
     let c = summary.topic(Command::TOPIC).unwrap();
     assert_eq!((c.count, c.last_seq, c.gaps), (N + 1, Some(N), 0));
     let st = summary.topic(SimStatus::TOPIC).unwrap();
-    // Status every 100 ticks: seq jumps of 100 count 99 missing ticks each (5 jumps 0→…→500).
-    assert_eq!((st.count, st.gaps), (6, 5 * 99));
+    // Status every 100 ticks (0→…→500): counted on its own period, so no gaps.
+    assert_eq!((st.count, st.gaps), (6, 0));
     let index = file.metadata_indexes.iter().find(|m| m.name == SUMMARY_METADATA_NAME).unwrap();
     let meta = mcap::read::metadata(&bytes, index).unwrap().metadata;
     assert_eq!(meta["stop_reason"], "finished");

@@ -28,6 +28,7 @@ fn good_file(name: &str, n: u64) -> Vec<u8> {
         chunk_size_bytes: 1024,
         flush_interval: Duration::from_secs(3600),
         overwrite: true,
+        status_every_ticks: 1,
     };
     let mut sink = McapSink::create(&path, &options).unwrap();
     let state = sink.add_topic::<MsdState>(MsdState::TOPIC).unwrap();
@@ -122,10 +123,11 @@ fn truncated_at_many_offsets_recovers_exactly_the_complete_chunks() {
         if cut == good.len() as u64 {
             assert!(report.input_finalised && report.tail_error.is_none());
             assert_eq!(report.dropped_tail_bytes, 0);
-            assert_eq!(report.metadata_records, 1, "the recorder's summary record is copied");
+            // The finalised input ends with the rosbag2 and the recorder's summary records.
+            assert_eq!(report.metadata_records, 2, "both metadata records are copied");
             let meta = mcap::Summary::read(&out).unwrap().unwrap();
-            let rec = mcap::read::metadata(&out, &meta.metadata_indexes[0]).unwrap();
-            assert_eq!(rec.name, SUMMARY_METADATA_NAME);
+            let index = meta.metadata_indexes.iter().find(|i| i.name == SUMMARY_METADATA_NAME).unwrap();
+            let rec = mcap::read::metadata(&out, index).unwrap();
             assert_eq!(rec.metadata["/fracsim/msd/state.count"], "2000");
             full_recoveries += 1;
         }

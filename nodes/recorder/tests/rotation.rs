@@ -40,6 +40,7 @@ fn size_rotation_splits_into_complete_files_and_counts_gaps_across_them() {
         // Zero: every flush_if_due closes the chunk, so the size check runs after each write.
         flush_interval: Duration::ZERO,
         overwrite: true,
+        status_every_ticks: 1,
     };
     let policy = RotationPolicy { max_bytes: Some(8 * 1024), max_duration: None };
     let mut sink = RotatingSink::create(&base, &options, policy).unwrap();

@@ -67,7 +67,7 @@ fn states_and_a_clock_from_their_stamps_reach_a_ros2_subscriber() {
     let end = Instant::now() + Duration::from_secs(5);
     while Instant::now() < end {
         let mut idle = true;
-        while let Some(c) = clock_sub.poll_next().unwrap() {
+        while let Some(c) = clock_sub.poll_next_unsequenced().unwrap() {
             clocks.push(c.clock);
             idle = false;
         }

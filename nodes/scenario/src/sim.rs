@@ -106,7 +106,7 @@ pub struct SimSection {
     pub command_timeout_ms: u64,
     /// Divergence guard: the run stops when any state's magnitude exceeds this.
     pub state_bound: f64,
-    /// SimStatus rate (Hz).
+    /// SimStatus rate (Hz); the status goes out every [`SimSection::status_every_ticks`] ticks.
     pub status_rate_hz: f64,
     /// Half-car parameters (seed 000, Table 1).
     pub half_car: HalfCarParams,
@@ -153,6 +153,12 @@ impl Default for SimSection {
 
 impl SimSection {
     /// Checks rates, timeouts, the bound and the parameters of the selected model.
+    /// Ticks between two periodic SimStatus messages: `rate_hz / status_rate_hz`, rounded, at
+    /// least 1. Status `seq`s step by this much, which is how gap counters read them.
+    pub fn status_every_ticks(&self) -> u64 {
+        ((self.rate_hz / self.status_rate_hz).round() as u64).max(1)
+    }
+
     pub fn validate(&self) -> Result<(), ScenarioError> {
         let bad = |field: &str, value: f64, reason: &str| ScenarioError::invalid("sim", field, value, reason);
         if !(self.rate_hz.is_finite() && self.rate_hz > 0.0 && self.rate_hz <= MAX_RATE_HZ) {

@@ -208,7 +208,7 @@ pub fn run<R: PortOpener + ClockOpener>(
             Duration::from_millis(sim.command_timeout_ms),
         ))),
     };
-    let status_every = ((sim.rate_hz / sim.status_rate_hz).round() as u64).max(1);
+    let status_every = sim.status_every_ticks();
     let paced = sim.mode == Mode::Realtime || sim.pace == Pace::Wall;
     on_ready();
 

@@ -70,8 +70,8 @@ fn steady_state_amplitude_at_60_km_h_matches_the_frequency_response() {
     let (states, statuses, road, n) = run_half_car(duration_s);
     assert_eq!(states.len() as u64, n + 1);
     assert_finished(&statuses, n);
-    // Status at 10 Hz: one per 100 ticks, plus the final one.
-    assert_eq!(statuses.len() as u64, n / 100 + 1);
+    // Status at 10 Hz: one per 100 ticks, the last of them (tick n) the final one.
+    assert_eq!(statuses.len() as u64, n / 100);
     let params = HalfCarParams::default();
     let fr = half_car_response(&params, road.omega_rad_s(), road.amplitude_m, road.rear_delay_s()).unwrap();
     let h = 1e-3;

@@ -4,24 +4,39 @@
 ///
 /// A sample whose `seq` is `last + 1` is in order; `last + 1 + g` means `g` samples were lost.
 /// A `seq` at or below the last one (a restarted publisher, or a duplicate) is not a gap: the
-/// counter re-bases on it.
-#[derive(Debug, Clone, Copy, Default)]
+/// counter re-bases on it. Topics sent every `stride` ticks (the sim status) count on their
+/// stride: `last + stride·(g + 1)` means `g` lost, and a step shorter than the stride (the final
+/// status, off the period) loses nothing.
+#[derive(Debug, Clone, Copy)]
 pub struct SeqGapCounter {
     last: Option<u64>,
     missed: u64,
+    stride: u64,
+}
+
+impl Default for SeqGapCounter {
+    fn default() -> Self {
+        Self::new()
+    }
 }
 
 impl SeqGapCounter {
-    /// A counter that has seen nothing.
+    /// A counter that has seen nothing, for a topic sent every tick.
     pub const fn new() -> Self {
-        Self { last: None, missed: 0 }
+        Self::with_stride(1)
+    }
+
+    /// A counter for a topic sent every `stride_ticks` ticks (0 is taken as 1).
+    pub const fn with_stride(stride_ticks: u64) -> Self {
+        let stride = if stride_ticks == 0 { 1 } else { stride_ticks };
+        Self { last: None, missed: 0, stride }
     }
 
     /// Notes a received `seq`.
     pub fn observe(&mut self, seq: u64) {
         if let Some(last) = self.last {
             if seq > last {
-                self.missed += seq - last - 1;
+                self.missed += ((seq - last) / self.stride).saturating_sub(1);
             }
         }
         self.last = Some(seq);
@@ -55,5 +70,18 @@ mod tests {
         c.observe(2);
         assert_eq!(c.missed(), 6);
         assert_eq!(c.last(), Some(2));
+    }
+
+    #[test]
+    fn strided_topics_count_on_their_stride() {
+        // A 10 Hz status of a 1 kHz sim, 300 lost, then the final status off the period at 512.
+        let mut c = SeqGapCounter::with_stride(100);
+        for s in [0, 100, 200, 400, 500, 512] {
+            c.observe(s);
+        }
+        assert_eq!(c.missed(), 1);
+        // Two periods lost at once.
+        c.observe(812);
+        assert_eq!(c.missed(), 3);
     }
 }

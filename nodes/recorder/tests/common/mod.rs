@@ -82,7 +82,10 @@ pub fn decoded<M: Message>(bytes: &[u8], topic: &str) -> Vec<(M, u32, u64)> {
             assert_eq!(m.data[..4], CDR_LE_HEADER, "encapsulation header on {topic}");
             let (msg, used) = cdr_encoding::from_bytes::<M, LittleEndian>(&m.data[4..]).unwrap();
             assert_eq!(used, m.data.len() - 4, "whole payload decoded on {topic}");
-            assert_eq!(m.publish_time, m.log_time);
+            // publishTime is the send time the transport carried: on one host's clock it comes
+            // before the receive time (logTime), and never lags it by more than the test's run.
+            assert!(m.publish_time > 0 && m.publish_time <= m.log_time, "{topic}: {m:?}");
+            assert!(m.log_time - m.publish_time < 60_000_000_000, "{topic}: {m:?}");
             (msg, m.sequence, m.log_time)
         })
         .collect()

@@ -258,6 +258,18 @@ impl<M: Message> Ros2Subscriber<M> {
 }
 
 impl<M> Ros2Subscriber<M> {
+    /// The next sample of a type without a `seq` (`/clock`: rosgraph_msgs/Clock), if one is
+    /// queued; never blocks, counts no gaps (see [`Self::poll_next`] for our message types).
+    pub fn poll_next_unsequenced(&self) -> Result<Option<M>, TransportError> {
+        match self.rx.try_recv() {
+            Ok((msg, _)) => Ok(Some(msg)),
+            Err(TryRecvError::Empty) => Ok(None),
+            Err(TryRecvError::Disconnected) => {
+                Err(TransportError::Disconnected { topic: self.topic.clone() })
+            }
+        }
+    }
+
     /// The ROS 2 topic name.
     pub fn topic(&self) -> &str {
         &self.topic
