@@ -32,7 +32,7 @@ pub use controller::{ControllerMode, ControllerSection, GainDesign, ReferenceKin
 pub use error::ScenarioError;
 pub use recorder::{Compression, RecorderSection, MIN_ROTATE_SIZE_BYTES};
 pub use road::{BumpSection, HarmonicSection, Iso8608Section, RoadProfileKind, RoadSection, StepSection};
-pub use sim::{Mode, ModelKind, Pace, SimSection};
+pub use sim::{Mode, ModelKind, Pace, SimSection, DEFAULT_LINGER_MS, MAX_LINGER_MS};
 
 use std::path::{Path, PathBuf};
 

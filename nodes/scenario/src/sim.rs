@@ -80,6 +80,12 @@ pub enum Pace {
     Max,
 }
 
+/// Default [`SimSection::linger_ms`] (ms): far longer than a subscriber's polling pass (the
+/// recorder's is ≤ 0.5 ms idle) even through this VM's stalls of up to ~28 ms (DESIGN §8).
+pub const DEFAULT_LINGER_MS: u64 = 300;
+/// Largest accepted [`SimSection::linger_ms`] (ms).
+pub const MAX_LINGER_MS: u64 = 10_000;
+
 /// The `[sim]` section.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
@@ -108,6 +114,12 @@ pub struct SimSection {
     pub state_bound: f64,
     /// SimStatus rate (Hz); the status goes out every [`SimSection::status_every_ticks`] ticks.
     pub status_rate_hz: f64,
+    /// After its final status the sim keeps its ports open this long (ms) before exiting: an
+    /// iceoryx2 subscriber connects to a publisher on its next receive, so one that had not yet
+    /// done so (a fast lockstep run is over in milliseconds) would lose everything the publisher
+    /// sent once it is gone; the ROS 2 writer thread also gets to send what is queued. 0 = exit
+    /// at once.
+    pub linger_ms: u64,
     /// Half-car parameters (seed 000, Table 1).
     pub half_car: HalfCarParams,
     /// Quarter-car parameters.
@@ -140,6 +152,7 @@ impl Default for SimSection {
             command_timeout_ms: 100,
             state_bound: 1e3,
             status_rate_hz: 10.0,
+            linger_ms: DEFAULT_LINGER_MS,
             half_car: HalfCarParams::default(),
             quarter_car: QuarterCarParams::default(),
             msd: MsdParams::default(),
@@ -172,6 +185,9 @@ impl SimSection {
         }
         if !(self.state_bound.is_finite() && self.state_bound > 0.0) {
             return Err(bad("state_bound", self.state_bound, "must be finite and > 0"));
+        }
+        if self.linger_ms > MAX_LINGER_MS {
+            return Err(bad("linger_ms", self.linger_ms as f64, "must be at most 10000"));
         }
         if self.input_timeout_ms == 0 {
             return Err(bad("input_timeout_ms", 0.0, "must be at least 1"));

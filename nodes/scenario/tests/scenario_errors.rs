@@ -51,6 +51,8 @@ fn errors_name_file_section_field_and_value() {
     );
     let rate = load(HALF_CAR, &["sim.rate_hz=0"]).unwrap_err();
     assert!(rate.contains("[sim] rate_hz = 0"), "{rate}");
+    let linger = load(HALF_CAR, &["sim.linger_ms=20000"]).unwrap_err();
+    assert!(linger.contains("[sim] linger_ms = 20000"), "{linger}");
     let speed = load(HALF_CAR, &["road.speed_kmh=-5"]).unwrap_err();
     assert!(speed.contains("[road] speed_kmh = -5"), "{speed}");
     let mode = load(HALF_CAR, &["sim.mode=fast"]).unwrap_err();

@@ -20,7 +20,7 @@ use fracsim_msgs::{
     Clock, Message, SimStatus, Time, CLOCK_TOPIC, STATUS_FLAG_COMMAND_TIMEOUT, STATUS_FLAG_DIVERGED,
     STATUS_FLAG_FINISHED,
 };
-use fracsim_scenario::{Mode, Pace, Scenario, ScenarioError};
+use fracsim_scenario::{Mode, Pace, Scenario, ScenarioError, SimSection};
 use fracsim_transport::clock::{FixedRateClock, LatenessSummary, MonotonicClock, SystemClock};
 use fracsim_transport::ports::{FanoutPublisher, NoRos2, PortOpener, Transports};
 use fracsim_transport::ros2::{Ros2Node, Ros2Publisher, TopicQos};
@@ -131,6 +131,11 @@ pub struct Summary {
     pub command_timeout_ticks: u64,
     /// Samples dropped by our publishers.
     pub dropped: u64,
+}
+
+/// Keeps the ports open `sim.linger_ms` after the final status (see [`SimSection::linger_ms`]).
+fn linger(sim: &SimSection) {
+    std::thread::sleep(Duration::from_millis(sim.linger_ms));
 }
 
 /// The loop's publishers: state (+ DAC), status and `/clock`.
@@ -258,6 +263,7 @@ pub fn run<R: PortOpener + ClockOpener>(
         if let Some((field, value)) = out.model.out_of_bound(sim.state_bound) {
             let late = lateness(&pacer).unwrap_or_default();
             out.publish_status(&mut account, k, &late, STATUS_FLAG_DIVERGED)?;
+            linger(sim);
             return Err(NodeError::Diverged { tick: k, field, value, bound: sim.state_bound });
         }
         // The last tick's status is the final one below (one status per seq).
@@ -269,6 +275,7 @@ pub fn run<R: PortOpener + ClockOpener>(
     let finished = k == n;
     let late = lateness(&pacer).unwrap_or_default();
     out.publish_status(&mut account, k, &late, if finished { STATUS_FLAG_FINISHED } else { 0 })?;
+    linger(sim);
     Ok(Summary {
         ticks: k,
         sim_time_s: k as f64 * h,
