@@ -19,7 +19,7 @@ use std::process::Command as Process;
 use byteorder::LittleEndian;
 use fracsim_msgs::{
     Command, DacOutput, HalfCarState, Message, MsdState, QuarterCarState, Reference, RoadInput, RosMessage,
-    SimStatus, ThirdOrderState, VdpState,
+    SimStatus, ThirdOrderState, VdpState, STATUS_FLAG_FINISHED,
 };
 use fracsim_recorder::sink::{CDR_LE_HEADER, PROFILE, TYPE_HASH_METADATA_KEY};
 use fracsim_recorder::type_hash::type_hash_of;
@@ -128,11 +128,22 @@ fn check_scenario(scenario: &str) {
     let topics = rust_decode(&bytes);
     // Every per-tick topic recorded something and kept every tick between its first and last
     // (lockstep at pace max with the deep test queues loses nothing). The status is published
-    // every few ticks and is not part of lockstep: on this loaded VM a run occasionally records
-    // none of it (seen 2 in ~20 runs, an upstream recorder/transport issue, not a reader one),
-    // so it is decoded and compared like the rest but may be short or empty.
+    // every few ticks; its last one is the sim's final status (the sim keeps its ports open
+    // `sim.linger_ms` after it, so the recorder gets it even from a run over in milliseconds).
     for (topic, t) in &topics {
         if topic == SimStatus::TOPIC {
+            let flags: Vec<u64> = t["messages"]
+                .as_array()
+                .unwrap()
+                .iter()
+                .map(|m| m["msg"]["flags"].as_u64().unwrap())
+                .collect();
+            let last = flags.last().copied();
+            assert!(
+                last.is_some_and(|f| f & u64::from(STATUS_FLAG_FINISHED) != 0),
+                "{scenario}: final status missing ({} statuses, last flags {last:?})",
+                flags.len()
+            );
             continue;
         }
         let seqs: Vec<u64> =
