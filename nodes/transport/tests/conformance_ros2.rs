@@ -46,6 +46,10 @@ impl Harness for Ros2 {
     fn overflow(&self) -> Overflow {
         Overflow::Interleaved
     }
+    /// `publish` queues for the DDS writer thread (see [`conformance::Harness::late_join_is_exact`]).
+    fn late_join_is_exact(&self) -> bool {
+        false
+    }
     fn settle(&self) -> Duration {
         Duration::from_millis(SETTLE_MS)
     }

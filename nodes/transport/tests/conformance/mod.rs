@@ -39,6 +39,12 @@ pub trait Harness {
     fn settle(&self) -> Duration {
         Duration::ZERO
     }
+    /// Whether a late subscriber gets exactly the samples published after it joined. `false`
+    /// where publishing is asynchronous (ROS 2: a writer thread sends what `publish` queued, so
+    /// samples published just before the join may still reach the new reader).
+    fn late_join_is_exact(&self) -> bool {
+        true
+    }
 }
 
 fn road(seq: u64) -> RoadInput {
@@ -150,7 +156,8 @@ pub fn no_loss_at_1khz<H: Harness>(h: &H) {
 
 /// Expected late-joiner behaviour (volatile, like ROS 2's default durability and iceoryx2 with
 /// history 0): a subscriber that joins (and, for DDS, has matched) after samples 0..10 were
-/// published gets none of them and every sample from 10 on, nothing lost.
+/// published gets every sample from 10 on, nothing lost, and none of 0..10 — or, where
+/// publishing is asynchronous, at most a tail of them still in flight at the join.
 pub fn late_joiner<H: Harness>(h: &H) {
     let o = h.opener("late_joiner");
     let topic = "/conf/late_joiner";
@@ -166,7 +173,16 @@ pub fn late_joiner<H: Harness>(h: &H) {
     // Anything still in flight from before the join would show up here.
     thread::sleep(Duration::from_millis(50));
     drain(sub.as_mut(), &mut got);
-    assert_eq!(seqs(&got), (10..20).collect::<Vec<_>>());
+    let s = seqs(&got);
+    if h.late_join_is_exact() {
+        assert_eq!(s, (10..20).collect::<Vec<_>>());
+    } else {
+        // Whatever of 0..10 was still in flight may arrive, but from the first sample on the
+        // stream is whole and in order, and every sample after the join is there.
+        let first = s.first().copied().unwrap_or(u64::MAX);
+        assert!(first <= 10, "{s:?}");
+        assert_eq!(s, (first..20).collect::<Vec<_>>());
+    }
     assert_eq!(sub.missed(), 0, "the join is not a gap: the first sample seen starts the count");
 }
 
