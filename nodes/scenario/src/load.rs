@@ -5,6 +5,9 @@ use std::path::Path;
 use serde::Deserialize;
 use toml::{Table, Value};
 
+use fracsim_transport::config::IoxDelivery;
+
+use crate::sim::Mode;
 use crate::{Scenario, ScenarioError};
 
 pub(crate) fn load(path: &Path, overrides: &[String]) -> Result<Scenario, ScenarioError> {
@@ -30,6 +33,14 @@ pub(crate) fn from_str(text: &str, path: &Path, overrides: &[String]) -> Result<
     if !vdp_step_given && scenario.sim.rate_hz > 0.0 {
         // The VdP solver's step is the tick unless the file pins it (then it must agree).
         scenario.sim.vdp.h = scenario.step_s();
+    }
+    if scenario.transport.iceoryx2.delivery.is_none() {
+        // Lockstep is lossless (no publisher at pace max may outrun the recorder); real time
+        // never lets a slow subscriber hold the tick up.
+        scenario.transport.iceoryx2.delivery = Some(match scenario.sim.mode {
+            Mode::Lockstep => IoxDelivery::Backpressure,
+            Mode::Realtime => IoxDelivery::OverwriteOldest,
+        });
     }
     scenario.validate().map_err(in_file)?;
     Ok(scenario)

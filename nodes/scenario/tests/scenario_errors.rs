@@ -68,3 +68,21 @@ fn errors_name_file_section_field_and_value() {
     let missing = Scenario::load(Path::new("/nonexistent/scenario.toml"), &[]).unwrap_err().to_string();
     assert!(missing.contains("/nonexistent/scenario.toml"), "{missing}");
 }
+
+#[test]
+fn iceoryx2_delivery_follows_the_mode_unless_set() {
+    use fracsim_transport::config::IoxDelivery;
+    let delivery = |sets: &[&str]| load(HALF_CAR, sets).unwrap().transport.iceoryx2.delivery;
+    // Lockstep must not lose a sample to a slow recorder; real time must never wait for one.
+    assert_eq!(delivery(&[]), Some(IoxDelivery::Backpressure));
+    assert_eq!(delivery(&["sim.mode=realtime"]), Some(IoxDelivery::OverwriteOldest));
+    assert_eq!(
+        delivery(&["transport.iceoryx2.delivery=overwrite_oldest"]),
+        Some(IoxDelivery::OverwriteOldest),
+        "an explicit setting wins"
+    );
+    let e = load(HALF_CAR, &["transport.iceoryx2.delivery=block"]).unwrap_err();
+    assert!(e.contains("delivery") && e.contains("block"), "{e}");
+    let e = load(HALF_CAR, &["transport.iceoryx2.backpressure_timeout_ms=0"]).unwrap_err();
+    assert!(e.contains("transport.iceoryx2.backpressure_timeout_ms"), "{e}");
+}

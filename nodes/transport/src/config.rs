@@ -6,6 +6,7 @@
 //! namespace = ""                      # prefixes every iceoryx2 service name: "<ns>/fracsim/road"
 //! [transport.iceoryx2]
 //! subscriber_buffer = 64
+//! delivery = "backpressure"           # or "overwrite_oldest"; unset: chosen by the sim's mode
 //! ```
 
 use serde::{Deserialize, Serialize};
@@ -56,6 +57,40 @@ pub const DEFAULT_ROS2_QUEUE: usize = 256;
 /// (the conformance test `no_loss_at_1khz` failed), none with 64.
 pub const DEFAULT_ROS2_HISTORY_DEPTH: usize = 64;
 
+/// Default [`Iceoryx2Config::backpressure_timeout_ms`] (ms): how long a back-pressured
+/// publisher waits for one full subscriber queue before it drops that subscriber's copy (and
+/// counts it). Far beyond a recorder's slowest pass (a chunk write, ~1 ms; VM stalls of up to
+/// ~30 ms, DESIGN §8), short enough that a subscriber that stopped reading (a killed process not
+/// yet cleaned up) slows the run down visibly instead of hanging it.
+pub const DEFAULT_BACKPRESSURE_TIMEOUT_MS: u64 = 1000;
+/// Largest accepted [`Iceoryx2Config::backpressure_timeout_ms`] (ms).
+pub const MAX_BACKPRESSURE_TIMEOUT_MS: u64 = 60_000;
+
+/// What an iceoryx2 publisher does when a subscriber's queue is full.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum IoxDelivery {
+    /// The oldest queued sample is overwritten (iceoryx2 "safe overflow"): the publisher never
+    /// waits and a slow subscriber sees the newest data; what it lost shows as `seq` gaps. For
+    /// real-time runs.
+    OverwriteOldest,
+    /// The publisher waits until the subscriber has room (iceoryx2 back-pressure), at most
+    /// [`Iceoryx2Config::backpressure_timeout_ms`] per sample, then drops that subscriber's
+    /// copy and counts it in [`crate::Publisher::dropped`]. Lossless: for lockstep runs, where a
+    /// publisher at pace max would otherwise outrun the recorder.
+    Backpressure,
+}
+
+impl IoxDelivery {
+    /// The name used in config files.
+    pub const fn name(self) -> &'static str {
+        match self {
+            Self::OverwriteOldest => "overwrite_oldest",
+            Self::Backpressure => "backpressure",
+        }
+    }
+}
+
 /// iceoryx2 service capacities and file prefix.
 #[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
@@ -66,8 +101,16 @@ pub struct Iceoryx2Config {
     pub max_subscribers: usize,
     /// Nodes per service.
     pub max_nodes: usize,
-    /// Samples each subscriber queues before the oldest is overwritten.
+    /// Samples each subscriber queues before the publisher overwrites or waits (see `delivery`).
     pub subscriber_buffer: usize,
+    /// What a publisher does when a subscriber's queue is full. `None` (unset) means
+    /// [`IoxDelivery::OverwriteOldest`] here; the scenario loader sets it from the sim's mode
+    /// (lockstep: back-pressure). The process that creates a service fixes its overflow
+    /// behaviour; see [`crate::iox::IoxNode`].
+    pub delivery: Option<IoxDelivery>,
+    /// With [`IoxDelivery::Backpressure`]: the longest a publisher waits for one full
+    /// subscriber queue (ms) before dropping that subscriber's copy.
+    pub backpressure_timeout_ms: u64,
     /// Samples a late-joining subscriber gets replayed (0: volatile, like ROS 2's default).
     pub history: usize,
     /// Prefix of every file iceoryx2 creates (`/dev/shm/<prefix>…`); `None` keeps `iox2_`.
@@ -82,9 +125,18 @@ impl Default for Iceoryx2Config {
             max_subscribers: DEFAULT_MAX_SUBSCRIBERS,
             max_nodes: DEFAULT_MAX_NODES,
             subscriber_buffer: DEFAULT_SUBSCRIBER_BUFFER,
+            delivery: None,
+            backpressure_timeout_ms: DEFAULT_BACKPRESSURE_TIMEOUT_MS,
             history: 0,
             file_prefix: None,
         }
+    }
+}
+
+impl Iceoryx2Config {
+    /// The delivery in effect: the configured one, else [`IoxDelivery::OverwriteOldest`].
+    pub fn effective_delivery(&self) -> IoxDelivery {
+        self.delivery.unwrap_or(IoxDelivery::OverwriteOldest)
     }
 }
 
@@ -200,6 +252,13 @@ impl TransportConfig {
                 "must not exceed subscriber_buffer",
             ));
         }
+        if i.backpressure_timeout_ms == 0 || i.backpressure_timeout_ms > MAX_BACKPRESSURE_TIMEOUT_MS {
+            return Err(invalid(
+                "transport.iceoryx2.backpressure_timeout_ms",
+                i.backpressure_timeout_ms,
+                "must be in 1..=60000",
+            ));
+        }
         if let Some(p) = &i.file_prefix {
             if p.is_empty() || !p.bytes().all(|b| b.is_ascii_alphanumeric() || b == b'_' || b == b'-') {
                 return Err(invalid("transport.iceoryx2.file_prefix", p, "use 1+ of [A-Za-z0-9_-]"));
@@ -236,6 +295,11 @@ mod tests {
         assert!(!c.uses(TransportKind::Ros2));
         assert_eq!(c.iceoryx2.subscriber_buffer, 16);
         assert_eq!(c.iceoryx2.max_subscribers, DEFAULT_MAX_SUBSCRIBERS);
+        assert_eq!(c.iceoryx2.delivery, None);
+        assert_eq!(c.iceoryx2.effective_delivery(), IoxDelivery::OverwriteOldest);
+        let c: TransportConfig = toml::from_str("[iceoryx2]\ndelivery = \"backpressure\"\n").unwrap();
+        assert_eq!(c.iceoryx2.effective_delivery(), IoxDelivery::Backpressure);
+        assert!(toml::from_str::<TransportConfig>("[iceoryx2]\ndelivery = \"block\"\n").is_err());
         assert!(toml::from_str::<TransportConfig>("transport = [\"ros2\"]").is_err());
         assert!(toml::from_str::<TransportConfig>("transports = [\"zenoh\"]").is_err());
     }
@@ -253,6 +317,10 @@ mod tests {
         let mut c = TransportConfig::default();
         c.ros2.history_depth = 0;
         assert!(c.validate().unwrap_err().to_string().contains("transport.ros2.history_depth"));
+        let mut c = TransportConfig::default();
+        c.iceoryx2.backpressure_timeout_ms = 0;
+        let e = c.validate().unwrap_err().to_string();
+        assert!(e.contains("transport.iceoryx2.backpressure_timeout_ms"), "{e}");
         let c: TransportConfig = toml::from_str("[ros2]\nhistory_depth = 5\n").unwrap();
         assert_eq!((c.ros2.history_depth, c.ros2.queue), (5, DEFAULT_ROS2_QUEUE));
     }

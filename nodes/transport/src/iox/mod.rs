@@ -5,31 +5,42 @@
 //! [`Iceoryx2Config`](crate::config::Iceoryx2Config). Publishers loan a sample in shared memory,
 //! write it in place and send it; subscribers copy the (small, `Copy`) payload out and release the
 //! slot at once. Subscribers queue `subscriber_buffer` samples; when a consumer falls further
-//! behind, the oldest sample is overwritten (iceoryx2 "safe overflow": a slow consumer sees the
-//! newest data, never blocks the publisher) and the loss shows in [`Subscriber::missed`] as a
-//! `seq` gap.
+//! behind, what happens is the service's delivery ([`IoxDelivery`]): with `overwrite_oldest`
+//! (real time) the oldest sample is overwritten (iceoryx2 "safe overflow": a slow consumer sees
+//! the newest data, never blocks the publisher) and the loss shows in [`Subscriber::missed`] as
+//! a `seq` gap; with `backpressure` (lockstep) the publisher waits for room, at most
+//! `backpressure_timeout_ms`, then drops that subscriber's copy and counts it in
+//! [`Publisher::dropped`].
+//!
+//! A service's overflow behaviour is fixed by the node that creates it (in a graph, the first
+//! node started: the recorder); nodes opening it later accept it as it is, so nodes with
+//! different settings never fail to connect — [`IoxPublisher::delivery`] tells what is in
+//! effect.
 //!
 //! Every service carries the user header [`SendHeader`] (the publisher's system clock at send),
 //! which is part of the service's static config: every fracsim port of a service agrees on it,
 //! and a foreign port opening the service without it gets `IncompatibleTypes`.
 
+use std::sync::atomic::{AtomicU64, Ordering};
+use std::sync::Arc;
 use std::time::Duration;
 
 use fracsim_msgs::Message;
+use iceoryx2::port::backpressure_strategy::BackpressureStrategy;
 use iceoryx2::port::publisher::Publisher as RawPublisher;
 use iceoryx2::port::subscriber::Subscriber as RawSubscriber;
+use iceoryx2::port::{BackpressureAction, BackpressureInfo};
 use iceoryx2::prelude::{
     ipc_threadsafe, set_log_level_from_env_or, Config, FileName, LogLevel, Node, NodeBuilder, NodeName,
     SemanticString, ServiceName, SignalHandlingMode,
 };
-use iceoryx2::service::builder::publish_subscribe::{
-    PublishSubscribeOpenError, PublishSubscribeOpenOrCreateError,
-};
+use iceoryx2::service::builder::publish_subscribe::{PublishSubscribeCreateError, PublishSubscribeOpenError};
 use iceoryx2::service::port_factory::publish_subscribe::PortFactory;
+use iceoryx2::service::port_factory::PortFactory as _;
 
 use iceoryx2::prelude::ZeroCopySend;
 
-use crate::config::Iceoryx2Config;
+use crate::config::{Iceoryx2Config, IoxDelivery};
 use crate::seq_gap::SeqGapCounter;
 use crate::{unix_time_ns, Publisher, Subscriber, Timed, TransportError};
 
@@ -132,10 +143,8 @@ impl IoxNode {
         let svc = self.service_name(topic);
         let name = ServiceName::new(&svc).map_err(|e| open_err(topic, "service (name)", e))?;
         let s = &self.settings;
-        let mut attempt = 0;
-        loop {
-            let result = self
-                .node
+        let builder = || {
+            self.node
                 .service_builder(&name)
                 .publish_subscribe::<M>()
                 .user_header::<SendHeader>()
@@ -144,32 +153,74 @@ impl IoxNode {
                 .max_nodes(s.max_nodes)
                 .subscriber_max_buffer_size(s.subscriber_buffer)
                 .history_size(s.history)
-                .open_or_create();
-            match result {
+        };
+        // Open without requiring an overflow behaviour (the creator fixed it; see the module
+        // docs), create with ours. A concurrent creator makes create fail: open again.
+        let safe_overflow = s.effective_delivery() == IoxDelivery::OverwriteOldest;
+        let mut attempt = 0;
+        loop {
+            let retry = match builder().open() {
                 Ok(factory) => return Ok(factory),
-                Err(PublishSubscribeOpenOrCreateError::PublishSubscribeOpenError(
-                    PublishSubscribeOpenError::IncompatibleTypes,
-                )) => {
+                Err(PublishSubscribeOpenError::DoesNotExist) => {
+                    match builder().enable_safe_overflow(safe_overflow).create() {
+                        Ok(factory) => return Ok(factory),
+                        Err(
+                            e @ (PublishSubscribeCreateError::AlreadyExists
+                            | PublishSubscribeCreateError::IsBeingCreatedByAnotherInstance
+                            | PublishSubscribeCreateError::HangsInCreation),
+                        ) => format!("{e:?}"),
+                        Err(e) => return Err(open_err(topic, "service (create)", e)),
+                    }
+                }
+                Err(PublishSubscribeOpenError::IncompatibleTypes) => {
                     return Err(TransportError::IncompatibleTypes {
                         topic: topic.to_string(),
                         our_type: core::any::type_name::<M>(),
                         other_type: None,
                     })
                 }
-                Err(e) if attempt < OPEN_RETRIES && is_transient(&e) => {
-                    attempt += 1;
-                    std::thread::sleep(Duration::from_millis(OPEN_RETRY_MS));
-                }
+                Err(e) if is_transient(&e) => format!("{e:?}"),
                 Err(e) => return Err(open_err(topic, "service", e)),
+            };
+            if attempt >= OPEN_RETRIES {
+                return Err(open_err(topic, "service (still busy after retries)", retry));
             }
+            attempt += 1;
+            std::thread::sleep(Duration::from_millis(OPEN_RETRY_MS));
         }
     }
 
-    /// A publisher of `M` on `topic`.
+    /// A publisher of `M` on `topic`, delivering as `[transport.iceoryx2] delivery` says.
     pub fn publisher<M: Message>(&self, topic: &str) -> Result<IoxPublisher<M>, TransportError> {
         let service = self.open_service::<M>(topic)?;
-        let publisher = service.publisher_builder().create().map_err(|e| open_err(topic, "publisher", e))?;
-        Ok(IoxPublisher { topic: topic.to_string(), publisher, _service: service })
+        let dropped = Arc::new(AtomicU64::new(0));
+        let builder = service.publisher_builder();
+        let builder = match self.settings.effective_delivery() {
+            // Only matters on a service created for back-pressure by another node: without
+            // this, iceoryx2's default (retry until delivered) would block here for ever.
+            IoxDelivery::OverwriteOldest => builder.backpressure_strategy(BackpressureStrategy::DiscardData),
+            IoxDelivery::Backpressure => {
+                let limit = Duration::from_millis(self.settings.backpressure_timeout_ms);
+                let counter = Arc::clone(&dropped);
+                builder
+                    .backpressure_strategy(BackpressureStrategy::RetryUntilDelivered)
+                    .set_backpressure_handler(move |info: &BackpressureInfo| {
+                        if info.elapsed_time < limit {
+                            BackpressureAction::Retry
+                        } else {
+                            counter.fetch_add(1, Ordering::Relaxed);
+                            BackpressureAction::DiscardData
+                        }
+                    })
+            }
+        };
+        let publisher = builder.create().map_err(|e| open_err(topic, "publisher", e))?;
+        let delivery = if service.static_config().has_safe_overflow() {
+            IoxDelivery::OverwriteOldest
+        } else {
+            self.settings.effective_delivery()
+        };
+        Ok(IoxPublisher { topic: topic.to_string(), publisher, dropped, delivery, _service: service })
     }
 
     /// A subscriber of `M` on `topic`, queueing `subscriber_buffer` samples.
@@ -189,15 +240,9 @@ impl IoxNode {
     }
 }
 
-fn is_transient(e: &PublishSubscribeOpenOrCreateError) -> bool {
+fn is_transient(e: &PublishSubscribeOpenError) -> bool {
     use PublishSubscribeOpenError as O;
-    match e {
-        PublishSubscribeOpenOrCreateError::SystemInFlux => true,
-        PublishSubscribeOpenOrCreateError::PublishSubscribeOpenError(o) => {
-            matches!(o, O::IsMarkedForDestruction | O::HangsInCreation | O::ServiceInCorruptedState)
-        }
-        PublishSubscribeOpenOrCreateError::PublishSubscribeCreateError(_) => false,
-    }
+    matches!(e, O::IsMarkedForDestruction | O::HangsInCreation | O::ServiceInCorruptedState)
 }
 
 /// Publishes `M` over iceoryx2 shared memory.
@@ -205,6 +250,9 @@ fn is_transient(e: &PublishSubscribeOpenOrCreateError) -> bool {
 pub struct IoxPublisher<M: Message> {
     topic: String,
     publisher: RawPublisher<IoxService, M, SendHeader>,
+    /// Subscriber copies dropped after waiting `backpressure_timeout_ms` (back-pressure only).
+    dropped: Arc<AtomicU64>,
+    delivery: IoxDelivery,
     _service: PortFactory<IoxService, M, SendHeader>,
 }
 
@@ -212,6 +260,12 @@ impl<M: Message> IoxPublisher<M> {
     /// The topic this publisher serves.
     pub fn topic(&self) -> &str {
         &self.topic
+    }
+
+    /// How this publisher delivers in fact: [`IoxDelivery::OverwriteOldest`] on a service its
+    /// creator made overflowing, whatever this node's config says.
+    pub fn delivery(&self) -> IoxDelivery {
+        self.delivery
     }
 
     /// Loans a sample in shared memory (default-initialised), lets `fill` write it in place and
@@ -235,6 +289,11 @@ impl<M: Message> Publisher<M> for IoxPublisher<M> {
         sample.user_header_mut().send_time_ns = unix_time_ns();
         sample.write_payload(*msg).send().map_err(|e| self.send_err(e))?;
         Ok(())
+    }
+
+    /// Subscriber copies dropped after a back-pressure wait timed out.
+    fn dropped(&self) -> u64 {
+        self.dropped.load(Ordering::Relaxed)
     }
 }
 
