@@ -11,6 +11,11 @@ pub const STATUS_FLAG_COMMAND_TIMEOUT: u32 = 1;
 pub const STATUS_FLAG_DIVERGED: u32 = 1 << 1;
 /// `SimStatus.flags` bit: the run reached its configured duration.
 pub const STATUS_FLAG_FINISHED: u32 = 1 << 2;
+/// `SimStatus.flags` bit: the sim stopped on an error (an input that never came in lockstep, an
+/// invalid input, a transport failure); this is its final status.
+pub const STATUS_FLAG_FAILED: u32 = 1 << 3;
+/// The `SimStatus.flags` bits that mark a sim's final status: nodes and the recorder stop on it.
+pub const STATUS_FLAGS_FINAL: u32 = STATUS_FLAG_DIVERGED | STATUS_FLAG_FINISHED | STATUS_FLAG_FAILED;
 
 /// Road displacements under the front and rear wheels (m) and their rates (m/s).
 #[derive(Debug, Clone, Copy, Default, PartialEq, Serialize, Deserialize, ZeroCopySend)]

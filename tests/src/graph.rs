@@ -64,13 +64,9 @@ impl GraphRun {
             id,
             dir,
             scenario: scenario.to_string(),
-            // At pace max the sim outruns the recorder's MCAP writing; until the recorder takes
-            // part in lockstep (issue 6), a deep iceoryx2 queue (≥ the ticks of these short
-            // runs) keeps it from losing samples.
-            sets: vec![
-                "transport.transports=[\"iceoryx2\"]".to_string(),
-                "transport.iceoryx2.subscriber_buffer=16384".to_string(),
-            ],
+            // The default iceoryx2 queue: in lockstep the sim is held back by the recorder
+            // (back-pressure), so nothing is lost however fast it runs.
+            sets: vec!["transport.transports=[\"iceoryx2\"]".to_string()],
             duration_s: None,
         })
     }

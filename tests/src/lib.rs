@@ -6,3 +6,6 @@ pub mod ros2_pattern;
 
 /// Running whole node graphs (the launcher and the `fracsim-*` binaries) from tests.
 pub mod graph;
+
+/// A second subscriber on a graph run's iceoryx2 topics (what the nodes published).
+pub mod iox_tap;

@@ -1,4 +1,4 @@
-//! Stopping a graph: SIGTERM to the launcher mid-run stops every node, finalises the recording
+//! Stopping a graph: SIGTERM or SIGINT (Ctrl-C) to the launcher mid-run stops every node, finalises the recording
 //! (readable, with footer and summary) and leaves no process behind; a bad scenario is refused
 //! with exit code 2, naming node, section and field, before anything starts.
 
@@ -7,10 +7,10 @@ use std::time::Duration;
 use fracsim_plot::recording::Recording;
 use fracsim_tests::graph::{send_signal, wait_until, GraphRun};
 
-#[test]
-fn sigterm_mid_run_finalises_the_recording_and_leaves_nothing_running() {
+/// Stops a wall-paced run with `signal` after ~1.5 s; the launcher must exit with `code`.
+fn stop_mid_run(tag: &str, signal: &str, code: i32) {
     // Wall pace: 60 s of simulated time cannot finish before the signal.
-    let run = GraphRun::new("term", "half-car").unwrap().set("sim.pace=\"wall\"").duration(60.0);
+    let run = GraphRun::new(tag, "half-car").unwrap().set("sim.pace=\"wall\"").duration(60.0);
     let child = run.spawn().unwrap();
     // Wait until the recorder has written something, i.e. the graph is running.
     let started = wait_until(Duration::from_secs(30), || {
@@ -18,11 +18,11 @@ fn sigterm_mid_run_finalises_the_recording_and_leaves_nothing_running() {
     });
     assert!(started, "recording never appeared");
     std::thread::sleep(Duration::from_millis(1500));
-    send_signal(child.id(), "TERM").unwrap();
+    send_signal(child.id(), signal).unwrap();
     let out = child.wait_with_output().unwrap();
     let stderr = String::from_utf8_lossy(&out.stderr);
-    // 143 = 128 + SIGTERM: every node stopped cleanly after the signal.
-    assert_eq!(out.status.code(), Some(143), "run.sh: {stderr}");
+    // 128 + the signal: every node stopped cleanly after it.
+    assert_eq!(out.status.code(), Some(code), "run.sh after SIG{signal}: {stderr}");
     assert!(run.processes_left().is_empty(), "left running: {:?}", run.processes_left());
     let rec = Recording::open(&run.recording).unwrap();
     assert!(rec.finalised, "no footer/summary");
@@ -30,6 +30,17 @@ fn sigterm_mid_run_finalises_the_recording_and_leaves_nothing_running() {
     let states = &rec.topics["/fracsim/half_car/state"].messages;
     // ≥ 1 s of wall-paced ticks at 1 kHz were recorded before the signal (minus start-up).
     assert!(states.len() > 500, "{} states", states.len());
+}
+
+#[test]
+fn sigterm_mid_run_finalises_the_recording_and_leaves_nothing_running() {
+    stop_mid_run("term", "TERM", 143);
+}
+
+#[test]
+fn ctrl_c_mid_run_finalises_the_recording_and_leaves_nothing_running() {
+    // What Ctrl-C in a terminal sends (to the launcher; run.sh forwards the stop in order).
+    stop_mid_run("int", "INT", 130);
 }
 
 #[test]

@@ -1,8 +1,9 @@
 //! Every scenario's recording read by independent MCAP readers.
 //!
 //! For each `launch-scripts/scenarios/*.toml`: run the real graph (node processes, lockstep at
-//! pace max, a short duration), decode the file here with the mcap crate and our own structs
-//! (what the sim published, as recorded), then run `tests/python/mcap_check.py`, which decodes
+//! pace max, a short duration) with a second, independent iceoryx2 subscriber on every topic
+//! beside the recorder; decode the file here with the mcap crate and our own structs and
+//! require it to hold exactly what that subscriber received (what the nodes published), then run `tests/python/mcap_check.py`, which decodes
 //! it again with the reference Python reader (`mcap` + `mcap_ros2`) and with `rosbags`
 //! (AnyReader on the bare file and on a rosbag2 directory built from the file's own `rosbag2`
 //! metadata record) and requires every message to be equal — ints exactly, floats bit for bit —
@@ -24,6 +25,7 @@ use fracsim_msgs::{
 use fracsim_recorder::sink::{CDR_LE_HEADER, PROFILE, TYPE_HASH_METADATA_KEY};
 use fracsim_recorder::type_hash::type_hash_of;
 use fracsim_tests::graph::{repo_root, GraphRun};
+use fracsim_tests::iox_tap::IoxTap;
 use serde_json::{json, Value};
 
 /// Simulated seconds per run: ≥ 100 ticks at the slowest scenario rate, a few hundred
@@ -122,12 +124,45 @@ fn hash_any(type_name: &str) -> String {
 fn check_scenario(scenario: &str) {
     let tag = format!("rd{}", scenario.replace('-', ""));
     let run = GraphRun::new(&tag, scenario).unwrap().duration(DURATION_S);
+    let tap = IoxTap::start(&run).unwrap();
     run.run().unwrap();
+    let published = tap.finish().unwrap();
     let bytes = std::fs::read(&run.recording).unwrap();
     assert_eq!(header_profile(&bytes), PROFILE);
     let topics = rust_decode(&bytes);
+    // What the nodes published, as an independent subscriber got it, is what was recorded:
+    // every message of every topic, field for field (floats exactly: both sides hold the same
+    // f64 bits), in seq order.
+    let by_seq = |msgs: Vec<Value>| {
+        let mut msgs = msgs;
+        msgs.sort_by_key(|m| m["seq"].as_u64());
+        msgs
+    };
+    let recorded: BTreeMap<String, Vec<Value>> = topics
+        .iter()
+        .filter(|(_, t)| !t["messages"].as_array().unwrap().is_empty())
+        .map(|(topic, t)| {
+            (
+                topic.clone(),
+                by_seq(t["messages"].as_array().unwrap().iter().map(|m| m["msg"].clone()).collect()),
+            )
+        })
+        .collect();
+    let published: BTreeMap<String, Vec<Value>> =
+        published.into_iter().map(|(topic, msgs)| (topic, by_seq(msgs))).collect();
+    assert_eq!(
+        published.keys().collect::<Vec<_>>(),
+        recorded.keys().collect::<Vec<_>>(),
+        "{scenario}: topics published vs recorded"
+    );
+    for (topic, sent) in &published {
+        let got = &recorded[topic];
+        assert_eq!(sent.len(), got.len(), "{scenario}: {topic}: published vs recorded count");
+        let first_diff = sent.iter().zip(got).position(|(a, b)| a != b);
+        assert_eq!(first_diff, None, "{scenario}: {topic}: recorded message differs from the published one");
+    }
     // Every per-tick topic recorded something and kept every tick between its first and last
-    // (lockstep at pace max with the deep test queues loses nothing). The status is published
+    // (lockstep is back-pressured: nothing is lost at pace max). The status is published
     // every few ticks; its last one is the sim's final status (the sim keeps its ports open
     // `sim.linger_ms` after it, so the recorder gets it even from a run over in milliseconds).
     for (topic, t) in &topics {

@@ -5,7 +5,7 @@ use std::fmt;
 
 use fracsim_msgs::{
     HalfCarState, Message, MsdState, QuarterCarState, SimStatus, ThirdOrderState, VdpState,
-    STATUS_FLAG_COMMAND_TIMEOUT, STATUS_FLAG_DIVERGED, STATUS_FLAG_FINISHED,
+    STATUS_FLAG_COMMAND_TIMEOUT, STATUS_FLAG_DIVERGED, STATUS_FLAG_FAILED, STATUS_FLAG_FINISHED,
 };
 use fracsim_scenario::{RoadProfileKind, Scenario};
 
@@ -285,6 +285,7 @@ fn flags(bits: u32) -> String {
     let names: Vec<&str> = [
         (STATUS_FLAG_FINISHED, "finished"),
         (STATUS_FLAG_DIVERGED, "DIVERGED"),
+        (STATUS_FLAG_FAILED, "FAILED"),
         (STATUS_FLAG_COMMAND_TIMEOUT, "command timeout"),
     ]
     .iter()

@@ -12,6 +12,8 @@ pub enum StopReason {
     Finished,
     /// The sim published a SimStatus with `STATUS_FLAG_DIVERGED`.
     Diverged,
+    /// The sim published a SimStatus with `STATUS_FLAG_FAILED` (it stopped on an error).
+    SimFailed,
     /// SIGINT / SIGTERM (or [`fracsim_transport::shutdown::Shutdown::request`]).
     Shutdown,
     /// A runtime error stopped the loop (the file was still finalised).
@@ -26,6 +28,7 @@ impl StopReason {
         match self {
             Self::Finished => "finished",
             Self::Diverged => "diverged",
+            Self::SimFailed => "sim_failed",
             Self::Shutdown => "shutdown",
             Self::Error => "error",
             Self::Rotated => "rotated",

@@ -5,7 +5,7 @@ use std::time::{SystemTime, UNIX_EPOCH};
 
 use fracsim_msgs::{
     Command, DacOutput, HalfCarState, Message, MsdState, QuarterCarState, Reference, RoadInput, SimStatus,
-    ThirdOrderState, VdpState, STATUS_FLAG_DIVERGED, STATUS_FLAG_FINISHED,
+    ThirdOrderState, VdpState, STATUS_FLAG_DIVERGED, STATUS_FLAG_FAILED, STATUS_FLAG_FINISHED,
 };
 use fracsim_scenario::{ModelKind, NodeKind, Scenario, ScenarioError};
 use fracsim_transport::ports::{MergedSubscriber, PortOpener, Transports};
@@ -121,10 +121,12 @@ fn never<M>(_: &M) -> Option<StopReason> {
     None
 }
 
-/// FINISHED or DIVERGED in a SimStatus ends the recording.
+/// FINISHED, DIVERGED or FAILED in a SimStatus ends the recording.
 fn final_status(status: &SimStatus) -> Option<StopReason> {
     if status.flags & STATUS_FLAG_DIVERGED != 0 {
         Some(StopReason::Diverged)
+    } else if status.flags & STATUS_FLAG_FAILED != 0 {
+        Some(StopReason::SimFailed)
     } else if status.flags & STATUS_FLAG_FINISHED != 0 {
         Some(StopReason::Finished)
     } else {

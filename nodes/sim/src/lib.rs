@@ -3,7 +3,9 @@
 //!
 //! Tick k ↔ stamp `Time::from_tick(k, step_ns)`, seq k. State 0 is published first; step
 //! k → k+1 then uses Command k (+ Reference k for the MSD) and RoadInput k, k+1, and state k+1
-//! is published. After tick N (`scenario.ticks()`) a final status with `STATUS_FLAG_FINISHED`.
+//! is published. After tick N (`scenario.ticks()`) a final status with `STATUS_FLAG_FINISHED`;
+//! a run stopped by divergence or an error ends with one flagged `STATUS_FLAG_DIVERGED` or
+//! `STATUS_FLAG_FAILED`, so the other nodes and the recorder stop with it.
 //! The loop allocates nothing and never blocks on DDS (ROS 2 ports are fed through bounded
 //! queues by their own threads).
 #![forbid(unsafe_code)]
@@ -18,7 +20,7 @@ use std::time::{Duration, Instant};
 use fracsim_dynamics::ParamError;
 use fracsim_msgs::{
     Clock, Message, SimStatus, Time, CLOCK_TOPIC, STATUS_FLAG_COMMAND_TIMEOUT, STATUS_FLAG_DIVERGED,
-    STATUS_FLAG_FINISHED,
+    STATUS_FLAG_FAILED, STATUS_FLAG_FINISHED,
 };
 use fracsim_scenario::{Mode, Pace, Scenario, ScenarioError, SimSection};
 use fracsim_transport::clock::{FixedRateClock, LatenessSummary, MonotonicClock, SystemClock};
@@ -35,6 +37,13 @@ use crate::status::StatusAccount;
 pub const NODE_NAME: &str = "sim";
 /// The line printed on stdout once every port is open.
 pub const READY_LINE: &str = "fracsim-sim ready";
+/// Pause (ms) between opening the ports (and saying ready) and the first publish: subscribers
+/// that opened before our publishers existed (the recorder, started first) attach on their next
+/// receive — the recorder polls every 0.5 ms; DESIGN §8 measured VM stalls of up to 28 ms — and
+/// until they have, iceoryx2 cannot hold a publisher back for them (back-pressure needs an
+/// attached receiver), so a fast lockstep start could overflow their queues.
+pub const SUBSCRIBER_ATTACH_GRACE_MS: u64 = 100;
+
 /// Depth of the queue between the loop and the `/clock` DDS thread (samples).
 pub const CLOCK_QUEUE: usize = 16;
 
@@ -215,7 +224,11 @@ pub fn run<R: PortOpener + ClockOpener>(
     };
     let status_every = sim.status_every_ticks();
     let paced = sim.mode == Mode::Realtime || sim.pace == Pace::Wall;
+    tracing::info!(memory = %model::fractional_memory(scenario), "fracsim-sim fractional memory");
     on_ready();
+    // Subscribers that opened before our publishers existed (the recorder) attach on their next
+    // receive; until then a full queue cannot block us and drops. Give them that receive.
+    std::thread::sleep(Duration::from_millis(SUBSCRIBER_ATTACH_GRACE_MS));
 
     let mut pacer = if paced {
         let margin = Duration::from_micros(sim.spin_margin_us);
@@ -225,55 +238,64 @@ pub fn run<R: PortOpener + ClockOpener>(
     };
     let lateness = |p: &Option<FixedRateClock<SystemClock>>| p.as_ref().map(|c| c.stats().summary());
     let mut account = StatusAccount::new(h);
-    if let Some(c) = &mut pacer {
-        c.wait();
-    }
-    out.publish_state(0)?;
     let mut k = 0;
-    while k < n && !shutdown.requested() {
-        let step_inputs = match &mut inputs {
-            ModeInputs::Lockstep(li) => {
-                let i = li.wait(k, shutdown)?;
-                if let Some(c) = &mut pacer {
-                    c.wait();
-                }
-                match i {
-                    Some(i) => i,
-                    None => break,
-                }
-            }
-            ModeInputs::Realtime(ri) => {
-                let now = match &mut pacer {
-                    Some(c) => {
+    let outcome = (|| -> Result<(), NodeError> {
+        if let Some(c) = &mut pacer {
+            c.wait();
+        }
+        out.publish_state(0)?;
+        while k < n && !shutdown.requested() {
+            let step_inputs = match &mut inputs {
+                ModeInputs::Lockstep(li) => {
+                    let i = li.wait(k, shutdown)?;
+                    if let Some(c) = &mut pacer {
                         c.wait();
-                        c.clock().now()
                     }
-                    None => Duration::ZERO,
-                };
-                let tick = ri.poll(k, now)?;
-                account.record_inputs(tick.stale, tick.command_timeout);
-                tick.inputs
+                    match i {
+                        Some(i) => i,
+                        None => break,
+                    }
+                }
+                ModeInputs::Realtime(ri) => {
+                    let now = match &mut pacer {
+                        Some(c) => {
+                            c.wait();
+                            c.clock().now()
+                        }
+                        None => Duration::ZERO,
+                    };
+                    let tick = ri.poll(k, now)?;
+                    account.record_inputs(tick.stale, tick.command_timeout);
+                    tick.inputs
+                }
+            };
+            let t0 = Instant::now();
+            out.model.step(&step_inputs).map_err(|source| NodeError::Input { tick: k, source })?;
+            account.record_step(t0.elapsed());
+            k += 1;
+            out.publish_state(k)?;
+            if let Some((field, value)) = out.model.out_of_bound(sim.state_bound) {
+                return Err(NodeError::Diverged { tick: k, field, value, bound: sim.state_bound });
             }
-        };
-        let t0 = Instant::now();
-        out.model.step(&step_inputs).map_err(|source| NodeError::Input { tick: k, source })?;
-        account.record_step(t0.elapsed());
-        k += 1;
-        out.publish_state(k)?;
-        if let Some((field, value)) = out.model.out_of_bound(sim.state_bound) {
-            let late = lateness(&pacer).unwrap_or_default();
-            out.publish_status(&mut account, k, &late, STATUS_FLAG_DIVERGED)?;
-            linger(sim);
-            return Err(NodeError::Diverged { tick: k, field, value, bound: sim.state_bound });
+            // The last tick's status is the final one below (one status per seq).
+            if k % status_every == 0 && k != n {
+                let late = lateness(&pacer).unwrap_or_default();
+                out.publish_status(&mut account, k, &late, 0)?;
+            }
         }
-        // The last tick's status is the final one below (one status per seq).
-        if k % status_every == 0 && k != n {
-            let late = lateness(&pacer).unwrap_or_default();
-            out.publish_status(&mut account, k, &late, 0)?;
-        }
+        Ok(())
+    })();
+    let late = lateness(&pacer).unwrap_or_default();
+    if let Err(e) = outcome {
+        // Every stop gets a final status, so the other nodes and the recorder stop too.
+        let flag =
+            if matches!(e, NodeError::Diverged { .. }) { STATUS_FLAG_DIVERGED } else { STATUS_FLAG_FAILED };
+        // Best effort: the error that stopped the run is the one to report.
+        let _ = out.publish_status(&mut account, k, &late, flag);
+        linger(sim);
+        return Err(e);
     }
     let finished = k == n;
-    let late = lateness(&pacer).unwrap_or_default();
     out.publish_status(&mut account, k, &late, if finished { STATUS_FLAG_FINISHED } else { 0 })?;
     linger(sim);
     Ok(Summary {

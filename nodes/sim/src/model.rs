@@ -1,9 +1,10 @@
 //! The five models behind one enum: built from the scenario, stepped with one tick's inputs,
 //! checked by the divergence guard, and published as their state message.
 
-use fracsim_dynamics::fractional::{build_operator, OperatorParams};
+use fracsim_dynamics::fractional::soe::SoeKernel;
+use fracsim_dynamics::fractional::{build_operator, OperatorKind, OperatorParams};
 use fracsim_dynamics::models::dac::Dac;
-use fracsim_dynamics::models::vdp::Vdp;
+use fracsim_dynamics::models::vdp::{Vdp, VdpSolverKind};
 use fracsim_dynamics::models::{HalfCar, Msd, QuarterCar, RoadPoint, ThirdOrder};
 use fracsim_dynamics::ParamError;
 use fracsim_msgs::{
@@ -223,4 +224,47 @@ impl SimModel {
 
 fn param_dac(e: ParamError) -> ScenarioError {
     ScenarioError::from_param("sim.dac", e)
+}
+
+/// What the scenario's fractional memory is, for the start-up log: the operator (or VdP
+/// solver) and, for the bounded-memory ones, the sum-of-exponentials size N_exp chosen for
+/// the model's order at the tick h with `sim.soe`'s tolerance and horizon.
+pub fn fractional_memory(scenario: &Scenario) -> String {
+    let sim = &scenario.sim;
+    let h = scenario.step_s();
+    let soe = sim.soe;
+    let (order, fast, name) = match sim.model {
+        ModelKind::Msd => return "integer order (no fractional memory)".to_string(),
+        ModelKind::Vdp => {
+            let fast = sim.vdp.solver == VdpSolverKind::FastL1;
+            (sim.vdp.gamma, fast, format!("vdp solver {:?}", sim.vdp.solver))
+        }
+        ModelKind::HalfCar | ModelKind::QuarterCar | ModelKind::ThirdOrder => {
+            let alpha = match sim.model {
+                ModelKind::HalfCar => sim.half_car.alpha,
+                ModelKind::QuarterCar => sim.quarter_car.alpha,
+                _ => sim.third_order.alpha,
+            };
+            let fast = matches!(sim.operator, OperatorKind::Fast | OperatorKind::FastRiemannLiouville);
+            (alpha, fast, format!("operator {:?}", sim.operator))
+        }
+    };
+    if !fast {
+        return format!("{name}, order {order}: full memory, O(n) per step");
+    }
+    let kernel = if sim.model == ModelKind::Vdp {
+        SoeKernel::integral_kernel("sim.soe", order, h, soe)
+    } else {
+        SoeKernel::derivative_kernel("sim.soe", order, h, soe)
+    };
+    match kernel {
+        Ok(k) => format!(
+            "{name}, order {order}: bounded memory, N_exp = {} exponentials (epsilon {:e}, t_max {} s, h {} s)",
+            k.n_exp(),
+            soe.epsilon,
+            soe.t_max_s,
+            h
+        ),
+        Err(e) => format!("{name}, order {order}: {e}"),
+    }
 }

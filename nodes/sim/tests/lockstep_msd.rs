@@ -9,7 +9,9 @@ use common::{assert_finished, drain_status, next, scenario, start_sim, BUS_CAPAC
 use fracsim_dynamics::analysis::step_metrics::step_metrics;
 use fracsim_dynamics::control::{ackermann, reference_scaling};
 use fracsim_dynamics::models::MsdParams;
-use fracsim_msgs::{Command, Message, MsdState, Reference, SimStatus, Time};
+use fracsim_msgs::{
+    Command, Message, MsdState, Reference, SimStatus, Time, STATUS_FLAGS_FINAL, STATUS_FLAG_FAILED,
+};
 use fracsim_sim::NodeError;
 use fracsim_transport::local::LocalBus;
 use fracsim_transport::{Publisher, TransportError};
@@ -110,11 +112,16 @@ fn state_feedback_rise_time_matches_the_closed_form() {
 fn lockstep_timeout_names_topic_and_tick() {
     let sc = scenario(&MSD_FEEDBACK.replace("[controller]", "input_timeout_ms = 200\n[controller]"));
     let bus = LocalBus::new(BUS_CAPACITY);
+    let mut status = bus.subscriber::<SimStatus>(SimStatus::TOPIC).unwrap();
     // The controller answers states 0..=9 and then goes silent.
     let ctrl = controller(&bus, sc.ticks(), 9);
     let sim = start_sim(&sc, &bus);
     let err = sim.join().unwrap_err();
     ctrl.join().unwrap();
+    // The run still ends with a final status, flagged FAILED at the tick reached, so the other
+    // nodes and the recorder stop with it.
+    let last = *drain_status(&mut status).last().expect("a final status");
+    assert_eq!((last.seq, last.flags & STATUS_FLAGS_FINAL), (10, STATUS_FLAG_FAILED), "{last:?}");
     assert!(
         matches!(&err, NodeError::Transport(TransportError::Timeout { tick: 10, timeout_ms: 200, topic }) if topic == Command::TOPIC),
         "{err:?}"

@@ -7,7 +7,7 @@
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::Arc;
 
-use fracsim_msgs::{SimStatus, STATUS_FLAG_DIVERGED, STATUS_FLAG_FINISHED};
+use fracsim_msgs::{SimStatus, STATUS_FLAG_DIVERGED, STATUS_FLAG_FAILED, STATUS_FLAG_FINISHED};
 
 use crate::TransportError;
 
@@ -54,16 +54,21 @@ pub enum StopReason {
     Finished,
     /// A SimStatus with the DIVERGED flag arrived.
     Diverged,
+    /// A SimStatus with the FAILED flag arrived (the sim stopped on an error).
+    SimFailed,
     /// SIGINT/SIGTERM (or [`Shutdown::request`]).
     Signal,
     /// The node's work was done and no final status came within `sim.input_timeout_ms`.
     Completed,
 }
 
-/// The stop reason a sim status carries, if any (DIVERGED wins over FINISHED).
+/// The stop reason a sim status carries, if any (DIVERGED wins over FAILED, FAILED over
+/// FINISHED).
 pub fn status_stop(status: &SimStatus) -> Option<StopReason> {
     if status.flags & STATUS_FLAG_DIVERGED != 0 {
         Some(StopReason::Diverged)
+    } else if status.flags & STATUS_FLAG_FAILED != 0 {
+        Some(StopReason::SimFailed)
     } else if status.flags & STATUS_FLAG_FINISHED != 0 {
         Some(StopReason::Finished)
     } else {
