@@ -1,6 +1,10 @@
 //! The fast (sum-of-exponentials) L1 operator against the full-memory L1 it accelerates, on the
-//! exact problems of DESIGN §5, over 10⁵ steps; bounded memory; parameter validation.
+//! exact problems of DESIGN §5 (D^α t², D^α sin t, the forced linear fractional oscillator; the
+//! relaxation D^α y = −y is in fractional_relaxation.rs), over 10⁵ steps; bounded memory;
+//! parameter validation.
 
+use fracsim_dynamics::analysis::frequency_response::fractional_factor;
+use fracsim_dynamics::analysis::steady_state_amplitude;
 use fracsim_dynamics::fractional::soe::{SoeConfig, SoeKernel};
 use fracsim_dynamics::fractional::{
     Definition, FastL1, FractionalOperator, L1Caputo, OperatorParams, Sample,
@@ -108,6 +112,96 @@ fn riemann_liouville_flavour_adds_the_initial_value_term() {
     let want = 0.1_f64.powf(-0.5) / gamma(0.5);
     assert!((op.evaluate(0.0, Sample::value(1.0)) - want).abs() < 1e-14 * want);
     assert_eq!(op.definition(), Definition::RiemannLiouville);
+}
+
+/// The linear fractional oscillator m ÿ + c D^α y + k y = F sin ωt of DESIGN §5 (from rest):
+/// m = 1 kg, k = 1 N/m, c = 0.5 N·s^α/m, α = ½, F = 1 N, ω = 0.8 rad/s (below the ≈ 1 rad/s
+/// resonance, where the fractional damper is 36 % of k·y).
+const OSC_MASS_KG: f64 = 1.0;
+const OSC_STIFFNESS_N_M: f64 = 1.0;
+const OSC_DAMPING: f64 = 0.5;
+const OSC_ALPHA: f64 = 0.5;
+const OSC_FORCE_N: f64 = 1.0;
+const OSC_OMEGA_RAD_S: f64 = 0.8;
+/// h = 10 ms: 10⁵ steps cover 1000 s, so the transient's algebraic tail (~t^(−1−α)) is ~1e-5.
+const OSC_STEP_S: f64 = 1e-2;
+
+/// (y, ẏ) at t_n, n = 0..=STEPS, by Newmark's average-acceleration rule (trapezoidal, second
+/// order, no numerical damping) with D^α y at the new grid point, solved exactly for y_{n+1}:
+/// the operator is affine in its candidate, D = a + b·y_{n+1}, with a = D(1, 0) (one O(n)
+/// evaluation per step) and b L1's constant h^(−α)/Γ(2−α) (taken at the first step, checked at
+/// the end).
+fn forced_oscillator(op: &mut dyn FractionalOperator) -> Vec<(f64, f64)> {
+    let (m, k, c, h) = (OSC_MASS_KG, OSC_STIFFNESS_N_M, OSC_DAMPING, OSC_STEP_S);
+    let candidate_weight = |op: &dyn FractionalOperator| {
+        op.evaluate(1.0, Sample::value(1.0)) - op.evaluate(1.0, Sample::value(0.0))
+    };
+    let (mut y, mut v, mut acc) = (0.0, 0.0, 0.0);
+    op.push(Sample::value(y));
+    let b = candidate_weight(op);
+    let mut path = Vec::with_capacity(STEPS + 1);
+    path.push((y, v));
+    for n in 0..STEPS {
+        let force = OSC_FORCE_N * (OSC_OMEGA_RAD_S * (n + 1) as f64 * h).sin();
+        let a = op.evaluate(1.0, Sample::value(0.0));
+        let predicted = y + h * v + 0.25 * h * h * acc;
+        let gain = 0.25 * h * h / m;
+        let y_next = (predicted + gain * (force - c * a)) / (1.0 + gain * (k + c * b));
+        let acc_next = (force - k * y_next - c * (a + b * y_next)) / m;
+        v += 0.5 * h * (acc + acc_next);
+        (y, acc) = (y_next, acc_next);
+        op.push(Sample::value(y));
+        path.push((y, v));
+    }
+    let b_end = candidate_weight(op);
+    assert!((b_end - b).abs() <= 1e-12 * b, "candidate weight {b} became {b_end}");
+    path
+}
+
+/// Fast vs full-memory L1 on the forced oscillator over 10⁵ steps: both states (y, ẏ) within
+/// 1e-6 (DESIGN §5 / the issue) of the full run relative to their largest magnitude. The kernel
+/// error ε = 1e-8 on a history that oscillates (cancelling, so up to ~1/α times |D^α y|) enters
+/// as a force ≤ c·100ε·|y|, and the response to a force is bounded by 1/|k − mω² + c(iω)^α| ≈ 1.3
+/// times it: a few 1e-7 at most. And both solve the problem: the steady-state amplitude (half
+/// peak-to-peak over the last whole periods within 100 s) matches F/|k − mω² + c(iω)^α| to
+/// 5e-4: L1's operator error ≤ 0.65·h^(2−α)·|y| (fractional_exact.rs) times c and the
+/// amplification 1.3 is ≤ 4e-4; Newmark's phase error (ωh)²/12 = 5e-6, sampling the peaks
+/// (ωh)²/8 = 8e-6 and the transient's tail ~1e-5 add little (measured: −8e-5).
+#[test]
+fn fast_matches_full_l1_on_the_forced_linear_oscillator_over_1e5_steps() {
+    let params = OperatorParams::new("test", OSC_ALPHA, OSC_STEP_S).unwrap();
+    let (fast, full) = std::thread::scope(|s| {
+        let fast = s.spawn(|| forced_oscillator(&mut FastL1::caputo(params, SoeConfig::default()).unwrap()));
+        let full = s.spawn(|| forced_oscillator(&mut L1Caputo::new(params)));
+        (fast.join().unwrap(), full.join().unwrap())
+    });
+    // Largest |fast − full| of state component `k` (0: y, 1: ẏ) over its largest |full|.
+    let relative_difference = |k: usize| {
+        let pick = |s: &(f64, f64)| if k == 0 { s.0 } else { s.1 };
+        let magnitude = full.iter().map(|s| pick(s).abs()).fold(0.0, f64::max);
+        let difference = fast.iter().zip(&full).map(|(a, b)| (pick(a) - pick(b)).abs()).fold(0.0, f64::max);
+        difference / magnitude
+    };
+    let (rel_y, rel_v) = (relative_difference(0), relative_difference(1));
+
+    let denominator = OSC_STIFFNESS_N_M - OSC_MASS_KG * OSC_OMEGA_RAD_S.powi(2)
+        + OSC_DAMPING * fractional_factor(OSC_OMEGA_RAD_S, OSC_ALPHA);
+    let exact = OSC_FORCE_N / denominator.norm();
+    let period = 2.0 * std::f64::consts::PI / OSC_OMEGA_RAD_S;
+    let window = (100.0 / period).floor() * period;
+    let amplitude = |path: &[(f64, f64)]| {
+        let y: Vec<f64> = path.iter().map(|s| s.0).collect();
+        steady_state_amplitude(&y, OSC_STEP_S, window).unwrap()
+    };
+    let (a_fast, a_full) = (amplitude(&fast), amplitude(&full));
+    println!(
+        "forced oscillator, α = 0.5, h = 1e-2, 1e5 steps: max relative difference y {rel_y:.3e}, ẏ {rel_v:.3e}; \
+         amplitude fast {a_fast:.7} full {a_full:.7} exact {exact:.7} (rel {:+.2e})",
+        a_full / exact - 1.0
+    );
+    assert!(rel_y <= 1e-6 && rel_v <= 1e-6, "y {rel_y:e}, ẏ {rel_v:e}");
+    assert!((a_full / exact - 1.0).abs() < 5e-4, "full L1 amplitude {a_full} vs exact {exact}");
+    assert!((a_fast / exact - 1.0).abs() < 5e-4, "fast L1 amplitude {a_fast} vs exact {exact}");
 }
 
 /// Memory is fixed at construction: the same bytes after 10³ and 10⁵ pushes, and after reset.

@@ -1,5 +1,5 @@
 //! Measured convergence orders of the full-memory operators, on the grid and off it (θ = ½, the
-//! RK4 mid-stage of seed 000).
+//! RK4 mid-stage of seed 000), and of the bounded-memory fast L1 on the grid.
 
 mod common;
 
@@ -61,11 +61,14 @@ fn check_orders(kind: OperatorKind, alpha: f64, label: &str, errs: &[f64]) {
     }
 }
 
-/// On t² (f(0) = 0) at grid points: GL ≈ 1, L1 and the corrected trapezoid ≈ 2 − α (for t² the
-/// L1 error is C h^(2−α) + O(h²), so the asymptotic order is exactly 2 − α).
+/// On t² (f(0) = 0) at grid points: GL ≈ 1, L1, the fast L1 and the corrected trapezoid ≈ 2 − α
+/// (for t² the L1 error is C h^(2−α) + O(h²), so the asymptotic order is exactly 2 − α; the fast
+/// L1 adds its kernel error ε = 1e-8 relative, orders of magnitude below the L1 errors printed).
 #[test]
 fn grid_orders_on_t_squared() {
-    for kind in [OperatorKind::GrunwaldLetnikov, OperatorKind::L1, OperatorKind::Trapezoid] {
+    for kind in
+        [OperatorKind::GrunwaldLetnikov, OperatorKind::L1, OperatorKind::Fast, OperatorKind::Trapezoid]
+    {
         for alpha in ALPHAS {
             check_orders(
                 kind,
@@ -80,7 +83,9 @@ fn grid_orders_on_t_squared() {
 /// The same orders on sin t (f(0) = 0), a function whose f̈ is not constant.
 #[test]
 fn grid_orders_on_sine() {
-    for kind in [OperatorKind::GrunwaldLetnikov, OperatorKind::L1, OperatorKind::Trapezoid] {
+    for kind in
+        [OperatorKind::GrunwaldLetnikov, OperatorKind::L1, OperatorKind::Fast, OperatorKind::Trapezoid]
+    {
         for alpha in ALPHAS {
             check_orders(kind, alpha, "sin on grid", &errors(kind, alpha, 0.0, &STEPS_PER_S, sine, d_sin));
         }

@@ -37,6 +37,21 @@ fn simulate(params: HalfCarParams, speed_km_h: f64, operator: OperatorKind) -> (
     )
 }
 
+/// Simulated vs frequency-response amplitude (relative). Measured worst 1.8e-5 (y_C at 60 km/h).
+/// The error budget: the transient from rest has decayed by e^(−10) ≈ 5e-5 when the window opens
+/// (DURATION_S); reading the peaks off 1 ms samples costs ≤ (ωh)²/8 = 6e-6 at 60 km/h (ω = 7
+/// rad/s); RK4 at h = 1 ms is O(h⁴) ((ωh)⁴ < 1e-8 at the road frequency, and the wheel-hop modes
+/// it resolves barely move the body); L1's O(h^1.5) acts on a tyre term c₂(iω)^α that is ~1e-4
+/// of k₂. Together ≲ 6e-5, so 1e-4.
+const FR_REL_TOL: f64 = 1e-4;
+/// Paper's numbers (2 digits, with the road reconstructed because the paper's figure is missing):
+/// the issue asks for y_C and φ within 7 %.
+const PAPER_REL_TOL: f64 = 0.07;
+/// The one named exception: y_C at 35 km/h, where the linear frequency response itself gives
+/// 0.0600 m against the paper's 0.065 m (−7.7 %) — the gap is in the reconstructed road, not the
+/// integration (the simulation matches the frequency response to FR_REL_TOL). Held to 8 %.
+const PAPER_REL_TOL_Y_C_35_KM_H: f64 = 0.08;
+
 #[test]
 fn steady_state_amplitudes_match_frequency_response_and_paper() {
     let params = HalfCarParams::default();
@@ -48,32 +63,30 @@ fn steady_state_amplitudes_match_frequency_response_and_paper() {
             cases.iter().map(|&(v, _, _)| s.spawn(move || simulate(params, v, OperatorKind::L1))).collect();
         handles.into_iter().map(|h| h.join().unwrap()).collect()
     });
+    let mut worst_fr: f64 = 0.0;
     for (&(v, paper_y, paper_phi), &(y_c, phi)) in cases.iter().zip(&measured) {
         let road = HarmonicRoad::new(v, params.wheelbase_m()).unwrap();
         let fr =
             half_car_response(&params, road.omega_rad_s(), road.amplitude_m, road.rear_delay_s()).unwrap();
+        let (fr_y, fr_phi) = (y_c / fr.y_c - 1.0, phi / fr.phi - 1.0);
+        worst_fr = worst_fr.max(fr_y.abs()).max(fr_phi.abs());
         println!(
-            "v = {v} km/h: y_C sim {y_c:.6} FR {:.6} (rel {:+.1e}) paper {paper_y} ({:+.1} %); \
-             phi sim {phi:.6} FR {:.6} (rel {:+.1e}) paper {paper_phi} ({:+.1} %)",
+            "v = {v} km/h: y_C sim {y_c:.6} FR {:.6} (rel {fr_y:+.1e}) paper {paper_y} ({:+.1} %); \
+             phi sim {phi:.6} FR {:.6} (rel {fr_phi:+.1e}) paper {paper_phi} ({:+.1} %)",
             fr.y_c,
-            y_c / fr.y_c - 1.0,
             100.0 * (y_c / paper_y - 1.0),
             fr.phi,
-            phi / fr.phi - 1.0,
             100.0 * (phi / paper_phi - 1.0)
         );
-        // Simulation vs FR: RK4 is O(h⁴), L1 O(h^1.5) on a tyre term c₂(iω)^α that is 1e-4 of
-        // k₂, peak sampling costs (ωh)²/8 < 1e-5 and the transient is ≤ 5e-5, so the expected
-        // gap is a few 1e-5 (measured ≤ 2e-5); 1e-3 (tighter than the 0.5 % asked) keeps margin.
-        assert!((y_c / fr.y_c - 1.0).abs() < 1e-3, "y_C at {v} km/h: {y_c} vs FR {}", fr.y_c);
-        assert!((phi / fr.phi - 1.0).abs() < 1e-3, "phi at {v} km/h: {phi} vs FR {}", fr.phi);
-        // Paper: the road profile is reconstructed (the figure is missing) and the paper's
-        // numbers have 2 digits. φ agrees within 7 %; y_C within 7 % except at 35 km/h, where
-        // the linear model gives 0.0600 m against the paper's 0.065 m (−7.7 %), so y_C is held
-        // to 8 %.
-        assert!((y_c / paper_y - 1.0).abs() < 0.08, "y_C at {v} km/h: {y_c} vs paper {paper_y}");
-        assert!((phi / paper_phi - 1.0).abs() < 0.07, "phi at {v} km/h: {phi} vs paper {paper_phi}");
+        assert!(fr_y.abs() < FR_REL_TOL, "y_C at {v} km/h: {y_c} vs FR {}", fr.y_c);
+        assert!(fr_phi.abs() < FR_REL_TOL, "phi at {v} km/h: {phi} vs FR {}", fr.phi);
+        let y_tol = if v == 35.0 { PAPER_REL_TOL_Y_C_35_KM_H } else { PAPER_REL_TOL };
+        assert!((y_c / paper_y - 1.0).abs() < y_tol, "y_C at {v} km/h: {y_c} vs paper {paper_y}");
+        assert!((phi / paper_phi - 1.0).abs() < PAPER_REL_TOL, "phi at {v} km/h: {phi} vs paper {paper_phi}");
     }
+    println!(
+        "worst |sim/FR − 1| over speeds and both quantities: {worst_fr:.2e} (asserted < {FR_REL_TOL:e})"
+    );
 }
 
 /// Seed 000's own scheme — RK4 with the corrected trapezoid D^α (Riemann–Liouville; the road

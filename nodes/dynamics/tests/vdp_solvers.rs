@@ -54,8 +54,8 @@ fn gl_matches_the_reference_amplitude() {
     );
     assert!(ex.abs() < 5e-3 && ey.abs() < 5e-3, "{ex} {ey}");
     assert!((gl.period / pc.period - 1.0).abs() < 5e-3);
-    // Both full-memory runs together stay well inside the ~20 s budget (measured ≈ 2 s).
-    assert!(elapsed < 20.0, "{elapsed} s");
+    // The wall time of both full-memory runs is printed above (≈ 2 s here), not asserted: a
+    // timed assertion depends on the machine's load, not on the maths.
 }
 
 /// The paper's cases (μ = 0.5, 2, 3 at γ = 0.95; μ = 1 at γ = 0.85 and 0.98): the CFE
