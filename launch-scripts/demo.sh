@@ -8,9 +8,26 @@
 #
 #   launch-scripts/demo.sh [--duration S] [--set section.key=value ...]   (passed to run.sh)
 #   e.g. launch-scripts/demo.sh --set road.speed_kmh=25
+#   launch-scripts/demo.sh -h | --help   this text (nothing is built)
+#
+# Needs pkg-config, fontconfig's development files and a font (checked first: if one is missing
+# it prints the apt-get line and exits 2).
 set -euo pipefail
 repo="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 cd "$repo"
+
+for arg in "$@"; do
+    case "$arg" in
+        -h | --help)
+            awk 'NR == 1 { next } /^#/ { sub(/^# ?/, ""); print; next } { exit }' "${BASH_SOURCE[0]}"
+            exit 0
+            ;;
+    esac
+done
+
+# shellcheck source=launch-scripts/preflight.sh
+. "$repo/launch-scripts/preflight.sh"
+fracsim_preflight demo.sh build fonts
 
 echo "demo.sh: cargo build --release (first build: a few minutes)" >&2
 cargo build --release -p fracsim-sim -p fracsim-road -p fracsim-controller -p fracsim-recorder -p fracsim-plot

@@ -11,7 +11,8 @@
 # finishes; Ctrl-C / SIGTERM stops the nodes in the order sim, road, controller, recorder so the
 # recording is finalised. Then the recording's summary is printed.
 #
-# Exit code: 0 if every node exited 0; 2 for a bad scenario; 1 if a node failed;
+# Exit code: 0 if every node exited 0; 2 for a bad scenario (or, when it must build, a missing
+# system package: see launch-scripts/preflight.sh); 1 if a node failed;
 # 130 / 143 after Ctrl-C / SIGTERM with every node stopped cleanly.
 #
 # Environment: FRACSIM_NAMESPACE (→ --set transport.namespace=...), FRACSIM_IOX_PREFIX
@@ -26,7 +27,7 @@ repo="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 me="run.sh"
 
 usage() {
-    sed -n '2,20p' "${BASH_SOURCE[0]}" | sed 's/^# \{0,1\}//'
+    sed -n '2,21p' "${BASH_SOURCE[0]}" | sed 's/^# \{0,1\}//'
 }
 
 die() { # die CODE MESSAGE
@@ -80,6 +81,9 @@ plot="$bindir/fracsim-plot"
 if [ ! -x "$plot" ]; then
     flag=""
     [ "$profile" = release ] && flag="--release"
+    # shellcheck source=launch-scripts/preflight.sh
+    . "$repo/launch-scripts/preflight.sh"
+    fracsim_preflight "$me" build
     echo "$me: building the node binaries ($profile)..." >&2
     (cd "$repo" && cargo build $flag -p fracsim-plot -p fracsim-sim -p fracsim-road -p fracsim-controller \
         -p fracsim-recorder) || die 1 "build failed"

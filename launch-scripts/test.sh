@@ -4,9 +4,23 @@
 #   ./launch-scripts/test.sh -p fracsim-dynamics   # extra args go to `cargo test`
 # Python tools used by the interop tests (Cyclone DDS, MCAP readers) are installed into the
 # git-ignored .venv/ at the repository root; FRACSIM_PYTHON points the tests at it.
+# First it checks for the system packages a fresh machine may lack (pkg-config, fontconfig's
+# development files, a font, python3's venv) and, if any is missing, prints the apt-get line
+# that installs it and exits 2 (launch-scripts/preflight.sh).
 set -euo pipefail
 repo="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 cd "$repo"
+
+case "${1:-}" in
+    -h | --help)
+        awk 'NR == 1 { next } /^#/ { sub(/^# ?/, ""); print; next } { exit }' "${BASH_SOURCE[0]}"
+        exit 0
+        ;;
+esac
+
+# shellcheck source=launch-scripts/preflight.sh
+. "$repo/launch-scripts/preflight.sh"
+fracsim_preflight test.sh build fonts python
 
 requirements="tests/python/requirements.txt"
 if [ -f "$requirements" ]; then
