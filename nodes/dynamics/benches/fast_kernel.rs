@@ -9,6 +9,7 @@
 //! What a "step" is: for the fast operator one `evaluate(θ = 1)` (an RK stage / implicit
 //! solve) plus one `push` — its full per-step work. For full memory only the `evaluate`, the
 //! O(n) part (its `push` is an amortised O(1) Vec push), so the ratio is conservative.
+#![forbid(unsafe_code)]
 
 use criterion::{black_box, Criterion};
 use fracsim_dynamics::fractional::soe::SoeConfig;

@@ -4,6 +4,7 @@
 //!
 //! Run: `cargo bench -p fracsim-dynamics --bench half_car_step` (~15 s). Target (issue 3):
 //! ≤ 1 µs per step with the fast kernel on this 2-core machine, release build.
+#![forbid(unsafe_code)]
 
 use criterion::{black_box, criterion_group, criterion_main, Criterion};
 use fracsim_dynamics::fractional::soe::SoeConfig;

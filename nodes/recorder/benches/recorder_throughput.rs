@@ -5,6 +5,7 @@
 //!    own loop records them; what it recorded, gaps and drops are counted.
 //!
 //! `cargo bench -p fracsim-recorder --bench recorder_throughput`
+#![forbid(unsafe_code)]
 
 use std::path::{Path, PathBuf};
 use std::time::{Duration, Instant};

@@ -5,6 +5,7 @@
 //! Segments of each variant alternate so host load (2 shared cores) hits them alike.
 //!
 //! `cargo bench -p fracsim-transport --bench clock_lateness` (≈25 s). Prints a markdown table.
+#![forbid(unsafe_code)]
 
 use std::time::{Duration, Instant};
 

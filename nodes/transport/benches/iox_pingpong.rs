@@ -5,6 +5,7 @@
 //! in interleaved rounds so host load (2 shared cores) hits them alike.
 //!
 //! `cargo bench -p fracsim-transport --bench iox_pingpong` (≈10–20 s). Prints a markdown table.
+#![forbid(unsafe_code)]
 
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::Arc;

@@ -5,7 +5,7 @@
 //! ([`config::TransportConfig`]) and open fan-out publishers / merging subscribers through
 //! [`ports::Transports`].
 
-#![deny(unsafe_code)]
+#![forbid(unsafe_code)]
 
 pub mod clock;
 pub mod config;

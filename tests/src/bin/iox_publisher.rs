@@ -3,27 +3,50 @@
 //!
 //! `iox_publisher <file_prefix> <namespace> <rate_hz> <first_seq>`; prints
 //! `dead_nodes_cleaned=<n>` once the node exists, then `publishing` once its publisher does.
+//! `--help` describes the arguments; bad arguments: a message and exit code 2.
+#![forbid(unsafe_code)]
 
 use std::io::{BufRead, Write};
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::Arc;
 use std::time::Duration;
 
+use clap::Parser;
 use fracsim_msgs::{Message, RoadInput, Time};
 use fracsim_transport::clock::{FixedRateClock, OverrunPolicy, SystemClock, DEFAULT_SPIN_MARGIN_US};
 use fracsim_transport::config::Iceoryx2Config;
 use fracsim_transport::iox::IoxNode;
 use fracsim_transport::Publisher;
 
-fn run() -> Result<(), String> {
-    let args: Vec<String> = std::env::args().skip(1).collect();
-    let [prefix, namespace, rate, first] = args.as_slice() else {
-        return Err("usage: iox_publisher <file_prefix> <namespace> <rate_hz> <first_seq>".into());
-    };
-    let rate: f64 = rate.parse().map_err(|e| format!("rate_hz {rate}: {e}"))?;
-    let first: u64 = first.parse().map_err(|e| format!("first_seq {first}: {e}"))?;
-    let settings = Iceoryx2Config { file_prefix: Some(prefix.clone()), ..Iceoryx2Config::default() };
-    let node = IoxNode::new("fracsim_test_publisher", namespace, &settings).map_err(|e| e.to_string())?;
+/// Test helper: publishes `RoadInput` (u1 = seq) over iceoryx2 at a fixed rate until stdin
+/// closes or the process is killed.
+#[derive(Debug, Parser)]
+#[command(name = "iox_publisher")]
+struct Cli {
+    /// iceoryx2 file prefix (isolates the test's shared-memory segments).
+    file_prefix: String,
+    /// Service namespace prepended to the topic.
+    namespace: String,
+    /// Publish rate (Hz, > 0).
+    #[arg(value_parser = positive_finite)]
+    rate_hz: f64,
+    /// seq of the first sample (tick k publishes first_seq + k).
+    first_seq: u64,
+}
+
+/// Parses a finite number > 0 (clap reports the error and exits 2 otherwise).
+fn positive_finite(text: &str) -> Result<f64, String> {
+    match text.parse::<f64>() {
+        Ok(v) if v.is_finite() && v > 0.0 => Ok(v),
+        Ok(v) => Err(format!("must be a finite number > 0, got {v}")),
+        Err(e) => Err(format!("not a number: {e}")),
+    }
+}
+
+fn run(cli: Cli) -> Result<(), String> {
+    let Cli { file_prefix: prefix, namespace, rate_hz: rate, first_seq: first } = cli;
+    let settings = Iceoryx2Config { file_prefix: Some(prefix), ..Iceoryx2Config::default() };
+    let node = IoxNode::new("fracsim_test_publisher", &namespace, &settings).map_err(|e| e.to_string())?;
     let mut out = std::io::stdout();
     writeln!(out, "dead_nodes_cleaned={}", node.dead_nodes_cleaned()).map_err(|e| e.to_string())?;
     let mut publisher = node.publisher::<RoadInput>(RoadInput::TOPIC).map_err(|e| e.to_string())?;
@@ -53,7 +76,7 @@ fn run() -> Result<(), String> {
 }
 
 fn main() {
-    if let Err(e) = run() {
+    if let Err(e) = run(Cli::parse()) {
         eprintln!("iox_publisher: {e}");
         std::process::exit(1);
     }

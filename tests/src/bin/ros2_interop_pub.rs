@@ -2,11 +2,13 @@
 //! the known values of `fracsim_tests::ros2_pattern`, at a fixed rate on absolute deadlines.
 //!
 //! `ros2_interop_pub [--domain D] [--count N] [--rate-hz R] [--match-timeout-s S]`
-//! (without `--domain`, the domain is `ROS_DOMAIN_ID`, as for every fracsim node).
+//! (without `--domain`, the domain is `ROS_DOMAIN_ID`, as for every fracsim node; `--help`
+//! lists the options; bad arguments: a message and exit code 2).
 //!
 //! Waits until every topic has a matched subscription (samples sent before are lost: volatile
 //! QoS), publishes seq = 1..=N on every topic each tick, flushes, and prints one line per topic:
 //! `STAT topic=... queued=N dropped_full=N written=N write_failures=N`.
+#![forbid(unsafe_code)]
 
 use std::{
     process::ExitCode,
@@ -14,7 +16,8 @@ use std::{
     time::{Duration, Instant},
 };
 
-use anyhow::{bail, Context, Result};
+use anyhow::{bail, Result};
+use clap::Parser;
 use fracsim_msgs::{
     Command, DacOutput, HalfCarState, MsdState, QuarterCarState, Reference, RoadInput, SimStatus,
     ThirdOrderState, VdpState,
@@ -78,33 +81,37 @@ impl Stream for ClockPublisher {
     }
 }
 
+/// Test helper: publishes every fracsim message type and `/clock` over ROS 2 with known values,
+/// seq = 1..=COUNT at a fixed rate, once every topic has a matched subscription.
+#[derive(Debug, Parser)]
+#[command(name = "ros2_interop_pub")]
 struct Args {
+    /// DDS domain ID (0..=232; default: ROS_DOMAIN_ID, as for every fracsim node).
+    #[arg(long, value_parser = clap::value_parser!(u16).range(0..=232))]
     domain: Option<u16>,
+    /// Samples per topic.
+    #[arg(long, default_value_t = 2000)]
     count: u64,
+    /// Publish rate (Hz, > 0).
+    #[arg(long, default_value_t = 1000.0, value_parser = positive_finite)]
     rate_hz: f64,
+    /// How long to wait for every topic's subscription to match (s, > 0).
+    #[arg(long = "match-timeout-s", default_value = "10", value_parser = seconds)]
     match_timeout: Duration,
 }
 
-fn parse_args() -> Result<Args> {
-    let mut args =
-        Args { domain: None, count: 2000, rate_hz: 1000.0, match_timeout: Duration::from_secs(10) };
-    let mut it = std::env::args().skip(1);
-    while let Some(flag) = it.next() {
-        let value = it.next().with_context(|| format!("{flag} needs a value"))?;
-        match flag.as_str() {
-            "--domain" => args.domain = Some(value.parse().context("--domain")?),
-            "--count" => args.count = value.parse().context("--count")?,
-            "--rate-hz" => args.rate_hz = value.parse().context("--rate-hz")?,
-            "--match-timeout-s" => {
-                args.match_timeout = Duration::from_secs_f64(value.parse().context("--match-timeout-s")?)
-            }
-            _ => bail!("unknown argument {flag}"),
-        }
+/// Parses a finite number > 0 (clap reports the error and exits 2 otherwise).
+fn positive_finite(text: &str) -> Result<f64, String> {
+    match text.parse::<f64>() {
+        Ok(v) if v.is_finite() && v > 0.0 => Ok(v),
+        Ok(v) => Err(format!("must be a finite number > 0, got {v}")),
+        Err(e) => Err(format!("not a number: {e}")),
     }
-    if !(args.rate_hz.is_finite() && args.rate_hz > 0.0) {
-        bail!("--rate-hz must be a positive number, got {}", args.rate_hz);
-    }
-    Ok(args)
+}
+
+/// Parses a duration in seconds, finite and > 0.
+fn seconds(text: &str) -> Result<Duration, String> {
+    positive_finite(text).and_then(|s| Duration::try_from_secs_f64(s).map_err(|e| e.to_string()))
 }
 
 fn streams(node: &mut Ros2Node) -> Result<Vec<Box<dyn Stream>>> {
@@ -129,7 +136,7 @@ fn port<M: Pattern>(node: &mut Ros2Node) -> Result<Ros2Publisher<M>> {
 }
 
 fn run() -> Result<()> {
-    let args = parse_args()?;
+    let args = Args::parse();
     let mut node = match args.domain {
         Some(d) => Ros2Node::with_domain("interop_pub", d)?,
         None => Ros2Node::new("interop_pub")?,

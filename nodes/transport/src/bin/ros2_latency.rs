@@ -1,7 +1,7 @@
 //! Benchmark: ROS 2 publish→receive latency, Rust → Rust through our ports, at a fixed rate.
 //!
 //! `cargo run --release -p fracsim-transport --bin ros2_latency -- [--rate-hz 1000]
-//!  [--duration-s 5] [--domain D]`
+//!  [--duration-s 5] [--domain D]` (`--help` lists them; bad arguments: message, exit 2)
 //!
 //! Two `Ros2Node`s (two DDS participants) in one process; a loop on absolute deadlines publishes
 //! `HalfCarState` (best-effort keep-last 5, the state QoS) and notes the send time; a reader
@@ -9,6 +9,7 @@
 //! to the sample leaving our subscriber's channel: channel → DDS thread → RustDDS over loopback
 //! UDP → reader thread → channel. As a control, the same loop sends over a bare crossbeam channel
 //! to a thread in the same run (what this VM's scheduling alone costs). Prints a markdown table.
+#![forbid(unsafe_code)]
 
 use std::{
     process::ExitCode,
@@ -16,6 +17,7 @@ use std::{
     time::{Duration, Instant},
 };
 
+use clap::Parser;
 use fracsim_msgs::{HalfCarState, Time};
 use fracsim_transport::{
     ros2::{Ros2Node, TopicQos},
@@ -126,27 +128,34 @@ fn control_row(count: u64, rate_hz: f64) -> Result<Row, String> {
     })
 }
 
-fn run() -> Result<(), String> {
-    let (mut rate_hz, mut duration_s) = (1000.0_f64, 5.0_f64);
-    let mut domain = (std::process::id() % 200 + 1) as u16;
-    let mut it = std::env::args().skip(1);
-    while let Some(flag) = it.next() {
-        let value = it.next().ok_or(format!("{flag} needs a value"))?;
-        let bad = |e: String| format!("{flag} {value}: {e}");
-        match flag.as_str() {
-            "--rate-hz" => {
-                rate_hz = value.parse().map_err(|e: std::num::ParseFloatError| bad(e.to_string()))?
-            }
-            "--duration-s" => {
-                duration_s = value.parse().map_err(|e: std::num::ParseFloatError| bad(e.to_string()))?
-            }
-            "--domain" => domain = value.parse().map_err(|e: std::num::ParseIntError| bad(e.to_string()))?,
-            _ => return Err(format!("unknown argument {flag}")),
-        }
+/// ROS 2 publish→receive latency, Rust → Rust through fracsim's ports, at a fixed rate, beside
+/// a crossbeam thread→thread control in the same run. Prints a markdown table.
+#[derive(Debug, Parser)]
+#[command(name = "ros2_latency")]
+struct Cli {
+    /// Publish rate (Hz, > 0).
+    #[arg(long, default_value_t = 1000.0, value_parser = positive_finite)]
+    rate_hz: f64,
+    /// Measured duration after the warm-up samples (s, > 0).
+    #[arg(long, default_value_t = 5.0, value_parser = positive_finite)]
+    duration_s: f64,
+    /// DDS domain ID (0..=232; default: 1 + process id mod 200, so parallel runs do not meet).
+    #[arg(long, value_parser = clap::value_parser!(u16).range(0..=232))]
+    domain: Option<u16>,
+}
+
+/// Parses a finite number > 0 (clap reports the error and exits 2 otherwise).
+fn positive_finite(text: &str) -> Result<f64, String> {
+    match text.parse::<f64>() {
+        Ok(v) if v.is_finite() && v > 0.0 => Ok(v),
+        Ok(v) => Err(format!("must be a finite number > 0, got {v}")),
+        Err(e) => Err(format!("not a number: {e}")),
     }
-    if !(rate_hz.is_finite() && rate_hz > 0.0 && duration_s.is_finite() && duration_s > 0.0) {
-        return Err("--rate-hz and --duration-s must be positive".to_string());
-    }
+}
+
+fn run(cli: Cli) -> Result<(), String> {
+    let Cli { rate_hz, duration_s, domain } = cli;
+    let domain = domain.unwrap_or((std::process::id() % 200 + 1) as u16);
     let count = WARMUP_SAMPLES + (rate_hz * duration_s).round() as u64;
     let rows = [ros2_row(domain, count, rate_hz)?, control_row(count, rate_hz)?];
     println!("ROS 2 publish→receive latency at {rate_hz} Hz for {duration_s} s (after {WARMUP_SAMPLES} warm-up samples)\n");
@@ -167,7 +176,7 @@ fn run() -> Result<(), String> {
 }
 
 fn main() -> ExitCode {
-    match run() {
+    match run(Cli::parse()) {
         Ok(()) => ExitCode::SUCCESS,
         Err(e) => {
             eprintln!("ros2_latency: {e}");
