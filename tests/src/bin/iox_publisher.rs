@@ -28,7 +28,7 @@ struct Cli {
     /// Service namespace prepended to the topic.
     namespace: String,
     /// Publish rate (Hz, > 0).
-    #[arg(value_parser = positive_finite)]
+    #[arg(value_parser = positive_finite, allow_negative_numbers = true)]
     rate_hz: f64,
     /// seq of the first sample (tick k publishes first_seq + k).
     first_seq: u64,

@@ -93,10 +93,11 @@ struct Args {
     #[arg(long, default_value_t = 2000)]
     count: u64,
     /// Publish rate (Hz, > 0).
-    #[arg(long, default_value_t = 1000.0, value_parser = positive_finite)]
+    #[arg(long, default_value_t = 1000.0, value_parser = positive_finite, allow_negative_numbers = true)]
     rate_hz: f64,
     /// How long to wait for every topic's subscription to match (s, > 0).
-    #[arg(long = "match-timeout-s", default_value = "10", value_parser = seconds)]
+    #[arg(long = "match-timeout-s", value_name = "SECONDS", default_value = "10")]
+    #[arg(value_parser = seconds, allow_negative_numbers = true)]
     match_timeout: Duration,
 }
 

@@ -134,10 +134,10 @@ fn control_row(count: u64, rate_hz: f64) -> Result<Row, String> {
 #[command(name = "ros2_latency")]
 struct Cli {
     /// Publish rate (Hz, > 0).
-    #[arg(long, default_value_t = 1000.0, value_parser = positive_finite)]
+    #[arg(long, default_value_t = 1000.0, value_parser = positive_finite, allow_negative_numbers = true)]
     rate_hz: f64,
     /// Measured duration after the warm-up samples (s, > 0).
-    #[arg(long, default_value_t = 5.0, value_parser = positive_finite)]
+    #[arg(long, default_value_t = 5.0, value_parser = positive_finite, allow_negative_numbers = true)]
     duration_s: f64,
     /// DDS domain ID (0..=232; default: 1 + process id mod 200, so parallel runs do not meet).
     #[arg(long, value_parser = clap::value_parser!(u16).range(0..=232))]
