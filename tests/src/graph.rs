@@ -2,9 +2,13 @@
 //! `launch-scripts/run.sh`, each run isolated by its own iceoryx2 namespace and file prefix,
 //! its recording in its own temp directory.
 
+use std::io::Read;
+use std::os::unix::process::CommandExt;
 use std::path::{Path, PathBuf};
-use std::process::{Child, Command, Output, Stdio};
+use std::process::{Child, Command, ExitStatus, Output, Stdio};
 use std::sync::atomic::{AtomicU32, Ordering};
+use std::sync::{Arc, Mutex, PoisonError};
+use std::thread::JoinHandle;
 use std::time::{Duration, Instant};
 
 use anyhow::{bail, Context, Result};
@@ -35,6 +39,10 @@ pub fn node_binary(name: &str) -> Result<PathBuf> {
 
 static RUN_COUNTER: AtomicU32 = AtomicU32::new(0);
 
+/// Default [`GraphRun::timeout`] (s): far above the longest graph test (a 12 s real-time run
+/// plus start-up and the summary).
+pub const DEFAULT_RUN_TIMEOUT_S: u64 = 120;
+
 /// One isolated graph run: a unique id (namespace and iceoryx2 file prefix) and a temp dir.
 #[derive(Debug, Clone)]
 pub struct GraphRun {
@@ -50,6 +58,8 @@ pub struct GraphRun {
     pub sets: Vec<String>,
     /// `--duration`.
     pub duration_s: Option<f64>,
+    /// Longest wait for the launcher to finish before the graph is killed.
+    pub timeout: Duration,
 }
 
 impl GraphRun {
@@ -72,6 +82,7 @@ impl GraphRun {
                 "transport.iceoryx2.subscriber_buffer=16384".to_string(),
             ],
             duration_s: None,
+            timeout: Duration::from_secs(DEFAULT_RUN_TIMEOUT_S),
         })
     }
 
@@ -84,6 +95,13 @@ impl GraphRun {
     /// Sets the duration.
     pub fn duration(mut self, s: f64) -> Self {
         self.duration_s = Some(s);
+        self
+    }
+
+    /// Sets how long [`GraphRun::run`] (and [`GraphProcess::wait_with_output`]) wait for the
+    /// launcher before killing the graph ([`DEFAULT_RUN_TIMEOUT_S`] unless set).
+    pub fn timeout(mut self, limit: Duration) -> Self {
+        self.timeout = limit;
         self
     }
 
@@ -105,10 +123,12 @@ impl GraphRun {
         c
     }
 
-    /// Runs the launcher to the end; fails (with its output) if it exits non-zero.
+    /// Runs the launcher to the end; fails (with its output) if it exits non-zero or does not
+    /// finish within [`GraphRun::timeout`] (then the whole graph is killed first and the error
+    /// shows the output so far).
     pub fn run(&self) -> Result<Output> {
-        node_binary("plot")?;
-        let out = self.command().output().context("running launch-scripts/run.sh")?;
+        let graph = self.spawn()?;
+        let out = graph.wait_with_output()?;
         if !out.status.success() {
             bail!(
                 "run.sh {} failed ({}):\n{}\n{}",
@@ -121,10 +141,18 @@ impl GraphRun {
         Ok(out)
     }
 
-    /// Starts the launcher in the background (stdout and stderr piped).
-    pub fn spawn(&self) -> Result<Child> {
+    /// Starts the launcher in the background in its own process group, its stdout and stderr
+    /// collected by the returned [`GraphProcess`], which kills the whole graph when dropped.
+    pub fn spawn(&self) -> Result<GraphProcess> {
         node_binary("plot")?;
-        self.command().stdout(Stdio::piped()).stderr(Stdio::piped()).spawn().context("spawning run.sh")
+        let child = self
+            .command()
+            .process_group(0)
+            .stdout(Stdio::piped())
+            .stderr(Stdio::piped())
+            .spawn()
+            .context("spawning run.sh")?;
+        Ok(GraphProcess::new(child, &self.id, &self.scenario, self.timeout))
     }
 
     /// Processes whose command line mentions this run's id (its nodes), other than this one.
@@ -139,17 +167,229 @@ impl Drop for GraphRun {
     }
 }
 
+/// How long [`GraphProcess::kill_graph`] gives the graph to stop after SIGTERM (the launcher
+/// stops its nodes in order) before it SIGKILLs what is left.
+pub const STOP_GRACE_MS: u64 = 3000;
+/// Longest wait for the output readers once the launcher has exited (they end at end of file;
+/// a process that kept the pipes open must not hang the test).
+const READER_JOIN_MS: u64 = 2000;
+/// Poll period of the waits below.
+const POLL_MS: u64 = 20;
+
+/// Bytes read so far from one of the launcher's pipes.
+type Collected = Arc<Mutex<Vec<u8>>>;
+
+/// A launcher started by [`GraphRun::spawn`], in its own process group, with its stdout and
+/// stderr collected as they come. Dropping it (a test that returns, fails or panics) kills the
+/// whole graph: see [`GraphProcess::kill_graph`].
+#[derive(Debug)]
+pub struct GraphProcess {
+    child: Child,
+    run_id: String,
+    scenario: String,
+    timeout: Duration,
+    stdout: Collected,
+    stderr: Collected,
+    readers: Vec<JoinHandle<()>>,
+    exited: Option<ExitStatus>,
+}
+
+/// Reads `pipe` to its end into a shared buffer on a thread of its own.
+fn collect<P: Read + Send + 'static>(pipe: Option<P>, readers: &mut Vec<JoinHandle<()>>) -> Collected {
+    let buf = Collected::default();
+    if let Some(mut pipe) = pipe {
+        let sink = Arc::clone(&buf);
+        readers.push(std::thread::spawn(move || {
+            let mut chunk = [0u8; 4096];
+            while let Ok(n @ 1..) = pipe.read(&mut chunk) {
+                sink.lock().unwrap_or_else(PoisonError::into_inner).extend_from_slice(&chunk[..n]);
+            }
+        }));
+    }
+    buf
+}
+
+fn text(buf: &Collected) -> String {
+    String::from_utf8_lossy(&buf.lock().unwrap_or_else(PoisonError::into_inner)).into_owned()
+}
+
+impl GraphProcess {
+    fn new(mut child: Child, run_id: &str, scenario: &str, timeout: Duration) -> Self {
+        let mut readers = Vec::new();
+        let stdout = collect(child.stdout.take(), &mut readers);
+        let stderr = collect(child.stderr.take(), &mut readers);
+        Self {
+            child,
+            run_id: run_id.to_string(),
+            scenario: scenario.to_string(),
+            timeout,
+            stdout,
+            stderr,
+            readers,
+            exited: None,
+        }
+    }
+
+    /// The launcher's pid (also the id of its process group).
+    pub fn id(&self) -> u32 {
+        self.child.id()
+    }
+
+    /// The launcher's stdout and stderr so far.
+    pub fn output_so_far(&self) -> (String, String) {
+        (text(&self.stdout), text(&self.stderr))
+    }
+
+    /// The launcher's exit status if it has exited (reaps it).
+    fn poll_exit(&mut self) -> Option<ExitStatus> {
+        if self.exited.is_none() {
+            self.exited = self.child.try_wait().ok().flatten();
+        }
+        self.exited
+    }
+
+    /// Waits at most `limit` for the launcher to exit; `None` if it still runs.
+    pub fn wait_timeout(&mut self, limit: Duration) -> Option<ExitStatus> {
+        let start = Instant::now();
+        loop {
+            if let Some(status) = self.poll_exit() {
+                return Some(status);
+            }
+            if start.elapsed() >= limit {
+                return None;
+            }
+            std::thread::sleep(Duration::from_millis(POLL_MS));
+        }
+    }
+
+    /// Waits for the launcher to exit, at most the run's [`GraphRun::timeout`]; past it the
+    /// graph is killed and the error shows the output so far.
+    pub fn wait(&mut self) -> Result<ExitStatus> {
+        if let Some(status) = self.wait_timeout(self.timeout) {
+            return Ok(status);
+        }
+        self.kill_graph();
+        let (out, err) = self.output_so_far();
+        bail!(
+            "run.sh {} still running after {:?}: killed the graph; output so far:\n{out}\n{err}",
+            self.scenario,
+            self.timeout
+        )
+    }
+
+    /// [`GraphProcess::wait`], then the launcher's whole output.
+    pub fn wait_with_output(mut self) -> Result<Output> {
+        let status = self.wait()?;
+        let end = Instant::now() + Duration::from_millis(READER_JOIN_MS);
+        while self.readers.iter().any(|r| !r.is_finished()) && Instant::now() < end {
+            std::thread::sleep(Duration::from_millis(POLL_MS));
+        }
+        let take = |buf: &Collected| std::mem::take(&mut *buf.lock().unwrap_or_else(PoisonError::into_inner));
+        Ok(Output { status, stdout: take(&self.stdout), stderr: take(&self.stderr) })
+    }
+
+    /// Stops the graph and everything it started: SIGTERM to the launcher's process group (the
+    /// launcher then stops its nodes in order); after [`STOP_GRACE_MS`], SIGKILL to the group,
+    /// to the launcher's descendants and to every process whose command line names the run id.
+    /// The launcher runs its nodes under `set -m`, each in a process group of its own, so the
+    /// group signal alone would leave them running once the launcher is killed. Reaps the
+    /// launcher. Idempotent.
+    pub fn kill_graph(&mut self) {
+        let group = self.child.id();
+        if self.poll_exit().is_none() {
+            let _ = send_signal_to_group(group, "TERM");
+        } else {
+            // The launcher is gone; anything of the run still alive is an orphan.
+            for (pid, _) in pids_mentioning(&self.run_id) {
+                let _ = send_signal(pid, "TERM");
+            }
+        }
+        let end = Instant::now() + Duration::from_millis(STOP_GRACE_MS);
+        while (self.poll_exit().is_none() || !pids_mentioning(&self.run_id).is_empty())
+            && Instant::now() < end
+        {
+            std::thread::sleep(Duration::from_millis(POLL_MS));
+        }
+        let mut left: Vec<u32> = pids_mentioning(&self.run_id).into_iter().map(|(pid, _)| pid).collect();
+        if self.poll_exit().is_none() {
+            left.extend(descendants(group));
+            let _ = send_signal_to_group(group, "KILL");
+        }
+        for pid in left {
+            let _ = send_signal(pid, "KILL");
+        }
+        if self.exited.is_none() {
+            self.exited = self.child.wait().ok();
+        }
+    }
+}
+
+impl Drop for GraphProcess {
+    fn drop(&mut self) {
+        self.kill_graph();
+    }
+}
+
+/// Pids of the processes (other than this one) whose command line contains `needle`, with
+/// their command lines, from /proc.
+pub fn pids_mentioning(needle: &str) -> Vec<(u32, String)> {
+    let me = std::process::id();
+    proc_pids()
+        .into_iter()
+        .filter(|&pid| pid != me)
+        .filter_map(|pid| {
+            let raw = std::fs::read(format!("/proc/{pid}/cmdline")).ok()?;
+            let cmd = String::from_utf8_lossy(&raw).replace('\0', " ");
+            cmd.contains(needle).then_some((pid, cmd))
+        })
+        .collect()
+}
+
+/// Every pid in /proc.
+fn proc_pids() -> Vec<u32> {
+    let Ok(entries) = std::fs::read_dir("/proc") else { return Vec::new() };
+    entries.flatten().filter_map(|e| e.file_name().to_str().and_then(|n| n.parse().ok())).collect()
+}
+
+/// The parent pid of `pid`, from /proc/<pid>/stat (the field after the parenthesised name).
+fn parent_of(pid: u32) -> Option<u32> {
+    let stat = std::fs::read_to_string(format!("/proc/{pid}/stat")).ok()?;
+    let after_name = &stat[stat.rfind(')')? + 1..];
+    after_name.split_whitespace().nth(1)?.parse().ok()
+}
+
+/// Every descendant of `root` (children, their children, ...), from /proc.
+pub fn descendants(root: u32) -> Vec<u32> {
+    let parents: Vec<(u32, u32)> = proc_pids().into_iter().filter_map(|p| Some((p, parent_of(p)?))).collect();
+    let mut found = vec![root];
+    let mut i = 0;
+    while i < found.len() {
+        let parent = found[i];
+        found.extend(
+            parents
+                .iter()
+                .filter(|&&(p, pp)| pp == parent && !found.contains(&p))
+                .map(|&(p, _)| p)
+                .collect::<Vec<_>>(),
+        );
+        i += 1;
+    }
+    found.remove(0);
+    found
+}
+
+/// Sends `signal` (e.g. "TERM") to every process of the process group `group` with kill(1).
+pub fn send_signal_to_group(group: u32, signal: &str) -> Result<()> {
+    let st = Command::new("kill").arg(format!("-{signal}")).arg("--").arg(format!("-{group}")).status()?;
+    if !st.success() {
+        bail!("kill -{signal} -- -{group} failed");
+    }
+    Ok(())
+}
+
 /// Command lines (of processes other than this one) containing `needle`, from /proc.
 pub fn processes_mentioning(needle: &str) -> Vec<String> {
-    let me = std::process::id().to_string();
-    let Ok(entries) = std::fs::read_dir("/proc") else { return Vec::new() };
-    entries
-        .flatten()
-        .filter(|e| e.file_name().to_str().is_some_and(|n| n.bytes().all(|b| b.is_ascii_digit()) && n != me))
-        .filter_map(|e| std::fs::read(e.path().join("cmdline")).ok())
-        .map(|raw| String::from_utf8_lossy(&raw).replace('\0', " "))
-        .filter(|cmd| cmd.contains(needle))
-        .collect()
+    pids_mentioning(needle).into_iter().map(|(_, cmd)| cmd).collect()
 }
 
 /// Sends `signal` (e.g. "TERM") to `pid` with kill(1).

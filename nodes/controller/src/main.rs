@@ -4,13 +4,15 @@
 //! Exit codes: 0 ok; 2 bad scenario or controller design; 1 runtime failure.
 #![forbid(unsafe_code)]
 
-use std::io::Write;
 use std::process::ExitCode;
 
 use clap::Parser;
 use fracsim_scenario::ScenarioArgs;
+use fracsim_transport::cli::{fail, init_tracing, print_ready, EXIT_BAD_INPUT};
 use fracsim_transport::ports::Transports;
 use fracsim_transport::shutdown::Shutdown;
+
+const PROGRAM: &str = "fracsim-controller";
 
 /// The controller node: designs its gains and closes the loop around the sim.
 #[derive(Debug, Parser)]
@@ -23,47 +25,31 @@ struct Cli {
 
 fn main() -> ExitCode {
     let cli = Cli::parse();
-    tracing_subscriber::fmt()
-        .with_writer(std::io::stderr)
-        .with_env_filter(
-            tracing_subscriber::EnvFilter::try_from_default_env()
-                .unwrap_or_else(|_| tracing_subscriber::EnvFilter::new("info")),
-        )
-        .init();
+    init_tracing();
     let scenario = match cli.scenario.load() {
         Ok(s) => s,
-        Err(e) => {
-            eprintln!("fracsim-controller: {e}");
-            return ExitCode::from(2);
-        }
+        Err(e) => return fail(PROGRAM, EXIT_BAD_INPUT, &e),
     };
     // Design once before opening any port, so a bad design exits 2 without touching a transport.
     if let Err(e) = fracsim_controller::design(&scenario) {
-        eprintln!("fracsim-controller: {e}");
-        return ExitCode::from(e.exit_code());
+        return fail(PROGRAM, e.exit_code(), &e);
     }
     let result = Shutdown::install()
         .and_then(|shutdown| Ok((shutdown, Transports::open_node("controller", &scenario.transport)?)))
         .map_err(fracsim_controller::NodeError::from)
         .and_then(|(shutdown, transports)| {
             fracsim_controller::run(&scenario, &transports, &shutdown, || {
-                let mut out = std::io::stdout().lock();
-                // A closed stdout only loses the readiness line; the node still runs.
-                let _ = writeln!(out, "fracsim-controller ready");
-                let _ = out.flush();
+                print_ready("fracsim-controller ready")
             })
         });
     match result {
         Ok(summary) => {
             eprintln!(
-                "fracsim-controller: {} commands (last seq {:?}), K = {:?}, N_bar = {:?}, stopped: {:?}",
+                "{PROGRAM}: {} commands (last seq {:?}), K = {:?}, N_bar = {:?}, stopped: {:?}",
                 summary.commands, summary.last_seq, summary.k, summary.n_bar, summary.stop
             );
             ExitCode::SUCCESS
         }
-        Err(e) => {
-            eprintln!("fracsim-controller: {e}");
-            ExitCode::from(e.exit_code())
-        }
+        Err(e) => fail(PROGRAM, e.exit_code(), &e),
     }
 }

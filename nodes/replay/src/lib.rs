@@ -36,10 +36,10 @@ use fracsim_scenario::{Scenario, ScenarioError};
 use fracsim_transport::clock::{duration_ns, LatenessStats, MonotonicClock, SystemClock};
 use fracsim_transport::config::TransportConfig;
 use fracsim_transport::ports::{PortOpener, Transports};
-use fracsim_transport::ros2::Ros2Publisher;
+use fracsim_transport::ros2::{open_clock, ClockOpener, Ros2Publisher};
 use fracsim_transport::shutdown::Shutdown;
 
-use crate::outlets::{open_clock, open_outlet, ClockOpener, Outlet, OutletError, PLAYABLE_TYPES};
+use crate::outlets::{open_outlet, Outlet, OutletError, PLAYABLE_TYPES};
 use crate::schedule::wait_until;
 
 /// The node's name (`fracsim-replay`, ROS 2 node `fracsim_replay`).

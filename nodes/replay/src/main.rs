@@ -8,10 +8,10 @@ use std::process::ExitCode;
 
 use clap::Parser;
 use fracsim_replay::{parse_topics, Rate, ReplayError, ReplayOptions, EXIT_INPUT, EXIT_RUNTIME};
+use fracsim_transport::cli as node_cli;
 use fracsim_transport::ports::Transports;
 use fracsim_transport::ros2::Ros2Node;
 use fracsim_transport::shutdown::Shutdown;
-use tracing_subscriber::EnvFilter;
 
 /// Plays an MCAP recording back onto the same iceoryx2 and ROS 2 topics at the recorded rate,
 /// publishing /clock from the recorded stamps (unless the recording has its own /clock).
@@ -52,9 +52,9 @@ fn parse_rate(text: &str) -> Result<Rate, String> {
     Rate::parse(text).map_err(|e| e.reason.to_string())
 }
 
+/// Prints `fracsim-replay: error` on stderr and returns exit code `code`.
 fn fail(code: u8, e: &dyn std::fmt::Display) -> ExitCode {
-    eprintln!("fracsim-replay: {e}");
-    ExitCode::from(code)
+    node_cli::fail("fracsim-replay", code, e)
 }
 
 fn options(cli: &Cli) -> Result<ReplayOptions, ReplayError> {
@@ -66,10 +66,7 @@ fn options(cli: &Cli) -> Result<ReplayOptions, ReplayError> {
 fn main() -> ExitCode {
     // clap exits with status 2 on usage errors (a bad --rate among them) and 0 for --help.
     let cli = Cli::parse();
-    tracing_subscriber::fmt()
-        .with_writer(std::io::stderr)
-        .with_env_filter(EnvFilter::try_from_default_env().unwrap_or_else(|_| EnvFilter::new("info")))
-        .init();
+    node_cli::init_tracing();
     let options = match options(&cli) {
         Ok(o) => o,
         Err(e) => return fail(e.exit_code(), &e),
@@ -105,11 +102,7 @@ fn main() -> ExitCode {
         span_s = replay.recording().span_s(),
         "replaying"
     );
-    {
-        let mut out = std::io::stdout().lock();
-        // A closed stdout only loses the ready line; the launcher then times out and says so.
-        let _ = writeln!(out, "{}", fracsim_replay::READY_LINE).and_then(|()| out.flush());
-    }
+    node_cli::print_ready(fracsim_replay::READY_LINE);
     match replay.run(&shutdown) {
         Ok(summary) => {
             print!("{summary}");

@@ -4,16 +4,13 @@
 
 use fracsim_msgs::{
     Clock, Command, DacOutput, HalfCarState, Message, MsdState, QuarterCarState, Reference, RoadInput,
-    RosMessage, SimStatus, ThirdOrderState, Time, VdpState, CLOCK_TOPIC,
+    RosMessage, SimStatus, ThirdOrderState, Time, VdpState,
 };
-use fracsim_transport::ports::{FanoutPublisher, NoRos2, PortOpener, Transports};
-use fracsim_transport::ros2::{Ros2Node, Ros2Publisher, TopicQos};
+use fracsim_transport::ports::{FanoutPublisher, PortOpener, Transports};
+use fracsim_transport::ros2::{open_clock, ClockOpener, Ros2Publisher};
 use fracsim_transport::{Publisher, TransportError};
 
 use crate::recording::decode_cdr;
-
-/// Depth of the queue between the replay loop and the `/clock` DDS thread (samples).
-pub const CLOCK_QUEUE: usize = 16;
 
 /// Every schema name replay can play: the `fracsim_msgs` types and `rosgraph_msgs/msg/Clock`.
 pub const PLAYABLE_TYPES: [&str; 11] = [
@@ -29,36 +26,6 @@ pub const PLAYABLE_TYPES: [&str; 11] = [
     SimStatus::ROS_TYPE,
     Clock::ROS_TYPE,
 ];
-
-/// A ROS 2 opener that can make a `/clock` publisher (`None` without a ROS 2 context).
-pub trait ClockOpener {
-    /// The `/clock` publisher (`rosgraph_msgs/msg/Clock`, [`TopicQos::CLOCK`]), or `None`.
-    fn open_clock(&self) -> Result<Option<Ros2Publisher<Clock>>, TransportError>;
-}
-
-impl ClockOpener for Ros2Node {
-    fn open_clock(&self) -> Result<Option<Ros2Publisher<Clock>>, TransportError> {
-        Ok(Some(self.create_publisher::<Clock>(CLOCK_TOPIC, TopicQos::CLOCK, CLOCK_QUEUE)?))
-    }
-}
-
-impl ClockOpener for NoRos2 {
-    fn open_clock(&self) -> Result<Option<Ros2Publisher<Clock>>, TransportError> {
-        Ok(None)
-    }
-}
-
-/// The `/clock` publisher of `transports` when ROS 2 is selected and available.
-pub fn open_clock<R: PortOpener + ClockOpener>(
-    transports: &Transports<R>,
-) -> Result<Option<Ros2Publisher<Clock>>, TransportError> {
-    match transports.ros2() {
-        Some(ros2) if transports.config().uses(fracsim_transport::config::TransportKind::Ros2) => {
-            ros2.open_clock()
-        }
-        _ => Ok(None),
-    }
-}
 
 /// Why an outlet could not play a payload.
 #[derive(Debug, thiserror::Error)]

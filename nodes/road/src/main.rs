@@ -4,13 +4,15 @@
 //! Exit codes: 0 ok; 2 bad scenario or road configuration; 1 runtime failure.
 #![forbid(unsafe_code)]
 
-use std::io::Write;
 use std::process::ExitCode;
 
 use clap::Parser;
 use fracsim_scenario::ScenarioArgs;
+use fracsim_transport::cli::{fail, init_tracing, print_ready, EXIT_BAD_INPUT};
 use fracsim_transport::ports::Transports;
 use fracsim_transport::shutdown::Shutdown;
+
+const PROGRAM: &str = "fracsim-road";
 
 /// The road node: publishes the road inputs of the scenario's vehicle model.
 #[derive(Debug, Parser)]
@@ -23,42 +25,25 @@ struct Cli {
 
 fn main() -> ExitCode {
     let cli = Cli::parse();
-    tracing_subscriber::fmt()
-        .with_writer(std::io::stderr)
-        .with_env_filter(
-            tracing_subscriber::EnvFilter::try_from_default_env()
-                .unwrap_or_else(|_| tracing_subscriber::EnvFilter::new("info")),
-        )
-        .init();
+    init_tracing();
     let scenario = match cli.scenario.load() {
         Ok(s) => s,
-        Err(e) => {
-            eprintln!("fracsim-road: {e}");
-            return ExitCode::from(2);
-        }
+        Err(e) => return fail(PROGRAM, EXIT_BAD_INPUT, &e),
     };
     let result = Shutdown::install()
         .and_then(|shutdown| Ok((shutdown, Transports::open_node("road", &scenario.transport)?)))
         .map_err(fracsim_road::NodeError::from)
         .and_then(|(shutdown, transports)| {
-            fracsim_road::run(&scenario, &transports, &shutdown, || {
-                let mut out = std::io::stdout().lock();
-                // A closed stdout only loses the readiness line; the node still runs.
-                let _ = writeln!(out, "fracsim-road ready");
-                let _ = out.flush();
-            })
+            fracsim_road::run(&scenario, &transports, &shutdown, || print_ready("fracsim-road ready"))
         });
     match result {
         Ok(summary) => {
             eprintln!(
-                "fracsim-road: published {} samples (last seq {:?}), stopped: {:?}",
+                "{PROGRAM}: published {} samples (last seq {:?}), stopped: {:?}",
                 summary.published, summary.last_seq, summary.stop
             );
             ExitCode::SUCCESS
         }
-        Err(e) => {
-            eprintln!("fracsim-road: {e}");
-            ExitCode::from(e.exit_code())
-        }
+        Err(e) => fail(PROGRAM, e.exit_code(), &e),
     }
 }

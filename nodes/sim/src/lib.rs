@@ -17,13 +17,12 @@ use std::time::{Duration, Instant};
 
 use fracsim_dynamics::ParamError;
 use fracsim_msgs::{
-    Clock, Message, SimStatus, Time, CLOCK_TOPIC, STATUS_FLAG_COMMAND_TIMEOUT, STATUS_FLAG_DIVERGED,
-    STATUS_FLAG_FINISHED,
+    Clock, Message, SimStatus, Time, STATUS_FLAG_COMMAND_TIMEOUT, STATUS_FLAG_DIVERGED, STATUS_FLAG_FINISHED,
 };
 use fracsim_scenario::{Mode, Pace, Scenario, ScenarioError, SimSection};
 use fracsim_transport::clock::{FixedRateClock, LatenessSummary, MonotonicClock, SystemClock};
-use fracsim_transport::ports::{FanoutPublisher, NoRos2, PortOpener, Transports};
-use fracsim_transport::ros2::{Ros2Node, Ros2Publisher, TopicQos};
+use fracsim_transport::ports::{FanoutPublisher, PortOpener, Transports};
+use fracsim_transport::ros2::{open_clock, ClockOpener, Ros2Publisher};
 use fracsim_transport::shutdown::Shutdown;
 use fracsim_transport::{Publisher, TransportError};
 
@@ -35,27 +34,6 @@ use crate::status::StatusAccount;
 pub const NODE_NAME: &str = "sim";
 /// The line printed on stdout once every port is open.
 pub const READY_LINE: &str = "fracsim-sim ready";
-/// Depth of the queue between the loop and the `/clock` DDS thread (samples).
-pub const CLOCK_QUEUE: usize = 16;
-
-/// A ROS 2 opener that can make the graph's one `/clock` publisher (the sim is its only user).
-pub trait ClockOpener {
-    /// The `/clock` publisher, or `None` when there is no ROS 2 context.
-    fn open_clock(&self) -> Result<Option<Ros2Publisher<Clock>>, TransportError>;
-}
-
-impl ClockOpener for Ros2Node {
-    fn open_clock(&self) -> Result<Option<Ros2Publisher<Clock>>, TransportError> {
-        Ok(Some(self.create_publisher::<Clock>(CLOCK_TOPIC, TopicQos::CLOCK, CLOCK_QUEUE)?))
-    }
-}
-
-impl ClockOpener for NoRos2 {
-    fn open_clock(&self) -> Result<Option<Ros2Publisher<Clock>>, TransportError> {
-        Ok(None)
-    }
-}
-
 /// Why a run failed.
 #[derive(Debug, thiserror::Error)]
 pub enum NodeError {
@@ -195,12 +173,7 @@ pub fn run<R: PortOpener + ClockOpener>(
     let (n, h) = (scenario.ticks(), scenario.step_s());
     let model = SimModel::build(scenario, transports)?;
     let status = transports.publisher::<SimStatus>(SimStatus::TOPIC)?;
-    let clock = match transports.ros2() {
-        Some(ros2) if transports.config().uses(fracsim_transport::config::TransportKind::Ros2) => {
-            ros2.open_clock()?
-        }
-        _ => None,
-    };
+    let clock = open_clock(transports)?;
     let mut out = Outputs { model, status, clock, step_ns: scenario.step_ns() };
     let ports = InputPorts::open(InputSet::of(scenario), transports)?;
     let mut inputs = match sim.mode {

@@ -2,14 +2,16 @@
 //! [`fracsim_sim::run`]. Exit codes: 0 ok, 2 bad scenario, 1 runtime failure.
 #![forbid(unsafe_code)]
 
-use std::io::Write;
 use std::process::ExitCode;
 
 use clap::Parser;
 use fracsim_scenario::ScenarioArgs;
+use fracsim_transport::cli::{fail, init_tracing, print_ready, EXIT_BAD_INPUT};
 use fracsim_transport::ports::Transports;
 use fracsim_transport::ros2::Ros2Node;
 use fracsim_transport::shutdown::Shutdown;
+
+const PROGRAM: &str = "fracsim-sim";
 
 /// The sim node: integrates the scenario's model and publishes its state, /clock and status.
 #[derive(Debug, Parser)]
@@ -20,29 +22,15 @@ struct Cli {
 }
 
 fn main() -> ExitCode {
-    tracing_subscriber::fmt()
-        .with_writer(std::io::stderr)
-        .with_env_filter(
-            tracing_subscriber::EnvFilter::try_from_default_env()
-                .unwrap_or_else(|_| tracing_subscriber::EnvFilter::new("info")),
-        )
-        .init();
+    init_tracing();
     let cli = Cli::parse();
     let scenario = match cli.scenario.load() {
         Ok(s) => s,
-        Err(e) => {
-            eprintln!("fracsim-sim: {e}");
-            return ExitCode::from(2);
-        }
+        Err(e) => return fail(PROGRAM, EXIT_BAD_INPUT, &e),
     };
     let result = Shutdown::install().map_err(fracsim_sim::NodeError::from).and_then(|shutdown| {
         let transports = Transports::<Ros2Node>::open_node(fracsim_sim::NODE_NAME, &scenario.transport)?;
-        fracsim_sim::run(&scenario, &transports, &shutdown, || {
-            let mut out = std::io::stdout().lock();
-            // Nothing useful to do if stdout is gone; the launcher then times out on us.
-            let _ = writeln!(out, "{}", fracsim_sim::READY_LINE);
-            let _ = out.flush();
-        })
+        fracsim_sim::run(&scenario, &transports, &shutdown, || print_ready(fracsim_sim::READY_LINE))
     });
     match result {
         Ok(summary) => {
@@ -59,9 +47,6 @@ fn main() -> ExitCode {
             );
             ExitCode::SUCCESS
         }
-        Err(e) => {
-            eprintln!("fracsim-sim: {e}");
-            ExitCode::from(e.exit_code())
-        }
+        Err(e) => fail(PROGRAM, e.exit_code(), &e),
     }
 }

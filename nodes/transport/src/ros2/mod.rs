@@ -7,6 +7,7 @@
 //! thread never blocks on DDS; whatever does not fit is dropped and counted. QoS follows
 //! DESIGN §6 (see [`TopicQos`]).
 
+mod clock_opener;
 mod publisher;
 mod qos;
 mod subscriber;
@@ -21,6 +22,7 @@ use fracsim_msgs::{Clock, Message, RosMessage, CLOCK_TOPIC};
 use ros2_client::{Context, ContextOptions, MessageTypeName, Name, NodeName, NodeOptions};
 use serde::{de::DeserializeOwned, Serialize};
 
+pub use clock_opener::{open_clock, ClockOpener, CLOCK_QUEUE};
 pub use publisher::{ClockPublisher, PublisherCounts, Ros2Publisher, MATCH_REFRESH_MS};
 pub use qos::{Delivery, TopicQos, CLOCK_DEPTH, COMMAND_DEPTH, RELIABLE_WRITE_WAIT_MS, STATE_DEPTH};
 pub use subscriber::{Ros2Subscriber, SubscriberCounts};
