@@ -6,6 +6,8 @@
 //!   encoding `cdr` and `offered_qos_profiles` metadata; payload = [`sink::CDR_LE_HEADER`] ++
 //!   little-endian CDR; MCAP sequence = `seq as u32`; log time = receive time, publish time =
 //!   the sample's send time where the transport carries one (else the receive time).
+//! - `/clock` (rosgraph_msgs/msg/Clock, ROS 2 only) when ros2 is selected and
+//!   `recorder.record_clock` (default): channel `/clock`, ticks = stamp / step ([`clock_tap`]).
 //! - Channel metadata `topic_type_hash` (RIHS01, [`type_hash`]) and, at finalisation, the
 //!   `rosbag2` metadata record ([`rosbag2_metadata`]) so `ros2 bag info/play` rebuild the bag.
 //! - Chunks (zstd or uncompressed) close at `recorder.chunk_size_bytes` and at least every
@@ -20,6 +22,7 @@
 #![forbid(unsafe_code)]
 #![cfg_attr(not(test), deny(clippy::unwrap_used, clippy::expect_used, clippy::panic))]
 
+pub mod clock_tap;
 mod error;
 pub mod recover;
 pub mod rosbag2_metadata;
@@ -36,9 +39,11 @@ use std::path::Path;
 use std::time::{Duration, Instant};
 
 use fracsim_scenario::Scenario;
+use fracsim_transport::config::TransportKind;
 use fracsim_transport::ports::{PortOpener, Transports};
 use fracsim_transport::shutdown::Shutdown;
 
+use crate::clock_tap::ClockSubscriberOpener;
 use crate::rotation::{RotatingSink, RotationPolicy};
 use crate::sink::SinkOptions;
 use crate::topics::{open_tap, recorded_topics, Tap};
@@ -58,20 +63,25 @@ pub struct Recorder {
 
 impl Recorder {
     /// Checks the `[recorder]` section against the scenario's graph, subscribes to the recorded
-    /// topics and creates the file at `scenario.recording_path(unix_time_s)`.
-    pub fn open<R: PortOpener>(
+    /// topics ([`topics::recorded_topics`], `/clock` included when ros2 is selected and
+    /// `recorder.record_clock`) and creates the file at `scenario.recording_path(unix_time_s)`.
+    pub fn open<R: PortOpener + ClockSubscriberOpener>(
         scenario: &Scenario,
         transports: &Transports<R>,
         unix_time_s: u64,
     ) -> Result<Self, NodeError> {
         scenario.recorder.validate()?;
+        if scenario.recorder.record_clock && !scenario.transport.uses(TransportKind::Ros2) {
+            tracing::info!("recorder.record_clock ignored: /clock is ROS 2 only and ros2 is not among [transport] transports");
+        }
         let topics = recorded_topics(scenario)?;
         Self::open_topics(scenario, transports, &topics, unix_time_s)
     }
 
-    /// Like [`Recorder::open`], recording exactly `topics` (each one of [`topics::ALL_TOPICS`])
-    /// whatever the scenario's graph: for graphs with outside publishers, and the benchmark.
-    pub fn open_topics<R: PortOpener>(
+    /// Like [`Recorder::open`], recording exactly `topics` (each one of [`topics::ALL_TOPICS`]
+    /// or `/clock`) whatever the scenario's graph: for graphs with outside publishers, and the
+    /// benchmark.
+    pub fn open_topics<R: PortOpener + ClockSubscriberOpener>(
         scenario: &Scenario,
         transports: &Transports<R>,
         topics: &[&'static str],
@@ -83,7 +93,9 @@ impl Recorder {
         let rotation = RotationPolicy::from_section(&scenario.recorder);
         // Refuse an existing file before opening any port.
         RotatingSink::prepare(&path, rotation, options.overwrite)?;
-        let mut taps = topics.iter().map(|&t| open_tap(transports, t)).collect::<Result<Vec<_>, _>>()?;
+        let step_ns = scenario.step_ns();
+        let mut taps =
+            topics.iter().map(|&t| open_tap(transports, t, step_ns)).collect::<Result<Vec<_>, _>>()?;
         let mut sink = RotatingSink::create(&path, &options, rotation)?;
         for tap in &mut taps {
             tap.register(&mut sink)?;
@@ -158,7 +170,7 @@ impl Recorder {
 
 /// Opens the recorder ([`Recorder::open`], file named after the current UNIX time), calls
 /// `on_ready` once every port is open, records until the run ends and returns the summary.
-pub fn run<R: PortOpener>(
+pub fn run<R: PortOpener + ClockSubscriberOpener>(
     scenario: &Scenario,
     transports: &Transports<R>,
     shutdown: &Shutdown,

@@ -8,7 +8,10 @@
 //! metadata records and attachments. Reading stops at the data end record (a finalised IN) or
 //! at the first record that is cut off or damaged; the bytes from there on are reported as
 //! dropped. OUT gets a fresh summary and footer (zstd chunks), so seeking readers and rosbags
-//! open it.
+//! open it, and a fresh `rosbag2` metadata record ([`crate::rosbag2_metadata`]) built from the
+//! messages copied — per-topic counts, start and duration from their log times, each channel's
+//! type, `offered_qos_profiles` and `topic_type_hash` — so `ros2 bag info` reads OUT; a
+//! `rosbag2` record of IN (a finalised IN has one) is replaced by it, not copied.
 
 use std::collections::BTreeMap;
 use std::fmt;
@@ -18,6 +21,9 @@ use std::path::{Path, PathBuf};
 
 use mcap::records::{op, Record};
 use mcap::sans_io::{LinearReadEvent, LinearReader, LinearReaderOptions};
+
+use crate::rosbag2_metadata::{BagMetadata, BagTopic, ROSBAG2_METADATA_NAME, SERIALIZED_METADATA_KEY};
+use crate::sink::{QOS_METADATA_KEY, TYPE_HASH_METADATA_KEY};
 
 /// Exit code for a bad invocation: IN missing or not MCAP, OUT existing without `--force`.
 pub const EXIT_RECOVER_USAGE: u8 = 2;
@@ -103,6 +109,8 @@ pub struct ChannelRecovery {
     pub topic: String,
     /// Messages copied.
     pub messages: u64,
+    /// Log time of the first message copied (ns), if any.
+    pub first_log_time_ns: Option<u64>,
     /// Log time of the last message copied (ns), if any.
     pub last_log_time_ns: Option<u64>,
 }
@@ -132,8 +140,10 @@ pub struct RecoveryReport {
     pub channels: Vec<ChannelRecovery>,
     /// Schemas copied.
     pub schemas: u64,
-    /// Metadata records copied.
+    /// Metadata records copied (IN's `rosbag2` records are not copied: OUT gets a rebuilt one).
     pub metadata_records: u64,
+    /// `rosbag2` metadata records of IN replaced by the one rebuilt from the copied messages.
+    pub rosbag2_replaced: u64,
     /// Attachments copied.
     pub attachments: u64,
     /// Messages on a channel never defined (skipped).
@@ -186,6 +196,12 @@ impl fmt::Display for RecoveryReport {
         if self.orphan_messages > 0 {
             writeln!(f, "  {} messages on undefined channels skipped", self.orphan_messages)?;
         }
+        writeln!(
+            f,
+            "  rosbag2 metadata record rebuilt from the {} messages copied (replaces {} of the input)",
+            self.messages(),
+            self.rosbag2_replaced
+        )?;
         writeln!(f, "  {:<32} {:>9}  last_log_time_s", "topic", "messages")?;
         for c in &self.channels {
             let last =
@@ -196,13 +212,25 @@ impl fmt::Display for RecoveryReport {
     }
 }
 
+/// What the rosbag2 record needs of a channel besides its counts.
+struct ChannelType {
+    type_name: String,
+    message_encoding: String,
+    qos: String,
+    type_hash: String,
+}
+
 /// OUT being written, with what went in so far.
 struct Copier {
     path: PathBuf,
     writer: mcap::Writer<BufWriter<File>>,
     channels: BTreeMap<u16, ChannelRecovery>,
+    /// Schema id → schema name (the ROS 2 type).
+    schema_names: BTreeMap<u16, String>,
+    channel_types: BTreeMap<u16, ChannelType>,
     schemas: u64,
     metadata_records: u64,
+    rosbag2_replaced: u64,
     attachments: u64,
     orphan_messages: u64,
 }
@@ -218,6 +246,7 @@ impl Copier {
             Record::Schema { header, data } => {
                 let r = self.writer.add_schema_with_id(header.id, &header.name, &header.encoding, &data);
                 r.map_err(|e| self.err(e))?;
+                self.schema_names.insert(header.id, header.name.clone());
                 self.schemas += 1;
             }
             Record::Channel(ch) => {
@@ -229,10 +258,18 @@ impl Copier {
                     &ch.metadata,
                 );
                 r.map_err(|e| self.err(e))?;
+                let meta = |key: &str| ch.metadata.get(key).cloned().unwrap_or_default();
+                self.channel_types.entry(ch.id).or_insert(ChannelType {
+                    type_name: self.schema_names.get(&ch.schema_id).cloned().unwrap_or_default(),
+                    message_encoding: ch.message_encoding.clone(),
+                    qos: meta(QOS_METADATA_KEY),
+                    type_hash: meta(TYPE_HASH_METADATA_KEY),
+                });
                 self.channels.entry(ch.id).or_insert(ChannelRecovery {
                     channel_id: ch.id,
                     topic: ch.topic,
                     messages: 0,
+                    first_log_time_ns: None,
                     last_log_time_ns: None,
                 });
             }
@@ -242,11 +279,14 @@ impl Copier {
                     return Ok(());
                 };
                 stats.messages += 1;
+                stats.first_log_time_ns =
+                    Some(stats.first_log_time_ns.map_or(header.log_time, |t| t.min(header.log_time)));
                 stats.last_log_time_ns =
                     Some(stats.last_log_time_ns.map_or(header.log_time, |t| t.max(header.log_time)));
                 let r = self.writer.write_to_known_channel(&header, &data);
                 r.map_err(|e| self.err(e))?;
             }
+            Record::Metadata(m) if m.name == ROSBAG2_METADATA_NAME => self.rosbag2_replaced += 1,
             Record::Metadata(m) => {
                 let r = self.writer.write_metadata(&m);
                 r.map_err(|e| self.err(e))?;
@@ -268,6 +308,52 @@ impl Copier {
             _ => {}
         }
         Ok(())
+    }
+}
+
+impl Copier {
+    /// rosbag2's metadata of OUT: every channel in id order with the messages copied onto it,
+    /// start and duration from their log times (as [`crate::sink::McapSink::bag_metadata`]).
+    fn bag_metadata(&self) -> BagMetadata {
+        let written = || self.channels.values().filter(|c| c.messages > 0);
+        let start = written().filter_map(|c| c.first_log_time_ns).min().unwrap_or(0);
+        let end = written().filter_map(|c| c.last_log_time_ns).max().unwrap_or(start);
+        let topics = self
+            .channels
+            .values()
+            .map(|c| {
+                let t = self.channel_types.get(&c.channel_id);
+                let field = |f: fn(&ChannelType) -> &String| t.map(f).cloned().unwrap_or_default();
+                BagTopic {
+                    name: c.topic.clone(),
+                    type_name: field(|t| &t.type_name),
+                    serialization_format: field(|t| &t.message_encoding),
+                    offered_qos_profiles: field(|t| &t.qos),
+                    type_description_hash: field(|t| &t.type_hash),
+                    message_count: c.messages,
+                }
+            })
+            .collect();
+        let relative_file_path = self
+            .path
+            .file_name()
+            .map_or_else(|| self.path.display().to_string(), |n| n.to_string_lossy().into_owned());
+        BagMetadata {
+            relative_file_path,
+            starting_time_ns: start,
+            duration_ns: end.saturating_sub(start),
+            topics,
+        }
+    }
+
+    /// Writes the rebuilt `rosbag2` metadata record into OUT.
+    fn write_bag_metadata(&mut self) -> Result<(), RecoverError> {
+        let record = mcap::records::Metadata {
+            name: ROSBAG2_METADATA_NAME.to_string(),
+            metadata: BTreeMap::from([(SERIALIZED_METADATA_KEY.to_string(), self.bag_metadata().to_yaml())]),
+        };
+        let r = self.writer.write_metadata(&record);
+        r.map_err(|e| self.err(e))
     }
 }
 
@@ -425,12 +511,16 @@ pub fn recover(input: &Path, output: &Path, force: bool) -> Result<RecoveryRepor
         path: output.to_path_buf(),
         writer,
         channels: BTreeMap::new(),
+        schema_names: BTreeMap::new(),
+        channel_types: BTreeMap::new(),
         schemas: 0,
         metadata_records: 0,
+        rosbag2_replaced: 0,
         attachments: 0,
         orphan_messages: 0,
     };
     let end = copy_data_section(input, &mut src, &mut out)?;
+    out.write_bag_metadata()?;
     out.writer.finish().map_err(|e| write_err(&e))?;
     let file = out.writer.into_inner().into_inner().map_err(|e| write_err(&e.into_error()))?;
     file.sync_all().map_err(|e| write_err(&e))?;
@@ -448,6 +538,7 @@ pub fn recover(input: &Path, output: &Path, force: bool) -> Result<RecoveryRepor
         channels: out.channels.into_values().collect(),
         schemas: out.schemas,
         metadata_records: out.metadata_records,
+        rosbag2_replaced: out.rosbag2_replaced,
         attachments: out.attachments,
         orphan_messages: out.orphan_messages,
         output_bytes,

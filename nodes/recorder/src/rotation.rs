@@ -11,11 +11,11 @@ use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 use std::time::{Duration, Instant};
 
-use fracsim_msgs::Message;
+use fracsim_msgs::{Message, RosMessage};
 use fracsim_scenario::RecorderSection;
 
 use crate::sink::{prepare_output, McapSink, SinkOptions, TopicHandle};
-use crate::summary::{RecordedFile, RecordingSummary, StopReason, TopicStats};
+use crate::summary::{RecordedFile, RecordingSummary, StopReason, TickSource, TopicStats};
 use crate::NodeError;
 
 /// Name of the metadata record every rotated file carries (`file_index`, `previous_file`,
@@ -55,8 +55,8 @@ impl RotationPolicy {
     }
 }
 
-/// Registers topic `M` with a fresh file (`McapSink::add_topic::<M>`).
-type Register = fn(&mut McapSink, &str) -> Result<TopicHandle, NodeError>;
+/// Registers topic `M` with a fresh file (`McapSink::add_topic_ticked::<M>`).
+type Register = fn(&mut McapSink, &str, TickSource) -> Result<TopicHandle, NodeError>;
 
 /// The recording: one [`McapSink`] at a time, rotated by [`RotationPolicy`].
 pub struct RotatingSink {
@@ -65,7 +65,7 @@ pub struct RotatingSink {
     policy: RotationPolicy,
     current: McapSink,
     opened: Instant,
-    topics: Vec<(String, Register)>,
+    topics: Vec<(String, Register, TickSource)>,
     run_stats: Vec<TopicStats>,
     files: Vec<RecordedFile>,
     timed_flushes: u64,
@@ -103,13 +103,24 @@ impl RotatingSink {
         &self.files
     }
 
-    /// Registers `topic` carrying `M` in this and every later file.
+    /// Registers `topic` carrying `M` (ticks from its `seq`) in this and every later file.
     pub fn add_topic<M: Message>(&mut self, topic: &str) -> Result<TopicHandle, NodeError> {
-        let register: Register = McapSink::add_topic::<M>;
-        let handle = register(&mut self.current, topic)?;
+        self.add_topic_ticked::<M>(topic, TickSource::Seq)
+    }
+
+    /// Registers `topic` carrying `M` with ticks from `tick` in this and every later file (see
+    /// [`McapSink::add_topic_ticked`]).
+    pub fn add_topic_ticked<M: RosMessage>(
+        &mut self,
+        topic: &str,
+        tick: TickSource,
+    ) -> Result<TopicHandle, NodeError> {
+        let register: Register = McapSink::add_topic_ticked::<M>;
+        let handle = register(&mut self.current, topic, tick)?;
         let channel_id = self.current.stats().get(handle.index()).map_or(0, |s| s.channel_id);
-        self.run_stats.push(TopicStats::new(topic, M::ROS_TYPE, channel_id, self.options.seq_stride(topic)));
-        self.topics.push((topic.to_string(), register));
+        let stats = TopicStats::new(topic, M::ROS_TYPE, channel_id, self.options.seq_stride(topic));
+        self.run_stats.push(stats.with_tick_source(tick));
+        self.topics.push((topic.to_string(), register, tick));
         Ok(handle)
     }
 
@@ -132,10 +143,23 @@ impl RotatingSink {
         log_time_ns: u64,
         publish_time_ns: Option<u64>,
     ) -> Result<(), NodeError> {
-        self.current.write_timed(handle, msg, log_time_ns, publish_time_ns)?;
+        self.write_sequenced(handle, msg, msg.seq(), log_time_ns, publish_time_ns)
+    }
+
+    /// Writes one sample of any serialisable type with its tick `seq` (see
+    /// [`McapSink::write_sequenced`]) and counts it for the whole run.
+    pub fn write_sequenced<M: serde::Serialize>(
+        &mut self,
+        handle: TopicHandle,
+        msg: &M,
+        seq: u64,
+        log_time_ns: u64,
+        publish_time_ns: Option<u64>,
+    ) -> Result<(), NodeError> {
+        self.current.write_sequenced(handle, msg, seq, log_time_ns, publish_time_ns)?;
         // `write` succeeded, so the handle indexes a registered topic.
         if let Some(stats) = self.run_stats.get_mut(handle.index()) {
-            stats.observe(msg.seq(), log_time_ns);
+            stats.observe(seq, log_time_ns);
         }
         Ok(())
     }
@@ -196,8 +220,8 @@ impl RotatingSink {
     fn rotate(&mut self) -> Result<(), NodeError> {
         let index = self.files.len() + 1;
         let mut next = McapSink::create(&self.policy.file_path(&self.base, index), &self.options)?;
-        for (i, (topic, register)) in self.topics.iter().enumerate() {
-            let handle = register(&mut next, topic)?;
+        for (i, (topic, register, tick)) in self.topics.iter().enumerate() {
+            let handle = register(&mut next, topic, *tick)?;
             if handle.index() != i {
                 return Err(NodeError::Encode {
                     topic: topic.clone(),

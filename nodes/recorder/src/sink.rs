@@ -11,12 +11,12 @@ use std::path::{Path, PathBuf};
 use std::time::{Duration, Instant};
 
 use byteorder::LittleEndian;
-use fracsim_msgs::{ros2msg_schema, Message, SimStatus};
+use fracsim_msgs::{ros2msg_schema, Message, RosMessage, SimStatus};
 use fracsim_scenario::{Compression, RecorderSection, ScenarioError};
 use fracsim_transport::ros2::{Delivery, TopicQos};
 
 use crate::rosbag2_metadata::{BagMetadata, BagTopic, ROSBAG2_METADATA_NAME, SERIALIZED_METADATA_KEY};
-use crate::summary::{RecordedFile, RecordingSummary, StopReason, TopicStats};
+use crate::summary::{RecordedFile, RecordingSummary, StopReason, TickSource, TopicStats};
 use crate::type_hash::type_hash_of;
 use crate::NodeError;
 
@@ -181,9 +181,20 @@ impl McapSink {
         NodeError::Mcap { path: self.path.clone(), source }
     }
 
-    /// Registers `topic` carrying `M`: its schema (once per type) and a channel with
-    /// `offered_qos_profiles` and `topic_type_hash` metadata.
+    /// Registers `topic` carrying `M`, whose tick is its `seq`: its schema (once per type) and a
+    /// channel with `offered_qos_profiles` and `topic_type_hash` metadata.
     pub fn add_topic<M: Message>(&mut self, topic: &str) -> Result<TopicHandle, NodeError> {
+        self.add_topic_ticked::<M>(topic, TickSource::Seq)
+    }
+
+    /// Registers `topic` carrying `M` (any ROS 2 type, e.g. `rosgraph_msgs/msg/Clock`) whose
+    /// tick comes from `tick` (see [`McapSink::add_topic`]); write it with
+    /// [`McapSink::write_sequenced`].
+    pub fn add_topic_ticked<M: RosMessage>(
+        &mut self,
+        topic: &str,
+        tick: TickSource,
+    ) -> Result<TopicHandle, NodeError> {
         let hash = type_hash_of::<M>()
             .map_err(|e| NodeError::Encode { topic: topic.to_string(), detail: format!("type hash: {e}") })?;
         let schema_id = self
@@ -199,12 +210,9 @@ impl McapSink {
             .writer
             .add_channel(schema_id, topic, MESSAGE_ENCODING, &metadata)
             .map_err(|e| self.mcap_err(e))?;
-        self.topics.push(TopicStats::new(
-            topic,
-            M::ROS_TYPE,
-            channel_id,
-            seq_stride(topic, self.status_every_ticks),
-        ));
+        let stats =
+            TopicStats::new(topic, M::ROS_TYPE, channel_id, seq_stride(topic, self.status_every_ticks));
+        self.topics.push(stats.with_tick_source(tick));
         self.channel_meta.push((qos, hash));
         Ok(TopicHandle(self.topics.len() - 1))
     }
@@ -230,6 +238,19 @@ impl McapSink {
         log_time_ns: u64,
         publish_time_ns: Option<u64>,
     ) -> Result<(), NodeError> {
+        self.write_sequenced(handle, msg, msg.seq(), log_time_ns, publish_time_ns)
+    }
+
+    /// Writes one sample of any serialisable type whose tick is `seq` (MCAP sequence, gap
+    /// counting), with log and publish times as in [`McapSink::write_timed`].
+    pub fn write_sequenced<M: serde::Serialize>(
+        &mut self,
+        handle: TopicHandle,
+        msg: &M,
+        seq: u64,
+        log_time_ns: u64,
+        publish_time_ns: Option<u64>,
+    ) -> Result<(), NodeError> {
         let Some(stats) = self.topics.get_mut(handle.0) else {
             return Err(NodeError::Encode {
                 topic: format!("#{}", handle.0),
@@ -240,7 +261,6 @@ impl McapSink {
         self.buf.extend_from_slice(&CDR_LE_HEADER);
         cdr_encoding::to_writer::<M, LittleEndian, _>(&mut self.buf, msg)
             .map_err(|e| NodeError::Encode { topic: stats.topic.clone(), detail: e.to_string() })?;
-        let seq = msg.seq();
         let header = mcap::records::MessageHeader {
             channel_id: stats.channel_id,
             // MCAP sequence numbers are 32 bit; the tick index wraps after 2^32 ticks (~50 days at 1 kHz).
@@ -337,6 +357,7 @@ impl McapSink {
             metadata.insert(format!("{}.first_seq", t.topic), seq(t.first_seq));
             metadata.insert(format!("{}.last_seq", t.topic), seq(t.last_seq));
             metadata.insert(format!("{}.gaps", t.topic), t.gaps.to_string());
+            metadata.insert(format!("{}.tick_source", t.topic), t.tick_source.to_string());
         }
         let bag = mcap::records::Metadata {
             name: ROSBAG2_METADATA_NAME.to_string(),

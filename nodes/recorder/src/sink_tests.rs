@@ -2,8 +2,9 @@
 //! `topic_type_hash` channel metadata and the `rosbag2` metadata record.
 
 use super::*;
+use crate::summary::TickSource;
 use crate::type_hash::type_hash_of;
-use fracsim_msgs::{Command, MsdState, RosMessage, Time};
+use fracsim_msgs::{Clock, Command, MsdState, RosMessage, Time, CLOCK_TOPIC};
 
 fn temp_path(name: &str) -> PathBuf {
     std::env::temp_dir().join(format!("fracsim-sink-{}-{name}.mcap", std::process::id()))
@@ -110,5 +111,106 @@ fn status_gaps_count_on_the_status_period() {
     }
     let summary = sink.finish(StopReason::Finished, &[0, 0]).unwrap();
     assert_eq!(summary.topics.iter().map(|t| t.gaps).collect::<Vec<_>>(), vec![1, 1]);
+    let _ = std::fs::remove_file(&path);
+}
+
+/// The summary metadata record `fracsim_recorder` of a finalised file.
+fn summary_record(bytes: &[u8]) -> BTreeMap<String, String> {
+    let s = mcap::Summary::read(bytes).unwrap().unwrap();
+    let index = s.metadata_indexes.iter().find(|i| i.name == SUMMARY_METADATA_NAME).unwrap();
+    mcap::read::metadata(bytes, index).unwrap().metadata
+}
+
+#[test]
+fn a_late_start_shows_as_first_seq_and_is_not_a_gap() {
+    let path = temp_path("late-start");
+    let mut sink = McapSink::create(&path, &options()).unwrap();
+    let hs = sink.add_topic::<MsdState>(MsdState::TOPIC).unwrap();
+    let hc = sink.add_topic::<Command>(Command::TOPIC).unwrap();
+    // The state subscriber joined at tick 37 and then lost tick 40; the command stream is whole.
+    for k in (37..50).filter(|&k| k != 40) {
+        sink.write(hs, &msd(k), 1 + k).unwrap();
+    }
+    for k in 0..5 {
+        sink.write(hc, &Command { seq: k, ..Default::default() }, 100 + k).unwrap();
+    }
+    let summary = sink.finish(StopReason::Finished, &[0, 0]).unwrap();
+    let state = summary.topic(MsdState::TOPIC).unwrap();
+    // 37 leading ticks missing are not gaps; the one hole at 40 is.
+    assert_eq!((state.first_seq, state.last_seq, state.gaps, state.count), (Some(37), Some(49), 1, 12));
+    let text = summary.to_string();
+    assert!(text.contains("/fracsim/msd/state starts at seq 37"), "{text}");
+    assert!(!text.contains("/fracsim/command starts at"), "{text}");
+    let record = summary_record(&std::fs::read(&path).unwrap());
+    assert_eq!(record["/fracsim/msd/state.first_seq"], "37");
+    assert_eq!(record["/fracsim/msd/state.gaps"], "1");
+    assert_eq!(record["/fracsim/command.first_seq"], "0");
+    assert_eq!(record["/fracsim/msd/state.tick_source"], "seq");
+    let _ = std::fs::remove_file(&path);
+}
+
+#[test]
+fn stamp_ticks_round_to_the_nearest_step() {
+    // 3 kHz: step_ns = round(1e9 / 3000) = 333 333 ns, stamps k · step (the sim's from_tick).
+    let step_ns = 333_333;
+    let tick = TickSource::Stamp { step_ns };
+    for k in (0..3_000_000u64).step_by(997) {
+        let stamp = Time::from_tick(k, step_ns).as_nanos();
+        assert_eq!(tick.tick_of_stamp_ns(stamp), Some(k));
+        // A stamp off by less than half a step still names its tick.
+        assert_eq!(tick.tick_of_stamp_ns(stamp + step_ns / 2 - 1), Some(k));
+        assert_eq!(tick.tick_of_stamp_ns(stamp.saturating_sub(step_ns / 2)), Some(k));
+    }
+    assert_eq!(TickSource::Seq.tick_of_stamp_ns(5), None);
+}
+
+#[test]
+fn clock_channel_has_its_schema_qos_hash_and_derived_ticks() {
+    let path = temp_path("clock");
+    let mut sink = McapSink::create(&path, &options()).unwrap();
+    let step_ns = 1_000_000;
+    let hk = sink.add_topic_ticked::<Clock>(CLOCK_TOPIC, TickSource::Stamp { step_ns }).unwrap();
+    // Ticks 3..=9 with 5 and 6 lost: first_seq 3, 2 gaps.
+    for k in [3u64, 4, 7, 8, 9] {
+        let clock = Clock { clock: Time::from_tick(k, step_ns) };
+        sink.write_sequenced(hk, &clock, k, 1_000 + k, Some(900 + k)).unwrap();
+    }
+    let summary = sink.finish(StopReason::Shutdown, &[0]).unwrap();
+    let t = summary.topic(CLOCK_TOPIC).unwrap();
+    assert_eq!((t.count, t.first_seq, t.last_seq, t.gaps), (5, Some(3), Some(9), 2));
+    assert!(summary.to_string().contains("/clock has no seq: its tick is stamp / 1000000 ns"), "{summary}");
+    let bytes = std::fs::read(&path).unwrap();
+    let s = mcap::Summary::read(&bytes).unwrap().unwrap();
+    let channel = s.channels.values().find(|c| c.topic == CLOCK_TOPIC).unwrap();
+    let schema = channel.schema.as_ref().unwrap();
+    assert_eq!(
+        (schema.name.as_str(), schema.encoding.as_str()),
+        ("rosgraph_msgs/msg/Clock", SCHEMA_ENCODING)
+    );
+    let text = String::from_utf8(schema.data.to_vec()).unwrap();
+    assert!(text.starts_with("builtin_interfaces/Time clock\n"), "{text}");
+    assert!(text.contains(&format!("{}\nMSG: builtin_interfaces/msg/Time\n", "=".repeat(80))), "{text}");
+    assert_eq!(channel.metadata[QOS_METADATA_KEY], offered_qos_yaml(TopicQos::CLOCK));
+    assert!(channel.metadata[QOS_METADATA_KEY].contains("depth: 1\n  reliability: best_effort\n"));
+    assert_eq!(channel.metadata[TYPE_HASH_METADATA_KEY], type_hash_of::<Clock>().unwrap());
+    let record = summary_record(&bytes);
+    assert_eq!(record["/clock.tick_source"], "stamp/1000000 ns");
+    assert_eq!((record["/clock.first_seq"].as_str(), record["/clock.gaps"].as_str()), ("3", "2"));
+    let index = s.metadata_indexes.iter().find(|i| i.name == ROSBAG2_METADATA_NAME).unwrap();
+    let yaml = &mcap::read::metadata(&bytes, index).unwrap().metadata[SERIALIZED_METADATA_KEY];
+    assert!(yaml.contains("      type: \"rosgraph_msgs/msg/Clock\"\n"), "{yaml}");
+    assert!(yaml.contains("\"\n    message_count: 5\n"), "{yaml}");
+    for m in mcap::MessageStream::new(&bytes).unwrap() {
+        let m = m.unwrap();
+        let k = u64::from(m.sequence);
+        // Payload = header ++ CDR of the Clock sent for tick k; publish time = its send time.
+        let mut want = CDR_LE_HEADER.to_vec();
+        cdr_encoding::to_writer::<_, LittleEndian, _>(
+            &mut want,
+            &Clock { clock: Time::from_tick(k, step_ns) },
+        )
+        .unwrap();
+        assert_eq!((m.data.as_ref(), m.log_time, m.publish_time), (want.as_slice(), 1_000 + k, 900 + k));
+    }
     let _ = std::fs::remove_file(&path);
 }

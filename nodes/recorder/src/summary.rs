@@ -33,6 +33,44 @@ impl StopReason {
     }
 }
 
+/// Where a topic's tick index (MCAP sequence, `first_seq`/`last_seq`, gaps) comes from.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum TickSource {
+    /// The message's own `seq` field (every fracsim message).
+    #[default]
+    Seq,
+    /// The message's stamp divided by the scenario's step, rounded: `/clock`
+    /// (rosgraph_msgs/msg/Clock) has no `seq`, and the sim stamps tick k at k · step.
+    Stamp {
+        /// The step (ns), `Scenario::step_ns()`.
+        step_ns: u64,
+    },
+}
+
+impl TickSource {
+    /// The tick of a sample stamped `stamp_ns` under this source (`None` for [`Self::Seq`]):
+    /// `stamp_ns / step_ns` rounded to the nearest tick.
+    pub fn tick_of_stamp_ns(self, stamp_ns: u64) -> Option<u64> {
+        match self {
+            Self::Seq => None,
+            Self::Stamp { step_ns } => {
+                let step = step_ns.max(1);
+                Some(stamp_ns / step + u64::from(stamp_ns % step >= step.div_ceil(2)))
+            }
+        }
+    }
+}
+
+impl fmt::Display for TickSource {
+    /// `seq`, or `stamp/<step> ns` (as stored in the summary metadata record).
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            Self::Seq => f.write_str("seq"),
+            Self::Stamp { step_ns } => write!(f, "stamp/{step_ns} ns"),
+        }
+    }
+}
+
 /// Running statistics of one recorded topic.
 #[derive(Debug, Clone)]
 pub struct TopicStats {
@@ -54,6 +92,8 @@ pub struct TopicStats {
     pub gaps: SeqGapCounter,
     /// Messages whose `seq` was not above the previous one (restarted or duplicated publisher).
     pub rewinds: u64,
+    /// Where the tick (`seq`) of each message comes from.
+    pub tick_source: TickSource,
 }
 
 impl TopicStats {
@@ -70,7 +110,14 @@ impl TopicStats {
             last_log_ns: 0,
             gaps: SeqGapCounter::with_stride(seq_stride),
             rewinds: 0,
+            tick_source: TickSource::Seq,
         }
+    }
+
+    /// These statistics with ticks taken from `tick_source`.
+    pub fn with_tick_source(mut self, tick_source: TickSource) -> Self {
+        self.tick_source = tick_source;
+        self
     }
 
     /// Notes one written message.
@@ -101,6 +148,7 @@ impl TopicStats {
             rewinds: self.rewinds,
             transport_missed,
             rate_hz,
+            tick_source: self.tick_source,
         }
     }
 }
@@ -126,6 +174,8 @@ pub struct TopicSummary {
     pub transport_missed: u64,
     /// Mean receive rate between the first and last message (Hz; 0 with fewer than 2).
     pub rate_hz: f64,
+    /// Where the ticks (`first_seq`, `last_seq`, gaps) come from.
+    pub tick_source: TickSource,
 }
 
 /// One file of a recording.
@@ -216,6 +266,24 @@ impl fmt::Display for RecordingSummary {
                 t.transport_missed,
                 t.rate_hz
             )?;
+        }
+        for t in &self.topics {
+            if let TickSource::Stamp { step_ns } = t.tick_source {
+                writeln!(
+                    f,
+                    "  {} has no seq: its tick is stamp / {step_ns} ns, and its gaps are missing ticks \
+                     as for the other topics",
+                    t.topic
+                )?;
+            }
+            if let Some(first) = t.first_seq.filter(|&s| s > 0) {
+                writeln!(
+                    f,
+                    "  {} starts at seq {first}: the ticks before it were not received (late start or \
+                     leading loss, not counted as gaps)",
+                    t.topic
+                )?;
+            }
         }
         Ok(())
     }

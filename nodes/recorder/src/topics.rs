@@ -5,12 +5,14 @@ use std::time::{SystemTime, UNIX_EPOCH};
 
 use fracsim_msgs::{
     Command, DacOutput, HalfCarState, Message, MsdState, QuarterCarState, Reference, RoadInput, SimStatus,
-    ThirdOrderState, VdpState, STATUS_FLAG_DIVERGED, STATUS_FLAG_FINISHED,
+    ThirdOrderState, VdpState, CLOCK_TOPIC, STATUS_FLAG_DIVERGED, STATUS_FLAG_FINISHED,
 };
 use fracsim_scenario::{ModelKind, NodeKind, Scenario, ScenarioError};
+use fracsim_transport::config::TransportKind;
 use fracsim_transport::ports::{MergedSubscriber, PortOpener, Transports};
 use fracsim_transport::{Subscriber, Timed};
 
+use crate::clock_tap::{ClockSubscriberOpener, ClockTap};
 use crate::rotation::RotatingSink;
 use crate::sink::TopicHandle;
 use crate::summary::StopReason;
@@ -20,7 +22,8 @@ use crate::NodeError;
 /// others or the flush deadline for long (≈ 4 ms of a 1 MHz stream).
 pub const MAX_DRAIN_PER_PASS: usize = 4096;
 
-/// Every message topic of the contract (DESIGN §9) that the recorder can record.
+/// Every fracsim message topic of the contract (DESIGN §9) that the recorder can record
+/// (besides [`CLOCK_TOPIC`], which is ROS 2 only).
 pub const ALL_TOPICS: [&str; 10] = [
     RoadInput::TOPIC,
     HalfCarState::TOPIC,
@@ -47,7 +50,8 @@ pub fn state_topic(model: ModelKind) -> &'static str {
 
 /// Every topic of the scenario's graph, in recording (channel) order: the model's state (and the
 /// DAC output for vdp), the road if the road node runs, reference and command if the controller
-/// runs, and the sim status.
+/// runs, the sim status, and `/clock` when ros2 is among `[transport] transports` (the sim
+/// publishes it on ROS 2 only).
 pub fn graph_topics(scenario: &Scenario) -> Vec<&'static str> {
     let nodes = scenario.nodes();
     let mut topics = vec![state_topic(scenario.sim.model)];
@@ -62,14 +66,29 @@ pub fn graph_topics(scenario: &Scenario) -> Vec<&'static str> {
         topics.push(Command::TOPIC);
     }
     topics.push(SimStatus::TOPIC);
+    if scenario.transport.uses(TransportKind::Ros2) {
+        topics.push(CLOCK_TOPIC);
+    }
     topics
 }
 
-/// The topics to record: [`graph_topics`], filtered by `recorder.topics` when it is not empty.
-/// A name in `recorder.topics` that is not a topic of the graph is a config error naming it.
+/// The topics to record: [`graph_topics`], filtered by `recorder.topics` when it is not empty,
+/// without `/clock` when `recorder.record_clock` is false. A name in `recorder.topics` that is
+/// not a topic of the graph (or `/clock` with `record_clock = false`) is a config error naming it.
 pub fn recorded_topics(scenario: &Scenario) -> Result<Vec<&'static str>, ScenarioError> {
-    let graph = graph_topics(scenario);
+    let mut graph = graph_topics(scenario);
     let wanted = &scenario.recorder.topics;
+    if !scenario.recorder.record_clock {
+        if wanted.iter().any(|w| w == CLOCK_TOPIC) {
+            return Err(ScenarioError::invalid(
+                "recorder",
+                "topics",
+                CLOCK_TOPIC,
+                "listed while recorder.record_clock = false",
+            ));
+        }
+        graph.retain(|t| *t != CLOCK_TOPIC);
+    }
     if wanted.is_empty() {
         return Ok(graph);
     }
@@ -175,12 +194,15 @@ fn tap<M: Message, R: PortOpener>(
     Ok(Box::new(TypedTap { topic, sub, handle: None, stop_on }))
 }
 
-/// Subscribes to `topic` (one of [`graph_topics`]) over the fastest configured transport.
-pub fn open_tap<R: PortOpener>(
+/// Subscribes to `topic` (one of [`graph_topics`]) over the fastest configured transport;
+/// [`CLOCK_TOPIC`] over ROS 2, its ticks being `stamp / step_ns` ([`ClockTap`]).
+pub fn open_tap<R: PortOpener + ClockSubscriberOpener>(
     transports: &Transports<R>,
     topic: &'static str,
+    step_ns: u64,
 ) -> Result<Box<dyn Tap>, NodeError> {
     match topic {
+        CLOCK_TOPIC => Ok(Box::new(ClockTap::open(transports, step_ns)?)),
         t if t == HalfCarState::TOPIC => tap::<HalfCarState, R>(transports, t, never),
         t if t == QuarterCarState::TOPIC => tap::<QuarterCarState, R>(transports, t, never),
         t if t == MsdState::TOPIC => tap::<MsdState, R>(transports, t, never),

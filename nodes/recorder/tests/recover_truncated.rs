@@ -4,6 +4,7 @@
 
 mod common;
 
+use std::collections::BTreeMap;
 use std::path::Path;
 use std::process::Command as Process;
 use std::time::Duration;
@@ -11,7 +12,10 @@ use std::time::Duration;
 use common::out_path;
 use fracsim_msgs::{Message, MsdState, SimStatus, Time};
 use fracsim_recorder::recover::{recover, RecoverError, EXIT_RECOVER_USAGE};
-use fracsim_recorder::sink::{McapSink, SinkOptions, SUMMARY_METADATA_NAME};
+use fracsim_recorder::rosbag2_metadata::{ROSBAG2_METADATA_NAME, SERIALIZED_METADATA_KEY};
+use fracsim_recorder::sink::{
+    McapSink, SinkOptions, QOS_METADATA_KEY, SUMMARY_METADATA_NAME, TYPE_HASH_METADATA_KEY,
+};
 use fracsim_recorder::StopReason;
 use fracsim_scenario::Compression;
 
@@ -123,8 +127,9 @@ fn truncated_at_many_offsets_recovers_exactly_the_complete_chunks() {
         if cut == good.len() as u64 {
             assert!(report.input_finalised && report.tail_error.is_none());
             assert_eq!(report.dropped_tail_bytes, 0);
-            // The finalised input ends with the rosbag2 and the recorder's summary records.
-            assert_eq!(report.metadata_records, 2, "both metadata records are copied");
+            // The finalised input ends with the rosbag2 and the recorder's summary records: the
+            // summary record is copied, the rosbag2 one replaced by the rebuilt one.
+            assert_eq!((report.metadata_records, report.rosbag2_replaced), (1, 1));
             let meta = mcap::Summary::read(&out).unwrap().unwrap();
             let index = meta.metadata_indexes.iter().find(|i| i.name == SUMMARY_METADATA_NAME).unwrap();
             let rec = mcap::read::metadata(&out, index).unwrap();
@@ -218,4 +223,129 @@ fn binary_recover_subcommand_prints_what_it_recovered_and_exits_2_on_errors() {
     assert!(help.contains("recover") && help.contains("--scenario"), "{help}");
     let none = Process::new(BIN).output().unwrap();
     assert_eq!(none.status.code(), Some(2), "neither --scenario nor a subcommand");
+}
+
+/// A YAML double-quoted scalar's value (the escapes `rosbag2_metadata::quoted` writes).
+fn unquote(text: &str) -> String {
+    let inner = text.strip_prefix('"').and_then(|t| t.strip_suffix('"')).expect("double-quoted");
+    let mut out = String::new();
+    let mut chars = inner.chars();
+    while let Some(c) = chars.next() {
+        if c != '\\' {
+            out.push(c);
+            continue;
+        }
+        match chars.next() {
+            Some('n') => out.push('\n'),
+            Some('t') => out.push('\t'),
+            Some('r') => out.push('\r'),
+            Some(other) => out.push(other),
+            None => panic!("dangling escape in {text}"),
+        }
+    }
+    out
+}
+
+/// One topic of a `serialized_metadata` YAML.
+#[derive(Debug, Default, PartialEq)]
+struct BagEntry {
+    type_name: String,
+    format: String,
+    qos: String,
+    hash: String,
+    count: u64,
+}
+
+/// The file's one `rosbag2` record read back: per topic its entry, and the top-level
+/// (message_count, starting time, duration). Reads the block layout rosbag2's yaml.hpp writes
+/// (keys at fixed indents), failing on anything else.
+fn bag_record(bytes: &[u8]) -> (BTreeMap<String, BagEntry>, (u64, u64, u64)) {
+    let s = mcap::Summary::read(bytes).unwrap().unwrap();
+    let indexes: Vec<_> = s.metadata_indexes.iter().filter(|i| i.name == ROSBAG2_METADATA_NAME).collect();
+    assert_eq!(indexes.len(), 1, "exactly one rosbag2 record");
+    let yaml = mcap::read::metadata(bytes, indexes[0]).unwrap().metadata[SERIALIZED_METADATA_KEY].clone();
+    let mut topics = BTreeMap::new();
+    let (mut name, mut entry) = (String::new(), BagEntry::default());
+    let (mut total, mut start, mut duration, mut file_count) = (None, None, None, None);
+    let mut in_files = false;
+    let number = |v: &str| v.trim().parse::<u64>().unwrap_or_else(|_| panic!("number {v:?} in\n{yaml}"));
+    let mut lines = yaml.lines().peekable();
+    while let Some(line) = lines.next() {
+        if line == "files:" {
+            in_files = true;
+        } else if let Some(v) = line.strip_prefix("    message_count: ").filter(|_| in_files) {
+            file_count = Some(number(v));
+        } else if let Some(v) = line.strip_prefix("message_count: ") {
+            total = Some(number(v));
+        } else if line == "starting_time:" {
+            start = lines.next().and_then(|l| l.strip_prefix("  nanoseconds_since_epoch: ")).map(number);
+        } else if line == "duration:" {
+            duration = lines.next().and_then(|l| l.strip_prefix("  nanoseconds: ")).map(number);
+        } else if let Some(v) = line.strip_prefix("      name: ") {
+            name = unquote(v);
+        } else if let Some(v) = line.strip_prefix("      type: ") {
+            entry.type_name = unquote(v);
+        } else if let Some(v) = line.strip_prefix("      serialization_format: ") {
+            entry.format = unquote(v);
+        } else if let Some(v) = line.strip_prefix("      offered_qos_profiles: ") {
+            entry.qos = unquote(v);
+        } else if let Some(v) = line.strip_prefix("      type_description_hash: ") {
+            entry.hash = unquote(v);
+        } else if let Some(v) = line.strip_prefix("    message_count: ") {
+            entry.count = number(v);
+            topics.insert(std::mem::take(&mut name), std::mem::take(&mut entry));
+        }
+    }
+    let top = (total.expect("message_count"), start.expect("starting_time"), duration.expect("duration"));
+    assert_eq!(file_count, Some(top.0), "the one file holds every message");
+    (topics, top)
+}
+
+#[test]
+fn recovered_file_has_a_rosbag2_record_counting_what_it_holds() {
+    let good = good_file("recover-bag", 2000);
+    let summary = mcap::Summary::read(&good).unwrap().unwrap();
+    let input = out_path("recover-bag-cut");
+    let output = out_path("recover-bag-out");
+    // Cut inside a chunk about 60 % in, then the whole (finalised) file.
+    let idx = &summary.chunk_indexes[summary.chunk_indexes.len() * 3 / 5];
+    let cuts = [idx.chunk_start_offset + idx.chunk_length / 2, good.len() as u64];
+    for cut in cuts {
+        std::fs::write(&input, &good[..cut as usize]).unwrap();
+        let report = recover(&input, &output, true).unwrap();
+        let out = std::fs::read(&output).unwrap();
+        let msgs = messages_of(&out);
+        let (topics, (total, start, duration)) = bag_record(&out);
+        // Counts per topic, total, start and duration: computed here from the messages in OUT.
+        let mut counts: BTreeMap<String, u64> = BTreeMap::new();
+        for m in &msgs {
+            *counts.entry(m.0.clone()).or_default() += 1;
+        }
+        let got: BTreeMap<String, u64> = topics.iter().map(|(t, e)| (t.clone(), e.count)).collect();
+        assert_eq!(got, counts, "cut {cut}: per-topic counts");
+        assert_eq!(total, msgs.len() as u64, "cut {cut}");
+        let first = msgs.iter().map(|m| m.2).min().unwrap();
+        let last = msgs.iter().map(|m| m.2).max().unwrap();
+        assert_eq!((start, duration), (first, last - first), "cut {cut}: start, duration");
+        // Type, format, QoS and hash are the channels' own.
+        let out_summary = mcap::Summary::read(&out).unwrap().unwrap();
+        for ch in out_summary.channels.values() {
+            let want = BagEntry {
+                type_name: ch.schema.as_ref().unwrap().name.clone(),
+                format: ch.message_encoding.clone(),
+                qos: ch.metadata[QOS_METADATA_KEY].clone(),
+                hash: ch.metadata[TYPE_HASH_METADATA_KEY].clone(),
+                count: counts[&ch.topic],
+            };
+            assert_eq!(topics[&ch.topic], want, "cut {cut}: {}", ch.topic);
+        }
+        let whole = cut == good.len() as u64;
+        assert_eq!(report.rosbag2_replaced, u64::from(whole), "cut {cut}");
+        if whole {
+            assert_eq!((counts[MsdState::TOPIC], counts[SimStatus::TOPIC]), (2000, 200));
+        } else {
+            assert!(counts[MsdState::TOPIC] < 2000 && counts[MsdState::TOPIC] > 1000, "{counts:?}");
+        }
+        assert!(report.to_string().contains("rosbag2 metadata record rebuilt"), "{report}");
+    }
 }

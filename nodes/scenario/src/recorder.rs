@@ -62,6 +62,9 @@ pub struct RecorderSection {
     pub topics: Vec<String>,
     /// Replace an existing file at the output path (default: refuse, like `ros2 bag record -o`).
     pub overwrite: bool,
+    /// Record the sim's `/clock` (rosgraph_msgs/msg/Clock, ROS 2 only) as channel `/clock`
+    /// (default true; ignored, with a log line, when `ros2` is not among `[transport] transports`).
+    pub record_clock: bool,
 }
 
 impl Default for RecorderSection {
@@ -75,6 +78,7 @@ impl Default for RecorderSection {
             rotate_duration_s: 0.0,
             topics: Vec::new(),
             overwrite: false,
+            record_clock: true,
         }
     }
 }

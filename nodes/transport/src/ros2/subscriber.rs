@@ -261,8 +261,14 @@ impl<M> Ros2Subscriber<M> {
     /// The next sample of a type without a `seq` (`/clock`: rosgraph_msgs/Clock), if one is
     /// queued; never blocks, counts no gaps (see [`Self::poll_next`] for our message types).
     pub fn poll_next_unsequenced(&self) -> Result<Option<M>, TransportError> {
+        Ok(self.poll_next_unsequenced_timed()?.map(|t| t.msg))
+    }
+
+    /// Like [`Self::poll_next_unsequenced`], with the sample's DDS source timestamp (ns since
+    /// the UNIX epoch, the writer's clock) for recorders that keep the send time.
+    pub fn poll_next_unsequenced_timed(&self) -> Result<Option<Timed<M>>, TransportError> {
         match self.rx.try_recv() {
-            Ok((msg, _)) => Ok(Some(msg)),
+            Ok((msg, send_time_ns)) => Ok(Some(Timed { msg, send_time_ns })),
             Err(TryRecvError::Empty) => Ok(None),
             Err(TryRecvError::Disconnected) => {
                 Err(TransportError::Disconnected { topic: self.topic.clone() })
