@@ -180,9 +180,10 @@ def check_rosbags(bag_path, expected, decode):
                 got[conn.topic].append((timestamp, plain(reader.deserialize(raw, conn.msgtype))))
         require(dict(seen) == {t: len(e["messages"]) for t, e in expected.items() if e["messages"]}, "rosbags read counts")
         for topic, want in expected.items() if decode else ():
-            # Log-time order across topics; within a topic, compare in tick order.
-            ours = sorted(want["messages"], key=lambda m: (m["msg"]["seq"], m["log_time"]))
-            theirs = sorted(got[topic], key=lambda m: (m[1]["seq"], m[0]))
+            # Log-time order across topics; within a topic, compare in tick order (/clock has no
+            # seq: its log-time order).
+            ours = sorted(want["messages"], key=lambda m: (m["msg"].get("seq", 0), m["log_time"]))
+            theirs = sorted(got[topic], key=lambda m: (m[1].get("seq", 0), m[0]))
             for i, (w, (timestamp, msg)) in enumerate(zip(ours, theirs)):
                 require(timestamp == w["log_time"], f"rosbags {topic}[{i}]: timestamp")
                 same(w["msg"], msg, f"rosbags {topic}[{i}]")
