@@ -97,3 +97,53 @@ fn states_and_a_clock_from_their_stamps_reach_a_ros2_subscriber() {
     assert!((summary.wall_s - 0.5).abs() < 0.03, "wall {}", summary.wall_s);
     std::fs::remove_file(&path).unwrap();
 }
+
+#[test]
+fn a_recorded_clock_is_played_as_recorded_and_no_second_one_is_derived() {
+    // States stamped 0..0.2 s; the recorded /clock runs 7 s ahead of them, so a clock derived
+    // from the state stamps (< 1 s) would be told apart from the recorded one (≥ 7 s).
+    const N: u64 = 201;
+    const OFFSET_NS: u64 = 7_000_000_000;
+    let stamp = |k: u64| Time::from_tick(k, 1_000_000);
+    let mut messages: Vec<(usize, u64, Vec<u8>)> = Vec::new();
+    for k in 0..N {
+        let log = 5_000_000_000 + k * 1_000_000;
+        let state = MsdState { stamp: stamp(k), seq: k, y: k as f64, ..MsdState::default() };
+        messages.push((0, log, payload(&state)));
+        messages.push((1, log + 1, payload(&Clock { clock: Time::from_nanos(OFFSET_NS + k * 1_000_000) })));
+    }
+    let channels = [ChannelSpec::of::<MsdState>(MsdState::TOPIC), ChannelSpec::of::<Clock>(CLOCK_TOPIC)];
+    let path = write_mcap("ros2-recorded-clock", &channels, &messages);
+
+    let dom = domain() + 1;
+    let listener = Ros2Node::with_domain("replay_test_clock_listener", dom).unwrap();
+    let clock_sub = listener.create_subscriber::<Clock>(CLOCK_TOPIC, TopicQos::CLOCK, 4096).unwrap();
+    let cfg = TransportConfig::with_transports(&[TransportKind::Ros2]);
+    let node = Ros2Node::with_domain("replay_test_rec_clock", dom).unwrap();
+    let transports = Transports::with_ros2("replay_test_rec_clock", &cfg, None, Some(node)).unwrap();
+    let options = ReplayOptions { rate: Rate::Factor(1.0), ..ReplayOptions::default() };
+    let replay = Replay::open(&path, options, &transports).unwrap();
+    // The recorded channel, once: no derived /clock appended.
+    assert_eq!(replay.topics(), [MsdState::TOPIC, CLOCK_TOPIC]);
+    assert!(clock_sub.wait_for_publishers(1, Duration::from_secs(15)), "/clock matched");
+    // Exactly one /clock writer in the graph (DESIGN §3).
+    std::thread::sleep(Duration::from_millis(300));
+    assert_eq!(clock_sub.matched_publishers(), 1);
+    let summary = replay.run(&Shutdown::manual()).unwrap();
+    let clock = summary.topic(CLOCK_TOPIC).unwrap();
+    assert_eq!((clock.published, clock.derived), (N, false));
+    let mut clocks = Vec::new();
+    let end = Instant::now() + Duration::from_secs(3);
+    while Instant::now() < end && (clocks.len() as u64) < N {
+        while let Some(c) = clock_sub.poll_next_unsequenced().unwrap() {
+            clocks.push(c.clock.as_nanos());
+        }
+        std::thread::sleep(Duration::from_millis(10));
+    }
+    eprintln!("received {} of {N} recorded clocks", clocks.len());
+    // Keep-last 1 may lose some (see above); every one that arrives is a recorded value.
+    assert!(clocks.len() as f64 >= CLOCK_MIN_FRACTION * N as f64, "{} clocks", clocks.len());
+    assert!(clocks.iter().all(|&c| c >= OFFSET_NS && (c - OFFSET_NS) % 1_000_000 == 0), "{clocks:?}");
+    assert!(clocks.windows(2).all(|w| w[0] < w[1]));
+    std::fs::remove_file(&path).unwrap();
+}
