@@ -143,7 +143,10 @@ fn a_recorded_clock_is_played_as_recorded_and_no_second_one_is_derived() {
     eprintln!("received {} of {N} recorded clocks", clocks.len());
     // Keep-last 1 may lose some (see above); every one that arrives is a recorded value.
     assert!(clocks.len() as f64 >= CLOCK_MIN_FRACTION * N as f64, "{} clocks", clocks.len());
-    assert!(clocks.iter().all(|&c| c >= OFFSET_NS && (c - OFFSET_NS) % 1_000_000 == 0), "{clocks:?}");
+    assert!(
+        clocks.iter().all(|&c| c >= OFFSET_NS && (c - OFFSET_NS).is_multiple_of(1_000_000)),
+        "{clocks:?}"
+    );
     assert!(clocks.windows(2).all(|w| w[0] < w[1]));
     std::fs::remove_file(&path).unwrap();
 }
