@@ -12,7 +12,6 @@ use fracsim_plot::recording::Recording;
 use fracsim_plot::series::by_tick;
 use fracsim_tests::graph::GraphRun;
 use fracsim_transport::ros2::{Ros2Node, TopicQos};
-use fracsim_transport::Subscriber;
 
 const DURATION_S: f64 = 2.0;
 /// Ticks of the run at 1 kHz, state 0 included.
@@ -42,7 +41,7 @@ fn realtime_default_transports_reach_the_recorder_and_a_ros2_consumer() {
 
     // The outside consumer: subscribed before the graph starts, on the graph's domain.
     let node = Ros2Node::with_domain("test_rt_consumer", domain).unwrap();
-    let mut sub = node.create_subscriber::<HalfCarState>(HalfCarState::TOPIC, TopicQos::STATE, 4096).unwrap();
+    let sub = node.create_subscriber::<HalfCarState>(HalfCarState::TOPIC, TopicQos::STATE, 4096).unwrap();
     let stop = Arc::new(AtomicBool::new(false));
     let stop_rx = Arc::clone(&stop);
     let consumer = std::thread::spawn(move || {

@@ -22,7 +22,7 @@ use std::time::{Duration, Instant};
 use fracsim_dynamics::control::ControlError;
 use fracsim_msgs::{Command, HalfCarState, Message, MsdState, QuarterCarState, Reference, SimStatus};
 use fracsim_scenario::{ControllerMode, ModelKind, Scenario, ScenarioError};
-use fracsim_transport::ports::{PortOpener, Transports};
+use fracsim_transport::ports::{FanoutPublisher, PortOpener, Transports};
 use fracsim_transport::shutdown::Shutdown;
 pub use fracsim_transport::shutdown::{status_stop, StopReason};
 use fracsim_transport::{Publisher, Subscriber, TransportError};
@@ -146,6 +146,31 @@ struct Loop<'a> {
 }
 
 impl Loop<'_> {
+    /// Publishes Reference k and Command k for state k; `false` for a stale state (not newer
+    /// than the last one answered), which is counted and skipped.
+    fn answer<M: PlantState>(
+        &mut self,
+        state: &M,
+        references: &mut FanoutPublisher<Reference>,
+        commands: &mut FanoutPublisher<Command>,
+    ) -> Result<bool, NodeError> {
+        if self.summary.last_seq.is_some_and(|last| state.seq() <= last) {
+            self.summary.stale_states += 1;
+            return Ok(false);
+        }
+        let (stamp, seq) = (state.stamp(), state.seq());
+        let r = self.reference.at(stamp);
+        let u = self
+            .law
+            .command(state.state_vector().as_slice(), r)
+            .map_err(|source| NodeError::Law { tick: seq, source })?;
+        references.publish(&Reference { stamp, seq, r })?;
+        commands.publish(&Command { stamp, seq, u1: u[0], u2: u[1] })?;
+        self.summary.commands += 1;
+        self.summary.last_seq = Some(seq);
+        Ok(true)
+    }
+
     fn run<M: PlantState, R: PortOpener>(
         mut self,
         transports: &Transports<R>,
@@ -169,27 +194,18 @@ impl Loop<'_> {
                 stop = stop.or(status_stop(&st));
             }
             if let Some(stop) = stop {
+                // The final status can overtake the last states: answer what is queued, so the
+                // recording (and a deterministic rerun) always holds the same commands.
+                while let Some(state) = states.try_recv()? {
+                    self.answer(&state, &mut references, &mut commands)?;
+                }
                 break stop;
             }
             if finished_at.is_some_and(|t| t.elapsed() >= grace) {
                 break StopReason::Completed;
             }
             let Some(state) = states.recv_timeout(Duration::from_millis(POLL_MS))? else { continue };
-            if self.summary.last_seq.is_some_and(|last| state.seq() <= last) {
-                self.summary.stale_states += 1;
-                continue;
-            }
-            let (stamp, seq) = (state.stamp(), state.seq());
-            let r = self.reference.at(stamp);
-            let u = self
-                .law
-                .command(state.state_vector().as_slice(), r)
-                .map_err(|source| NodeError::Law { tick: seq, source })?;
-            references.publish(&Reference { stamp, seq, r })?;
-            commands.publish(&Command { stamp, seq, u1: u[0], u2: u[1] })?;
-            self.summary.commands += 1;
-            self.summary.last_seq = Some(seq);
-            if seq >= last_tick {
+            if self.answer(&state, &mut references, &mut commands)? && state.seq() >= last_tick {
                 finished_at.get_or_insert_with(Instant::now);
             }
         };

@@ -96,6 +96,9 @@ impl Recorder {
         let step_ns = scenario.step_ns();
         let mut taps =
             topics.iter().map(|&t| open_tap(transports, t, step_ns)).collect::<Result<Vec<_>, _>>()?;
+        for tap in &mut taps {
+            tap.set_seq_stride(options.seq_stride(tap.topic()));
+        }
         let mut sink = RotatingSink::create(&path, &options, rotation)?;
         for tap in &mut taps {
             tap.register(&mut sink)?;

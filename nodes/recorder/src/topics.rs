@@ -122,6 +122,8 @@ pub trait Tap: Send {
     fn drain(&mut self, sink: &mut RotatingSink) -> Result<Drained, NodeError>;
     /// Samples the subscriber reported lost in transport.
     fn missed(&self) -> u64;
+    /// The topic is sent every `stride_ticks` ticks: count transport losses on that period.
+    fn set_seq_stride(&mut self, _stride_ticks: u64) {}
 }
 
 /// Nanoseconds since the UNIX epoch now (0 if the clock is before 1970).
@@ -184,6 +186,10 @@ impl<M: Message> Tap for TypedTap<M> {
 
     fn missed(&self) -> u64 {
         self.sub.missed()
+    }
+
+    fn set_seq_stride(&mut self, stride_ticks: u64) {
+        self.sub.set_seq_stride(stride_ticks);
     }
 }
 

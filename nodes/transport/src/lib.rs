@@ -86,6 +86,11 @@ pub trait Subscriber<M: Message>: Send {
     fn missed(&self) -> u64 {
         0
     }
+
+    /// Tells the subscriber that its topic is sent every `stride_ticks` ticks (the sim status),
+    /// so [`Subscriber::missed`] counts lost samples on that period, not every tick between
+    /// two samples. The default ignores it (for transports that count nothing).
+    fn set_seq_stride(&mut self, _stride_ticks: u64) {}
 }
 
 /// Calls `try_recv` until it yields a sample or `timeout` passes: spinning for [`RECV_SPIN_US`],
@@ -133,5 +138,8 @@ impl<M: Message> Subscriber<M> for Box<dyn Subscriber<M>> {
     }
     fn missed(&self) -> u64 {
         (**self).missed()
+    }
+    fn set_seq_stride(&mut self, stride_ticks: u64) {
+        (**self).set_seq_stride(stride_ticks);
     }
 }

@@ -159,4 +159,8 @@ impl<M: Message> Subscriber<M> for LocalSubscriber<M> {
     fn missed(&self) -> u64 {
         self.gaps.missed()
     }
+
+    fn set_seq_stride(&mut self, stride_ticks: u64) {
+        self.gaps.set_stride(stride_ticks);
+    }
 }

@@ -358,4 +358,11 @@ impl<M: Message> Subscriber<M> for MergedSubscriber<M> {
             self.gaps.missed()
         }
     }
+
+    fn set_seq_stride(&mut self, stride_ticks: u64) {
+        self.gaps.set_stride(stride_ticks);
+        for (_, port) in &mut self.ports {
+            port.set_seq_stride(stride_ticks);
+        }
+    }
 }

@@ -32,6 +32,11 @@ impl SeqGapCounter {
         Self { last: None, missed: 0, stride }
     }
 
+    /// Counts on a stride of `stride_ticks` from now on (0 is taken as 1), keeping what was seen.
+    pub fn set_stride(&mut self, stride_ticks: u64) {
+        self.stride = stride_ticks.max(1);
+    }
+
     /// Notes a received `seq`.
     pub fn observe(&mut self, seq: u64) {
         if let Some(last) = self.last {
@@ -70,6 +75,20 @@ mod tests {
         c.observe(2);
         assert_eq!(c.missed(), 6);
         assert_eq!(c.last(), Some(2));
+    }
+
+    #[test]
+    fn a_stride_set_later_applies_from_then_on() {
+        // A subscriber told after opening that its topic (the status) comes every 100 ticks.
+        let mut c = SeqGapCounter::new();
+        c.set_stride(100);
+        for s in [100, 200, 300, 500] {
+            c.observe(s);
+        }
+        assert_eq!((c.missed(), c.last()), (1, Some(500)), "only 400 is missing");
+        c.set_stride(0);
+        c.observe(502);
+        assert_eq!(c.missed(), 2, "stride 0 is taken as 1: 501 missing");
     }
 
     #[test]

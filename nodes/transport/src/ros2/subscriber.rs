@@ -334,4 +334,8 @@ impl<M: Message> Subscriber<M> for Ros2Subscriber<M> {
     fn missed(&self) -> u64 {
         self.gaps.get().missed()
     }
+
+    fn set_seq_stride(&mut self, stride_ticks: u64) {
+        self.gaps.get_mut().set_stride(stride_ticks);
+    }
 }
