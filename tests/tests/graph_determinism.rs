@@ -1,6 +1,6 @@
 //! Lockstep is deterministic: two runs of the same scenario record identical message payloads
-//! on every topic (the sim's status carries wall-clock measurements and is compared only for its
-//! ticks and flags).
+//! on every topic (the sim's status in every field but its two wall-clock measurements, step
+//! cost and real-time factor).
 
 use fracsim_msgs::{Message, SimStatus};
 use fracsim_plot::recording::Recording;
@@ -24,10 +24,16 @@ fn two_lockstep_runs_give_identical_payloads() {
     assert!(topics.len() >= 4, "road, state, command, reference, status: {topics:?}");
     for topic in topics {
         if topic == SimStatus::TOPIC {
-            let key = |r: &Recording| -> Vec<(u64, u32)> {
-                by_tick::<SimStatus>(r).unwrap().iter().map(|s| (s.seq, s.flags)).collect()
+            // Everything but the two wall-clock measurements (step cost, real-time factor):
+            // unpaced lockstep has no deadlines, so overruns and lateness are 0 in both runs.
+            let key = |r: &Recording| -> Vec<SimStatus> {
+                by_tick::<SimStatus>(r)
+                    .unwrap()
+                    .into_iter()
+                    .map(|s| SimStatus { step_cost_us: 0.0, rtf: 0.0, ..s })
+                    .collect()
             };
-            assert_eq!(key(&a), key(&b), "status ticks and flags");
+            assert_eq!(key(&a), key(&b), "status, apart from step cost and real-time factor");
             continue;
         }
         // Order-independent of receive timing: sort payloads by the record's sequence.

@@ -122,12 +122,12 @@ fn unwritable_output_exits_1_before_sweeping() {
     let blocker = dir.join("file");
     std::fs::write(&blocker, b"not a directory").unwrap();
     let csv = blocker.join("x.csv");
-    let start = std::time::Instant::now();
     let out = sweep(&["third-order", "--out", csv.to_str().unwrap()]);
     assert_eq!(out.status.code(), Some(1), "{}", String::from_utf8_lossy(&out.stderr));
     assert!(String::from_utf8_lossy(&out.stderr).contains("writing"));
-    // The default sweep takes ~15 s; failing first means well under that.
-    assert!(start.elapsed().as_secs_f64() < 5.0);
+    // Refused before sweeping: no result table was printed (the sweep prints it at the end).
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    assert!(!stdout.contains("small-IC") && !stdout.contains("trivial solution"), "{stdout}");
     let _ = std::fs::remove_dir_all(&dir);
 }
 
