@@ -160,6 +160,19 @@ impl GraphRun {
 impl Drop for GraphRun {
     fn drop(&mut self) {
         let _ = std::fs::remove_dir_all(&self.dir);
+        // iceoryx2 leaves the run's file-prefix management file (`<prefix>…global_mgmt`, 16 B)
+        // in /dev/shm after its last node is gone; remove what the run's prefix left once none
+        // of its processes is alive.
+        if self.processes_left().is_empty() {
+            let prefix = format!("{}_", self.id);
+            if let Ok(entries) = std::fs::read_dir("/dev/shm") {
+                for entry in entries.flatten() {
+                    if entry.file_name().to_str().is_some_and(|n| n.starts_with(&prefix)) {
+                        let _ = std::fs::remove_file(entry.path());
+                    }
+                }
+            }
+        }
     }
 }
 
