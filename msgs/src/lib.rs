@@ -48,6 +48,21 @@ pub trait Message:
     fn set_header(&mut self, stamp: Time, seq: u64);
 }
 
+/// Every topic of the message contract (DESIGN §9) carrying one of our types, in type order
+/// (besides [`CLOCK_TOPIC`], which carries rosgraph_msgs/Clock).
+pub const TOPICS: [&str; 10] = [
+    RoadInput::TOPIC,
+    HalfCarState::TOPIC,
+    QuarterCarState::TOPIC,
+    MsdState::TOPIC,
+    VdpState::TOPIC,
+    DacOutput::TOPIC,
+    ThirdOrderState::TOPIC,
+    Command::TOPIC,
+    Reference::TOPIC,
+    SimStatus::TOPIC,
+];
+
 /// ROS 2 topic name of the simulation clock.
 pub const CLOCK_TOPIC: &str = "/clock";
 /// ROS 2 package name of our interfaces.

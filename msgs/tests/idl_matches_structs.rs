@@ -93,18 +93,7 @@ fn every_msg_file_matches_its_struct() {
 
 #[test]
 fn topics_are_unique_and_follow_the_contract() {
-    let topics = [
-        RoadInput::TOPIC,
-        HalfCarState::TOPIC,
-        QuarterCarState::TOPIC,
-        MsdState::TOPIC,
-        VdpState::TOPIC,
-        DacOutput::TOPIC,
-        ThirdOrderState::TOPIC,
-        Command::TOPIC,
-        Reference::TOPIC,
-        SimStatus::TOPIC,
-    ];
+    let topics = fracsim_msgs::TOPICS;
     let unique: BTreeSet<_> = topics.iter().collect();
     assert_eq!(unique.len(), topics.len());
     assert_eq!(service_name(HalfCarState::TOPIC), "fracsim/half_car/state");

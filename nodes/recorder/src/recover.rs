@@ -334,16 +334,7 @@ impl Copier {
                 }
             })
             .collect();
-        let relative_file_path = self
-            .path
-            .file_name()
-            .map_or_else(|| self.path.display().to_string(), |n| n.to_string_lossy().into_owned());
-        BagMetadata {
-            relative_file_path,
-            starting_time_ns: start,
-            duration_ns: end.saturating_sub(start),
-            topics,
-        }
+        BagMetadata::of_file(&self.path, start, end, topics)
     }
 
     /// Writes the rebuilt `rosbag2` metadata record into OUT.

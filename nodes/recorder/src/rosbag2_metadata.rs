@@ -55,6 +55,19 @@ pub struct BagMetadata {
 }
 
 impl BagMetadata {
+    /// The metadata of the file at `path` (listed by its file name) whose messages were logged
+    /// from `start_ns` to `end_ns`.
+    pub fn of_file(path: &std::path::Path, start_ns: u64, end_ns: u64, topics: Vec<BagTopic>) -> Self {
+        let relative_file_path =
+            path.file_name().map_or_else(|| path.display().to_string(), |n| n.to_string_lossy().into_owned());
+        Self {
+            relative_file_path,
+            starting_time_ns: start_ns,
+            duration_ns: end_ns.saturating_sub(start_ns),
+            topics,
+        }
+    }
+
     /// Total messages of all topics.
     pub fn message_count(&self) -> u64 {
         self.topics.iter().map(|t| t.message_count).sum()

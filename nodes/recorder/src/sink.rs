@@ -324,16 +324,7 @@ impl McapSink {
                 message_count: t.count,
             })
             .collect();
-        let relative_file_path = self
-            .path
-            .file_name()
-            .map_or_else(|| self.path.display().to_string(), |n| n.to_string_lossy().into_owned());
-        BagMetadata {
-            relative_file_path,
-            starting_time_ns: start,
-            duration_ns: end.saturating_sub(start),
-            topics,
-        }
+        BagMetadata::of_file(&self.path, start, end, topics)
     }
 
     /// Writes the `rosbag2` and summary metadata records and the MCAP summary and footer, and

@@ -24,18 +24,7 @@ pub const MAX_DRAIN_PER_PASS: usize = 4096;
 
 /// Every fracsim message topic of the contract (DESIGN §9) that the recorder can record
 /// (besides [`CLOCK_TOPIC`], which is ROS 2 only).
-pub const ALL_TOPICS: [&str; 10] = [
-    RoadInput::TOPIC,
-    HalfCarState::TOPIC,
-    QuarterCarState::TOPIC,
-    MsdState::TOPIC,
-    VdpState::TOPIC,
-    DacOutput::TOPIC,
-    ThirdOrderState::TOPIC,
-    Command::TOPIC,
-    Reference::TOPIC,
-    SimStatus::TOPIC,
-];
+pub const ALL_TOPICS: [&str; 10] = fracsim_msgs::TOPICS;
 
 /// The state topic of `model`.
 pub fn state_topic(model: ModelKind) -> &'static str {

@@ -14,6 +14,16 @@ pub const EXIT_RUNTIME: u8 = 1;
 /// The tracing filter when `RUST_LOG` is unset or invalid.
 pub const DEFAULT_LOG_FILTER: &str = "info";
 
+/// Parses a finite number > 0, for clap's `value_parser` (clap then reports a bad value and
+/// exits 2).
+pub fn positive_finite(text: &str) -> Result<f64, String> {
+    match text.parse::<f64>() {
+        Ok(v) if v.is_finite() && v > 0.0 => Ok(v),
+        Ok(v) => Err(format!("must be a finite number > 0, got {v}")),
+        Err(e) => Err(format!("not a number: {e}")),
+    }
+}
+
 /// Logs to stderr, filtered by `RUST_LOG` (default [`DEFAULT_LOG_FILTER`]); stdout stays for
 /// the ready line and summaries. Call once, first thing in `main`.
 pub fn init_tracing() {

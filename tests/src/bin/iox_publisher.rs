@@ -13,6 +13,7 @@ use std::time::Duration;
 
 use clap::Parser;
 use fracsim_msgs::{Message, RoadInput, Time};
+use fracsim_transport::cli::positive_finite;
 use fracsim_transport::clock::{FixedRateClock, OverrunPolicy, SystemClock, DEFAULT_SPIN_MARGIN_US};
 use fracsim_transport::config::Iceoryx2Config;
 use fracsim_transport::iox::IoxNode;
@@ -32,15 +33,6 @@ struct Cli {
     rate_hz: f64,
     /// seq of the first sample (tick k publishes first_seq + k).
     first_seq: u64,
-}
-
-/// Parses a finite number > 0 (clap reports the error and exits 2 otherwise).
-fn positive_finite(text: &str) -> Result<f64, String> {
-    match text.parse::<f64>() {
-        Ok(v) if v.is_finite() && v > 0.0 => Ok(v),
-        Ok(v) => Err(format!("must be a finite number > 0, got {v}")),
-        Err(e) => Err(format!("not a number: {e}")),
-    }
 }
 
 fn run(cli: Cli) -> Result<(), String> {

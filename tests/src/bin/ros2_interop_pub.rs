@@ -23,6 +23,7 @@ use fracsim_msgs::{
     ThirdOrderState, VdpState,
 };
 use fracsim_tests::ros2_pattern::{clock, Pattern};
+use fracsim_transport::cli::positive_finite;
 use fracsim_transport::{
     ros2::{ClockPublisher, PublisherCounts, Ros2Node, Ros2Publisher},
     Publisher,
@@ -99,15 +100,6 @@ struct Args {
     #[arg(long = "match-timeout-s", value_name = "SECONDS", default_value = "10")]
     #[arg(value_parser = seconds, allow_negative_numbers = true)]
     match_timeout: Duration,
-}
-
-/// Parses a finite number > 0 (clap reports the error and exits 2 otherwise).
-fn positive_finite(text: &str) -> Result<f64, String> {
-    match text.parse::<f64>() {
-        Ok(v) if v.is_finite() && v > 0.0 => Ok(v),
-        Ok(v) => Err(format!("must be a finite number > 0, got {v}")),
-        Err(e) => Err(format!("not a number: {e}")),
-    }
 }
 
 /// Parses a duration in seconds, finite and > 0.

@@ -19,6 +19,7 @@ use std::{
 
 use clap::Parser;
 use fracsim_msgs::{HalfCarState, Time};
+use fracsim_transport::cli::positive_finite;
 use fracsim_transport::{
     ros2::{Ros2Node, TopicQos},
     Publisher,
@@ -142,15 +143,6 @@ struct Cli {
     /// DDS domain ID (0..=232; default: 1 + process id mod 200, so parallel runs do not meet).
     #[arg(long, value_parser = clap::value_parser!(u16).range(0..=232))]
     domain: Option<u16>,
-}
-
-/// Parses a finite number > 0 (clap reports the error and exits 2 otherwise).
-fn positive_finite(text: &str) -> Result<f64, String> {
-    match text.parse::<f64>() {
-        Ok(v) if v.is_finite() && v > 0.0 => Ok(v),
-        Ok(v) => Err(format!("must be a finite number > 0, got {v}")),
-        Err(e) => Err(format!("not a number: {e}")),
-    }
 }
 
 fn run(cli: Cli) -> Result<(), String> {
