@@ -2,23 +2,33 @@
 # Runs one fracsim scenario: every node it needs, the recording, a summary.
 #
 #   launch-scripts/run.sh SCENARIO [--duration S] [--out FILE.mcap] [--set section.key=value ...]
-#                         [--release | --debug]
+#                         [--external road|controller ...] [--release | --debug]
 #
 # SCENARIO is a name from launch-scripts/scenarios/ (half-car, msd-pid, vdp, ...) or a path.
 # The scenario is validated first (a bad one: the node, section and field are named, exit 2,
 # nothing started). Nodes start in the order recorder, controller, road, sim, each once it has
 # printed `fracsim-<node> ready`; logs go to a per-run temp directory. The run ends when the sim
-# finishes; Ctrl-C / SIGTERM stops the nodes in the order sim, road, controller, recorder so the
-# recording is finalised. Then the recording's summary is printed.
+# has sent its final status and the other nodes have stopped on it. Ctrl-C / SIGTERM / SIGHUP
+# (a closed terminal) stops the nodes in the order sim, road, controller, recorder so the
+# recording is finalised; the nodes also die with this script if it is killed (SIGKILL).
+# Then the recording's summary is printed ("run incomplete" instead of metrics when the sim did
+# not reach its last tick).
 #
-# Exit code: 0 if every node exited 0; 2 for a bad scenario (or, when it must build, a missing
-# system package: see launch-scripts/preflight.sh); 1 if a node failed;
-# 130 / 143 after Ctrl-C / SIGTERM with every node stopped cleanly.
+# Supervision: a node that exits before the sim's final status, whatever its exit code, stops
+# the whole graph (exit 1, the node named). --external NODE leaves that node (road or
+# controller; repeatable) to you: it is not started here, so you start (and may restart) it by
+# hand, on this host or another, with the same scenario; the sim holds its input while it is
+# away and counts it.
+#
+# Exit code: 0 if the sim finished and every node exited 0; 2 for a bad scenario or bad
+# environment value (or, when it must build, a missing system package: see
+# launch-scripts/preflight.sh); 1 if a node failed, exited early or the run is incomplete;
+# 130 / 143 / 129 after Ctrl-C / SIGTERM / SIGHUP with every node stopped cleanly.
 #
 # Environment: FRACSIM_NAMESPACE (→ --set transport.namespace=...), FRACSIM_IOX_PREFIX
 # (→ --set transport.iceoryx2.file_prefix=...), ROS_DOMAIN_ID (read by the ROS 2 transport),
 # FRACSIM_BIN_DIR (directory of the fracsim-* binaries; default target/release or target/debug),
-# FRACSIM_READY_TIMEOUT_S (default 60), FRACSIM_STOP_TIMEOUT_S (default 10).
+# FRACSIM_READY_TIMEOUT_S (default 60), FRACSIM_STOP_TIMEOUT_S (default 10): whole seconds.
 set -uo pipefail
 set -m # children get their own process groups: a terminal Ctrl-C reaches only this script,
 #        which then stops the nodes in order.
@@ -27,7 +37,7 @@ repo="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 me="run.sh"
 
 usage() {
-    sed -n '2,21p' "${BASH_SOURCE[0]}" | sed 's/^# \{0,1\}//'
+    awk 'NR == 1 { next } /^#/ { sub(/^# ?/, ""); print; next } { exit }' "${BASH_SOURCE[0]}"
 }
 
 die() { # die CODE MESSAGE
@@ -40,6 +50,7 @@ profile="release"
 sets=()
 duration=""
 out=""
+declare -A external=()
 while [ $# -gt 0 ]; do
     case "$1" in
         -h | --help) usage; exit 0 ;;
@@ -51,6 +62,19 @@ while [ $# -gt 0 ]; do
         --out=*) out="${1#--out=}" ;;
         --set) [ $# -ge 2 ] || die 2 "--set needs section.key=value"; sets+=(--set "$2"); shift ;;
         --set=*) sets+=(--set "${1#--set=}") ;;
+        --external | --external=*)
+            if [ "$1" = --external ]; then
+                [ $# -ge 2 ] || die 2 "--external needs a node (road or controller)"
+                ext="$2"
+                shift
+            else
+                ext="${1#--external=}"
+            fi
+            case "$ext" in
+                road | controller) external[$ext]=1 ;;
+                *) die 2 "--external $ext: only road or controller can be left to you" ;;
+            esac
+            ;;
         -*) die 2 "unknown option $1 (see --help)" ;;
         *)
             [ -z "$scenario_arg" ] || die 2 "one scenario only (got '$scenario_arg' and '$1')"
@@ -60,6 +84,15 @@ while [ $# -gt 0 ]; do
     shift
 done
 [ -n "$scenario_arg" ] || { usage >&2; die 2 "no SCENARIO given"; }
+
+# Environment values are whole seconds; anything else is refused before it reaches arithmetic.
+seconds_env() { # seconds_env NAME DEFAULT
+    local v="${!1:-$2}"
+    [[ "$v" =~ ^[0-9]{1,6}$ ]] || die 2 "environment $1='$v': must be a whole number of seconds (0..999999)"
+    printf '%s' "$((10#$v))"
+}
+ready_timeout="$(seconds_env FRACSIM_READY_TIMEOUT_S 60)" || exit 2
+stop_timeout="$(seconds_env FRACSIM_STOP_TIMEOUT_S 10)" || exit 2
 
 # Resolve the scenario: a path, or a name in launch-scripts/scenarios/.
 if [ -f "$scenario_arg" ]; then
@@ -118,13 +151,22 @@ for n in "${nodes[@]}"; do
     fi
 done
 
+for n in "${!external[@]}"; do
+    printf '%s\n' "${nodes[@]}" | grep -qx "$n" || die 2 "--external $n: scenario $name has no $n node"
+done
+supervised=()
+for n in "${nodes[@]}"; do
+    [ -n "${external[$n]:-}" ] || supervised+=("$n")
+done
+
 logdir="$(mktemp -d "${TMPDIR:-/tmp}/fracsim-run-$name.XXXXXX")"
-ready_timeout="${FRACSIM_READY_TIMEOUT_S:-60}"
-stop_timeout="${FRACSIM_STOP_TIMEOUT_S:-10}"
 declare -A pid=() status=()
 interrupted=""
 trap 'interrupted=INT' INT
 trap 'interrupted=TERM' TERM
+trap 'interrupted=HUP' HUP
+# Every node asks the kernel for SIGTERM when this script's process ends (even by SIGKILL).
+export FRACSIM_SUPERVISOR_PID=$$
 
 alive() { [ -n "${pid[$1]:-}" ] && [ -z "${status[$1]:-}" ] && kill -0 "${pid[$1]}" 2>/dev/null; }
 
@@ -163,7 +205,7 @@ show_log() { # show_log NODE
 }
 
 failed_start=""
-for n in "${nodes[@]}"; do
+for n in "${supervised[@]}"; do
     "$bindir/fracsim-$n" "${node_args[@]}" >"$logdir/$n.out" 2>"$logdir/$n.err" </dev/null &
     pid[$n]=$!
     waited=0
@@ -185,13 +227,16 @@ for n in "${nodes[@]}"; do
     echo "$me: fracsim-$n ready (pid ${pid[$n]})" >&2
 done
 
+signal_exit() { # the exit code after SIG$interrupted
+    case "$interrupted" in INT) exit 130 ;; HUP) exit 129 ;; *) exit 143 ;; esac
+}
+
 if [ -n "$failed_start" ]; then
     stop_all
     n="$failed_start"
     if [ -n "$interrupted" ]; then
         echo "$me: interrupted while starting $n; everything stopped" >&2
-        [ "$interrupted" = INT ] && exit 130
-        exit 143
+        signal_exit
     fi
     show_log "$n"
     if [ "${status[$n]:-1}" -eq 2 ]; then
@@ -202,34 +247,50 @@ if [ -n "$failed_start" ]; then
     exit 1
 fi
 
+[ "${#external[@]}" -eq 0 ] || echo "$me: not started here (--external): ${!external[*]}" >&2
 echo "$me: running $name (logs in $logdir), recording to $out" >&2
-# Wait for the sim to finish, a signal, or another node to die.
+# The sim prints `fracsim-sim final: ...` just before its final status goes out.
+sim_final() { grep -m1 '^fracsim-sim final: ' "$logdir/sim.out" 2>/dev/null | sed 's/^fracsim-sim final: //'; }
+# Wait for the sim to end, a signal, or another node to exit before the final status.
 died=""
-while alive sim && [ -z "$interrupted" ]; do
-    for n in "${nodes[@]}"; do
+while [ -z "$interrupted" ]; do
+    if ! alive sim; then
+        reap sim
+        break
+    fi
+    for n in "${supervised[@]}"; do
         if [ "$n" != sim ] && ! alive "$n"; then
             reap "$n"
-            if [ "${status[$n]}" -ne 0 ]; then
+            if [ -z "$(sim_final)" ]; then
                 died="$n"
                 break 2
             fi
         fi
     done
-    sleep 0.2
+    sleep 0.1
 done
+incomplete=""
 if [ -n "$interrupted" ]; then
     echo "$me: SIG$interrupted: stopping sim, road, controller, recorder" >&2
     stop_all
 elif [ -n "$died" ]; then
-    echo "$me: $died exited with ${status[$died]} mid-run: stopping the other nodes" >&2
+    echo "$me: $died exited (status ${status[$died]}) before the sim's final status: stopping the graph; run incomplete" >&2
+    incomplete=1
     stop_all
 else
-    reap sim
+    final="$(sim_final)"
+    if [ -z "$final" ]; then
+        echo "$me: sim exited (status ${status[sim]}) without a final status: stopping the graph; run incomplete" >&2
+        incomplete=1
+    elif [ "${final#finished}" = "$final" ]; then
+        echo "$me: sim: $final" >&2
+        incomplete=1
+    fi
     # The other nodes stop by themselves on the sim's final status; give them a moment.
     waited=0
     while [ "$waited" -lt $((stop_timeout * 10)) ]; do
         any=""
-        for n in "${nodes[@]}"; do alive "$n" && any=1; done
+        for n in "${supervised[@]}"; do alive "$n" && any=1; done
         [ -n "$any" ] || break
         sleep 0.1
         waited=$((waited + 1))
@@ -238,34 +299,47 @@ else
 fi
 
 code=0
-for n in "${nodes[@]}"; do
+[ -n "$incomplete" ] && code=1
+for n in "${supervised[@]}"; do
     s="${status[$n]:-1}"
+    # After a signal to the launcher the sim reports the stop with 128 + the signal: expected.
+    if [ -n "$interrupted" ] && [ "$n" = sim ] && [ "$s" -ge 129 ] && [ "$s" -le 143 ]; then
+        continue
+    fi
     if [ "$s" -ne 0 ]; then
         show_log "$n"
         echo "$me: fracsim-$n exited with $s" >&2
         code=1
+    elif [ "$n" = "$died" ]; then
+        show_log "$n"
     fi
 done
 
+summarize() { # summarize FILE: exit 3 of fracsim-plot (run incomplete) is expected after a signal
+    "$plot" summary "$1" --scenario "$scenario" "${sets[@]}" 2>&1
+    local rc=$?
+    if [ "$rc" -ne 0 ] && ! { [ "$rc" -eq 3 ] && [ -n "$interrupted" ]; }; then
+        code=1
+    fi
+}
 rotated=()
 for f in "${out%.mcap}"_[0-9]*.mcap; do [ -f "$f" ] && rotated+=("$f"); done
 if [ -f "$out" ]; then
     echo
-    "$plot" summary "$out" --scenario "$scenario" "${sets[@]}" 2>&1 || code=1
+    summarize "$out"
 elif [ "${#rotated[@]}" -gt 0 ]; then
     # recorder.rotate_*: one summary per file, in order.
     mapfile -t rotated < <(printf '%s\n' "${rotated[@]}" | sort -V)
     for f in "${rotated[@]}"; do
         echo
-        "$plot" summary "$f" --scenario "$scenario" "${sets[@]}" 2>&1 || code=1
+        summarize "$f"
     done
 else
     echo "$me: no recording at $out" >&2
     code=1
 fi
 echo "logs: $logdir"
-if [ "$code" -eq 0 ] && [ -n "$interrupted" ]; then
-    [ "$interrupted" = INT ] && exit 130
-    exit 143
+if [ -n "$interrupted" ] && [ "$code" -eq 0 ]; then
+    signal_exit
 fi
 exit "$code"

@@ -1,9 +1,20 @@
-# Health of the sim node's fixed-rate loop, published at 10 Hz.
+# Health of the sim node's fixed-rate loop, published at 10 Hz (sim.status_rate_hz) and once more
+# as the final status of a run.
 # overruns: ticks that started after their deadline; lateness_*: start lateness statistics (us);
 # step_cost_us: mean cost of one model step over the last window; rtf: real-time factor;
-# stale_inputs: ticks that reused an input older than one tick; dropped: samples dropped on
-# the way to slow consumers (ROS 2, recorder); flags: bit 0 = command timeout (safe force applied),
-# bit 1 = diverged, bit 2 = finished, bit 3 = failed (stopped on an error).
+# stale_inputs: ticks at which some input's own sample had not arrived (it was held);
+# dropped: samples dropped on the way to slow consumers (ROS 2, recorder);
+# flags: bit 0 = command timeout (safe force applied), bit 1 = diverged, bit 2 = finished,
+# bit 3 = failed (stopped on an error), bit 4 = an input was held at some tick, bit 5 = an input
+# was lost at some point, bit 6 = stopped by a signal before the last tick (run incomplete).
+# Bits 1, 2, 3 and 6 mark the final status.
+# Per input topic (road, command, reference; all 0 for an input the graph does not have), over
+# the run so far, in ticks: <input>_age_p50 / _p99 / _max: age of the sample applied, i.e. the
+# tick it was due for minus its seq (0 = its own sample; a sample from the future is never
+# applied, so never negative); <input>_held: ticks whose own sample had not arrived, so the
+# newest earlier one was held (zero-order hold); <input>_late: samples that arrived after their
+# tick; <input>_lost: times the input went silent for sim.input_lost_ms; <input>_resumed: times it
+# came back. The road sample due for step k -> k+1 is road k+1; the command and reference, k.
 builtin_interfaces/Time stamp
 uint64 seq
 uint64 overruns
@@ -15,3 +26,24 @@ float64 rtf
 uint64 stale_inputs
 uint64 dropped
 uint32 flags
+int64 road_age_p50
+int64 road_age_p99
+int64 road_age_max
+uint64 road_held
+uint64 road_late
+uint64 road_lost
+uint64 road_resumed
+int64 command_age_p50
+int64 command_age_p99
+int64 command_age_max
+uint64 command_held
+uint64 command_late
+uint64 command_lost
+uint64 command_resumed
+int64 reference_age_p50
+int64 reference_age_p99
+int64 reference_age_max
+uint64 reference_held
+uint64 reference_late
+uint64 reference_lost
+uint64 reference_resumed

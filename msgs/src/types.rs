@@ -14,8 +14,18 @@ pub const STATUS_FLAG_FINISHED: u32 = 1 << 2;
 /// `SimStatus.flags` bit: the sim stopped on an error (an input that never came in lockstep, an
 /// invalid input, a transport failure); this is its final status.
 pub const STATUS_FLAG_FAILED: u32 = 1 << 3;
+/// `SimStatus.flags` bit (sticky): at some tick an input's own sample had not arrived and the
+/// newest earlier one was held (zero-order hold); the `*_held` fields count the ticks.
+pub const STATUS_FLAG_INPUT_HELD: u32 = 1 << 4;
+/// `SimStatus.flags` bit (sticky): an input went silent for `sim.input_lost_ms` at some point
+/// (its publisher stopped or went away); the `*_lost` / `*_resumed` fields count the events.
+pub const STATUS_FLAG_INPUT_LOST: u32 = 1 << 5;
+/// `SimStatus.flags` bit: the sim was stopped (SIGINT, SIGTERM, SIGHUP) before its last tick;
+/// this is its final status and the run is incomplete.
+pub const STATUS_FLAG_STOPPED: u32 = 1 << 6;
 /// The `SimStatus.flags` bits that mark a sim's final status: nodes and the recorder stop on it.
-pub const STATUS_FLAGS_FINAL: u32 = STATUS_FLAG_DIVERGED | STATUS_FLAG_FINISHED | STATUS_FLAG_FAILED;
+pub const STATUS_FLAGS_FINAL: u32 =
+    STATUS_FLAG_DIVERGED | STATUS_FLAG_FINISHED | STATUS_FLAG_FAILED | STATUS_FLAG_STOPPED;
 
 /// Road displacements under the front and rear wheels (m) and their rates (m/s).
 #[derive(Debug, Clone, Copy, Default, PartialEq, Serialize, Deserialize, ZeroCopySend)]
@@ -390,12 +400,54 @@ pub struct SimStatus {
     pub step_cost_us: f64,
     /// Real-time factor (simulated / wall time).
     pub rtf: f64,
-    /// Ticks that used an input older than one tick.
+    /// Ticks at which some input's own sample had not arrived (it was held).
     pub stale_inputs: u64,
     /// Samples dropped on the way to slow consumers.
     pub dropped: u64,
     /// Bit flags, see the `STATUS_FLAG_*` constants.
     pub flags: u32,
+    /// Median age (ticks, run so far) of the road input (`/fracsim/road`, the sample of tick k+1 for step k → k+1) applied: due tick − seq.
+    pub road_age_p50: i64,
+    /// 99th percentile age (ticks) of the road sample applied.
+    pub road_age_p99: i64,
+    /// Largest age (ticks) of the road sample applied.
+    pub road_age_max: i64,
+    /// Ticks whose own road sample had not arrived: the newest earlier one was held.
+    pub road_held: u64,
+    /// Road samples that arrived after their tick had passed (never applied for it).
+    pub road_late: u64,
+    /// Times the road input went silent for `sim.input_lost_ms`.
+    pub road_lost: u64,
+    /// Times a lost road input came back.
+    pub road_resumed: u64,
+    /// Median age (ticks, run so far) of the command (`/fracsim/command`, Command k for step k → k+1) applied: due tick − seq.
+    pub command_age_p50: i64,
+    /// 99th percentile age (ticks) of the command sample applied.
+    pub command_age_p99: i64,
+    /// Largest age (ticks) of the command sample applied.
+    pub command_age_max: i64,
+    /// Ticks whose own command sample had not arrived: the newest earlier one was held.
+    pub command_held: u64,
+    /// Command samples that arrived after their tick had passed (never applied for it).
+    pub command_late: u64,
+    /// Times the command input went silent for `sim.input_lost_ms`.
+    pub command_lost: u64,
+    /// Times a lost command input came back.
+    pub command_resumed: u64,
+    /// Median age (ticks, run so far) of the reference (`/fracsim/reference`, Reference k for step k → k+1) applied: due tick − seq.
+    pub reference_age_p50: i64,
+    /// 99th percentile age (ticks) of the reference sample applied.
+    pub reference_age_p99: i64,
+    /// Largest age (ticks) of the reference sample applied.
+    pub reference_age_max: i64,
+    /// Ticks whose own reference sample had not arrived: the newest earlier one was held.
+    pub reference_held: u64,
+    /// Reference samples that arrived after their tick had passed (never applied for it).
+    pub reference_late: u64,
+    /// Times the reference input went silent for `sim.input_lost_ms`.
+    pub reference_lost: u64,
+    /// Times a lost reference input came back.
+    pub reference_resumed: u64,
 }
 
 impl RosMessage for SimStatus {

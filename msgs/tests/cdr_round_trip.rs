@@ -29,6 +29,7 @@ fn encode_pattern(shape: &Shape, counter: &mut u64, buf: &mut Vec<u8>) {
                 "uint16" => put(buf, 2, &(c as u16).to_le_bytes()),
                 "uint32" => put(buf, 4, &(c as u32).to_le_bytes()),
                 "uint64" => put(buf, 8, &(c * 1_000_003).to_le_bytes()),
+                "int64" => put(buf, 8, &(-(c as i64) * 1_000_033).to_le_bytes()),
                 "float64" => put(buf, 8, &(c as f64 * 0.125 - 1.5).to_le_bytes()),
                 other => panic!("type {other} not used by our messages"),
             }
@@ -97,6 +98,15 @@ fn hand_checked_layouts() {
     assert_eq!(&bytes[20..24], &[0, 0, 0, 0]);
     assert_eq!(&bytes[24..32], &1.5f64.to_le_bytes());
     assert_eq!(&bytes[40..44], &9u32.to_le_bytes());
+    // SimStatus: flags (uint32) @80 is followed by padding to 88, where road_age_p50 (int64)
+    // starts; 21 input fields of 8 bytes end at 256.
+    let status = SimStatus { flags: 0x55, road_age_p50: -3, reference_resumed: 11, ..Default::default() };
+    let bytes = cdr_encoding::to_vec::<_, LittleEndian>(&status).unwrap();
+    assert_eq!(bytes.len(), 256);
+    assert_eq!(&bytes[80..84], &0x55u32.to_le_bytes());
+    assert_eq!(&bytes[84..88], &[0, 0, 0, 0]);
+    assert_eq!(&bytes[88..96], &(-3i64).to_le_bytes());
+    assert_eq!(&bytes[248..256], &11u64.to_le_bytes());
     // Clock: just the time, 8 bytes.
     let clock = Clock { clock: Time { sec: 1, nanosec: 500_000_000 } };
     assert_eq!(cdr_encoding::to_vec::<_, LittleEndian>(&clock).unwrap().len(), 8);

@@ -94,6 +94,8 @@ def expected_field(ty, index, seq):
         return (seq * 3 + index) % (1 << 32)
     if ty == "uint64":
         return seq * 5 + index
+    if ty == "int64":
+        return index - seq * 5
     raise ValueError(f"no pattern for {ty}")
 
 

@@ -58,6 +58,8 @@ pub struct GraphRun {
     pub sets: Vec<String>,
     /// `--duration`.
     pub duration_s: Option<f64>,
+    /// Nodes the launcher leaves to the test (`--external NODE`).
+    pub external: Vec<String>,
     /// Longest wait for the launcher to finish before the graph is killed.
     pub timeout: Duration,
 }
@@ -78,6 +80,7 @@ impl GraphRun {
             // (back-pressure), so nothing is lost however fast it runs.
             sets: vec!["transport.transports=[\"iceoryx2\"]".to_string()],
             duration_s: None,
+            external: Vec::new(),
             timeout: Duration::from_secs(DEFAULT_RUN_TIMEOUT_S),
         })
     }
@@ -92,6 +95,49 @@ impl GraphRun {
     pub fn duration(mut self, s: f64) -> Self {
         self.duration_s = Some(s);
         self
+    }
+
+    /// Leaves `node` (road or controller) to the test: the launcher does not start it
+    /// (`--external`); start it with [`GraphRun::node_command`].
+    pub fn external(mut self, node: &str) -> Self {
+        self.external.push(node.to_string());
+        self
+    }
+
+    /// The command line of node `name` (`fracsim-<name>`) as the launcher would start it for
+    /// this run — same scenario, overrides, isolation, duration and recording path — for a node
+    /// the test starts (and restarts) by hand. Not a child of the launcher: it does not die with
+    /// it, so the test must stop it.
+    pub fn node_command(&self, name: &str) -> Result<Command> {
+        let scenario = if Path::new(&self.scenario).is_file() {
+            PathBuf::from(&self.scenario)
+        } else {
+            repo_root().join("launch-scripts/scenarios").join(format!("{}.toml", self.scenario))
+        };
+        let mut c = Command::new(node_binary(name)?);
+        c.arg("--scenario").arg(scenario).arg("--out").arg(&self.recording);
+        for kv in self.isolation_sets().iter().chain(&self.sets) {
+            c.arg("--set").arg(kv);
+        }
+        if let Some(d) = self.duration_s {
+            c.arg("--duration").arg(d.to_string());
+        }
+        c.env_remove("FRACSIM_SUPERVISOR_PID").stdin(Stdio::null());
+        Ok(c)
+    }
+
+    /// The overrides the launcher derives from the run's environment (namespace, file prefix).
+    fn isolation_sets(&self) -> [String; 2] {
+        [
+            format!("transport.namespace=\"{}\"", self.id),
+            format!("transport.iceoryx2.file_prefix=\"{}_\"", self.id),
+        ]
+    }
+
+    /// Pid of the running `fracsim-<node>` of this run, if there is one.
+    pub fn node_pid(&self, node: &str) -> Option<u32> {
+        let binary = format!("fracsim-{node} ");
+        pids_mentioning(&self.id).into_iter().find(|(_, cmd)| cmd.contains(&binary)).map(|(pid, _)| pid)
     }
 
     /// Sets how long [`GraphRun::run`] (and [`GraphProcess::wait_with_output`]) wait for the
@@ -110,6 +156,9 @@ impl GraphRun {
         }
         if let Some(d) = self.duration_s {
             c.arg("--duration").arg(d.to_string());
+        }
+        for node in &self.external {
+            c.arg("--external").arg(node);
         }
         c.env("FRACSIM_BIN_DIR", bin_dir())
             .env("FRACSIM_NAMESPACE", &self.id)

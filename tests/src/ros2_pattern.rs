@@ -33,6 +33,11 @@ pub fn u64_field(seq: u64, i: u32) -> u64 {
     seq.wrapping_mul(5).wrapping_add(u64::from(i))
 }
 
+/// int64 field `i` of tick `seq` (negative for most: the sign must survive the wire).
+pub fn i64_field(seq: u64, i: u32) -> i64 {
+    i64::from(i) - 5 * seq as i64
+}
+
 /// The stamp of tick `seq`.
 pub fn stamp(seq: u64) -> Time {
     Time::from_tick(seq, STEP_NS)
@@ -145,6 +150,27 @@ impl Pattern for SimStatus {
             stale_inputs: u64_field(seq, 7),
             dropped: u64_field(seq, 8),
             flags: u32_field(seq, 9),
+            road_age_p50: i64_field(seq, 10),
+            road_age_p99: i64_field(seq, 11),
+            road_age_max: i64_field(seq, 12),
+            road_held: u64_field(seq, 13),
+            road_late: u64_field(seq, 14),
+            road_lost: u64_field(seq, 15),
+            road_resumed: u64_field(seq, 16),
+            command_age_p50: i64_field(seq, 17),
+            command_age_p99: i64_field(seq, 18),
+            command_age_max: i64_field(seq, 19),
+            command_held: u64_field(seq, 20),
+            command_late: u64_field(seq, 21),
+            command_lost: u64_field(seq, 22),
+            command_resumed: u64_field(seq, 23),
+            reference_age_p50: i64_field(seq, 24),
+            reference_age_p99: i64_field(seq, 25),
+            reference_age_max: i64_field(seq, 26),
+            reference_held: u64_field(seq, 27),
+            reference_late: u64_field(seq, 28),
+            reference_lost: u64_field(seq, 29),
+            reference_resumed: u64_field(seq, 30),
         }
     }
 }
@@ -164,6 +190,7 @@ mod tests {
         assert_eq!(d.volts_x, 3.0 * 1000.0 + 1234.0 * 0.001);
         let s = SimStatus::pattern(1234);
         assert_eq!((s.overruns, s.dropped, s.flags), (5 * 1234 + 1, 5 * 1234 + 8, 3 * 1234 + 9));
+        assert_eq!((s.road_age_p50, s.reference_resumed), (10 - 5 * 1234, 5 * 1234 + 30));
         assert_eq!(stamp(1234), Time { sec: 1, nanosec: 234_000_000 });
     }
 }

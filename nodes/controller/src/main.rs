@@ -8,7 +8,7 @@ use std::process::ExitCode;
 
 use clap::Parser;
 use fracsim_scenario::ScenarioArgs;
-use fracsim_transport::cli::{fail, init_tracing, print_ready, EXIT_BAD_INPUT};
+use fracsim_transport::cli::{fail, follow_supervisor, init_tracing, print_ready, EXIT_BAD_INPUT};
 use fracsim_transport::ports::Transports;
 use fracsim_transport::shutdown::Shutdown;
 
@@ -26,6 +26,9 @@ struct Cli {
 fn main() -> ExitCode {
     let cli = Cli::parse();
     init_tracing();
+    if let Err(e) = follow_supervisor() {
+        return fail(PROGRAM, e.exit_code(), &e);
+    }
     let scenario = match cli.scenario.load() {
         Ok(s) => s,
         Err(e) => return fail(PROGRAM, EXIT_BAD_INPUT, &e),

@@ -23,6 +23,9 @@ use crate::series::RecordedModel;
 pub const EXIT_BAD_SCENARIO: u8 = 2;
 /// Exit code for a runtime failure (unreadable recording, plotting error).
 pub const EXIT_FAILURE: u8 = 1;
+/// Exit code of `summary` for a recording of an incomplete run (stopped, diverged, failed, or
+/// without a final status): the summary is printed, without metrics.
+pub const EXIT_INCOMPLETE: u8 = 3;
 
 /// What `fracsim-plot` can fail with.
 #[derive(Debug, thiserror::Error)]
@@ -50,6 +53,14 @@ pub enum PlotError {
     /// Writing to stdout failed.
     #[error("writing output: {0}")]
     Io(#[from] std::io::Error),
+    /// The recording does not hold a complete run (the summary was printed).
+    #[error("{path}: run incomplete: {why}")]
+    Incomplete {
+        /// The recording.
+        path: String,
+        /// Why.
+        why: String,
+    },
 }
 
 impl PlotError {
@@ -57,6 +68,7 @@ impl PlotError {
     pub fn exit_code(&self) -> u8 {
         match self {
             Self::Scenario { .. } => EXIT_BAD_SCENARIO,
+            Self::Incomplete { .. } => EXIT_INCOMPLETE,
             _ => EXIT_FAILURE,
         }
     }
@@ -127,7 +139,11 @@ pub fn run(cli: &Cli, out: &mut impl Write) -> Result<(), PlotError> {
         Command::Summary { recording, scenario } => {
             let sc = optional_scenario(scenario)?;
             let rec = Recording::open(recording)?;
-            write!(out, "{}", summary::summarize(&rec, sc.as_ref())?)?;
+            let summary = summary::summarize(&rec, sc.as_ref())?;
+            write!(out, "{summary}")?;
+            if let Some(why) = summary.incomplete {
+                return Err(PlotError::Incomplete { path: recording.display().to_string(), why });
+            }
         }
         Command::Png { recording, out: png_path } => {
             let rec = Recording::open(recording)?;

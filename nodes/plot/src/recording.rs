@@ -10,6 +10,8 @@ use serde::de::DeserializeOwned;
 
 /// The 4-byte CDR encapsulation header of plain little-endian CDR (RTPS CDR_LE, options 0).
 pub const CDR_LE_HEADER: [u8; 4] = [0x00, 0x01, 0x00, 0x00];
+/// Name of the recorder's summary metadata record (`fracsim_recorder::sink::SUMMARY_METADATA_NAME`).
+pub const RECORDER_METADATA_NAME: &str = "fracsim_recorder";
 
 /// What can go wrong reading a recording.
 #[derive(Debug, thiserror::Error)]
@@ -85,6 +87,9 @@ pub struct Recording {
     pub finalised: bool,
     /// Why reading stopped early (a file cut by a crash), if it did.
     pub truncated: Option<String>,
+    /// Why the recorder closed the file (its `fracsim_recorder` record's `stop_reason`:
+    /// `finished`, `rotated`, `shutdown`, ...), when the file is finalised.
+    pub recorder_stop: Option<String>,
 }
 
 impl Recording {
@@ -100,8 +105,17 @@ impl Recording {
             Some(Err(e)) => return Err(mcap_err(e)),
             _ => String::new(),
         };
-        let finalised =
-            mcap::read::footer(&bytes).is_ok() && matches!(mcap::read::Summary::read(&bytes), Ok(Some(_)));
+        let summary = match mcap::read::footer(&bytes) {
+            Ok(_) => mcap::read::Summary::read(&bytes).ok().flatten(),
+            Err(_) => None,
+        };
+        let finalised = summary.is_some();
+        // The recorder's own record says why it closed the file (`rotated`: the run goes on).
+        let recorder_stop = summary.as_ref().and_then(|s| {
+            let index = s.metadata_indexes.iter().find(|i| i.name == RECORDER_METADATA_NAME)?;
+            let record = mcap::read::metadata(&bytes, index).ok()?;
+            record.metadata.get("stop_reason").cloned()
+        });
         let mut topics: BTreeMap<String, TopicRecording> = BTreeMap::new();
         let mut truncated = None;
         for item in mcap::MessageStream::new(&bytes).map_err(mcap_err)? {
@@ -132,6 +146,7 @@ impl Recording {
             topics,
             finalised,
             truncated,
+            recorder_stop,
         })
     }
 

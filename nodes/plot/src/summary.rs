@@ -4,8 +4,10 @@
 use std::fmt;
 
 use fracsim_msgs::{
-    HalfCarState, Message, MsdState, QuarterCarState, SimStatus, ThirdOrderState, VdpState,
-    STATUS_FLAG_COMMAND_TIMEOUT, STATUS_FLAG_DIVERGED, STATUS_FLAG_FAILED, STATUS_FLAG_FINISHED,
+    Command, HalfCarState, Message, MsdState, QuarterCarState, Reference, RoadInput, SimStatus,
+    ThirdOrderState, VdpState, STATUS_FLAGS_FINAL, STATUS_FLAG_COMMAND_TIMEOUT, STATUS_FLAG_DIVERGED,
+    STATUS_FLAG_FAILED, STATUS_FLAG_FINISHED, STATUS_FLAG_INPUT_HELD, STATUS_FLAG_INPUT_LOST,
+    STATUS_FLAG_STOPPED,
 };
 use fracsim_scenario::{RoadProfileKind, Scenario};
 
@@ -73,6 +75,27 @@ pub struct Summary {
     pub metrics: Option<ModelMetrics>,
     /// The sim's last status message.
     pub last_status: Option<SimStatus>,
+    /// Input topics the recording carries (road, command, reference), for the input lines.
+    pub input_topics: Vec<&'static str>,
+    /// Why the run is not complete, if it is not (then no metrics are shown).
+    pub incomplete: Option<String>,
+}
+
+/// Why a recording does not hold a complete run: its last status is not a FINISHED final status.
+pub fn incomplete_reason(last: Option<&SimStatus>) -> Option<String> {
+    let Some(s) = last else { return Some("no sim status recorded".to_string()) };
+    if s.flags & STATUS_FLAG_FINISHED != 0 && s.flags & (STATUS_FLAGS_FINAL & !STATUS_FLAG_FINISHED) == 0 {
+        return None;
+    }
+    Some(if s.flags & STATUS_FLAG_DIVERGED != 0 {
+        format!("the sim diverged at tick {}", s.seq)
+    } else if s.flags & STATUS_FLAG_FAILED != 0 {
+        format!("the sim failed at tick {}", s.seq)
+    } else if s.flags & STATUS_FLAG_STOPPED != 0 {
+        format!("the sim was stopped by a signal at tick {}", s.seq)
+    } else {
+        format!("the recording ends at the sim's tick {} without a final status", s.seq)
+    })
 }
 
 /// Sequence numbers missing from sorted, deduplicated `seqs`, on the topic's own stride: the most
@@ -204,6 +227,15 @@ pub fn summarize(rec: &Recording, scenario: Option<&Scenario>) -> Result<Summary
         None => None,
     };
     let last_status = by_tick::<SimStatus>(rec)?.last().copied();
+    // A file closed by rotation holds part of a run: its end is in a later file.
+    let part = rec.recorder_stop.as_deref() == Some("rotated");
+    let incomplete = if part { None } else { incomplete_reason(last_status.as_ref()) };
+    let input_topics = [RoadInput::TOPIC, Command::TOPIC, Reference::TOPIC]
+        .into_iter()
+        .filter(|t| rec.topics.contains_key(*t))
+        .collect();
+    // Metrics of an incomplete run would be read as results: leave them out.
+    let metrics = if incomplete.is_some() { None } else { metrics };
     Ok(Summary {
         path: rec.path.display().to_string(),
         size_bytes: rec.size_bytes,
@@ -213,6 +245,8 @@ pub fn summarize(rec: &Recording, scenario: Option<&Scenario>) -> Result<Summary
         model,
         metrics,
         last_status,
+        input_topics,
+        incomplete,
     })
 }
 
@@ -286,7 +320,10 @@ fn flags(bits: u32) -> String {
         (STATUS_FLAG_FINISHED, "finished"),
         (STATUS_FLAG_DIVERGED, "DIVERGED"),
         (STATUS_FLAG_FAILED, "FAILED"),
+        (STATUS_FLAG_STOPPED, "STOPPED"),
         (STATUS_FLAG_COMMAND_TIMEOUT, "command timeout"),
+        (STATUS_FLAG_INPUT_HELD, "input held"),
+        (STATUS_FLAG_INPUT_LOST, "INPUT LOST"),
     ]
     .iter()
     .filter(|(b, _)| bits & b != 0)
@@ -318,28 +355,73 @@ impl fmt::Display for Summary {
                 t.topic, t.count, range, t.missing, t.schema_name
             )?;
         }
-        if let Some(m) = &self.metrics {
+        if let Some(why) = &self.incomplete {
+            writeln!(f, "RUN INCOMPLETE: {why}; no metrics (they would not be this scenario's results)")?;
+        } else if let Some(m) = &self.metrics {
             write!(f, "{m}")?;
         }
         match &self.last_status {
-            Some(s) => writeln!(
-                f,
-                "sim status (last, tick {}): overruns {}, lateness p50 {:.1} µs / p99 {:.1} µs / max {:.1} µs, \
-                 step cost {:.2} µs, real-time factor {:.2}, stale inputs {}, dropped {}, flags: {}",
-                s.seq,
-                s.overruns,
-                s.lateness_p50_us,
-                s.lateness_p99_us,
-                s.lateness_max_us,
-                s.step_cost_us,
-                s.rtf,
-                s.stale_inputs,
-                s.dropped,
-                flags(s.flags)
-            ),
+            Some(s) => {
+                writeln!(
+                    f,
+                    "sim status (last, tick {}): overruns {}, lateness p50 {:.1} µs / p99 {:.1} µs / max {:.1} µs, \
+                     step cost {:.2} µs, real-time factor {:.2}, ticks with an input held {}, dropped {}, flags: {}",
+                    s.seq,
+                    s.overruns,
+                    s.lateness_p50_us,
+                    s.lateness_p99_us,
+                    s.lateness_max_us,
+                    s.step_cost_us,
+                    s.rtf,
+                    s.stale_inputs,
+                    s.dropped,
+                    flags(s.flags)
+                )?;
+                for topic in &self.input_topics {
+                    writeln!(f, "  {}", input_line(topic, s))?;
+                }
+                Ok(())
+            }
             None => writeln!(f, "sim status: none recorded"),
         }
     }
+}
+
+/// One input's accounting from a status, as the summary prints it.
+pub fn input_line(topic: &str, s: &SimStatus) -> String {
+    let (p50, p99, max, held, late, lost, resumed) = match topic {
+        t if t == RoadInput::TOPIC => (
+            s.road_age_p50,
+            s.road_age_p99,
+            s.road_age_max,
+            s.road_held,
+            s.road_late,
+            s.road_lost,
+            s.road_resumed,
+        ),
+        t if t == Command::TOPIC => (
+            s.command_age_p50,
+            s.command_age_p99,
+            s.command_age_max,
+            s.command_held,
+            s.command_late,
+            s.command_lost,
+            s.command_resumed,
+        ),
+        _ => (
+            s.reference_age_p50,
+            s.reference_age_p99,
+            s.reference_age_max,
+            s.reference_held,
+            s.reference_late,
+            s.reference_lost,
+            s.reference_resumed,
+        ),
+    };
+    format!(
+        "input {topic:<20} age (ticks) p50 {p50} / p99 {p99} / max {max}, held {held} ticks, late {late}, \
+         lost {lost}, resumed {resumed}"
+    )
 }
 
 #[cfg(test)]

@@ -146,6 +146,22 @@ impl Recorder {
         Ok(samples)
     }
 
+    /// After a signal: whatever arrived, and — when every node got the signal at once (a closed
+    /// terminal, the launcher killed) — the sim's final status, which it sends on the same
+    /// signal within a tick: passes go on until it is in or [`SHUTDOWN_DRAIN_MS`] have passed.
+    fn drain_on_shutdown(&mut self, mut final_status: Option<StopReason>) -> Result<StopReason, NodeError> {
+        let until = Instant::now() + Duration::from_millis(SHUTDOWN_DRAIN_MS);
+        loop {
+            let samples = self.pass(&mut final_status)?;
+            if samples == 0 && (final_status.is_some() || Instant::now() >= until) {
+                return Ok(final_status.unwrap_or(StopReason::Shutdown));
+            }
+            if samples == 0 {
+                std::thread::sleep(Duration::from_micros(IDLE_SLEEP_US));
+            }
+        }
+    }
+
     fn record(&mut self, shutdown: &Shutdown) -> Result<StopReason, NodeError> {
         let mut final_status = None;
         let mut drain_until: Option<Instant> = None;
@@ -160,9 +176,7 @@ impl Recorder {
                 }
             }
             if shutdown.requested() {
-                // Whatever arrived while this pass ran.
-                while self.pass(&mut final_status)? > 0 {}
-                return Ok(final_status.unwrap_or(StopReason::Shutdown));
+                return self.drain_on_shutdown(final_status);
             }
             if samples == 0 {
                 std::thread::sleep(Duration::from_micros(IDLE_SLEEP_US));
@@ -170,6 +184,10 @@ impl Recorder {
         }
     }
 }
+
+/// Longest the recorder goes on after a signal waiting for the sim's final status (ms): the sim
+/// sends it within a tick of the same signal and then lingers 300 ms (`sim.linger_ms`).
+pub const SHUTDOWN_DRAIN_MS: u64 = 250;
 
 /// Opens the recorder ([`Recorder::open`], file named after the current UNIX time), calls
 /// `on_ready` once every port is open, records until the run ends and returns the summary.

@@ -74,6 +74,9 @@ fn main() -> ExitCode {
         .with_writer(std::io::stderr)
         .with_env_filter(EnvFilter::try_from_default_env().unwrap_or_else(|_| EnvFilter::new("info")))
         .init();
+    if let Err(e) = fracsim_transport::cli::follow_supervisor() {
+        return fail(e.exit_code(), &e);
+    }
     let scenario = match args.load() {
         Ok(s) => s,
         Err(e) => return fail(EXIT_CONFIG, &e),

@@ -14,6 +14,9 @@ pub enum StopReason {
     Diverged,
     /// The sim published a SimStatus with `STATUS_FLAG_FAILED` (it stopped on an error).
     SimFailed,
+    /// The sim published a SimStatus with `STATUS_FLAG_STOPPED` (stopped by a signal before its
+    /// last tick: the run is incomplete).
+    SimStopped,
     /// SIGINT / SIGTERM (or [`fracsim_transport::shutdown::Shutdown::request`]).
     Shutdown,
     /// A runtime error stopped the loop (the file was still finalised).
@@ -29,6 +32,7 @@ impl StopReason {
             Self::Finished => "finished",
             Self::Diverged => "diverged",
             Self::SimFailed => "sim_failed",
+            Self::SimStopped => "sim_stopped",
             Self::Shutdown => "shutdown",
             Self::Error => "error",
             Self::Rotated => "rotated",

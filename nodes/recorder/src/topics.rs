@@ -6,6 +6,7 @@ use std::time::{SystemTime, UNIX_EPOCH};
 use fracsim_msgs::{
     Command, DacOutput, HalfCarState, Message, MsdState, QuarterCarState, Reference, RoadInput, SimStatus,
     ThirdOrderState, VdpState, CLOCK_TOPIC, STATUS_FLAG_DIVERGED, STATUS_FLAG_FAILED, STATUS_FLAG_FINISHED,
+    STATUS_FLAG_STOPPED,
 };
 use fracsim_scenario::{ModelKind, NodeKind, Scenario, ScenarioError};
 use fracsim_transport::config::TransportKind;
@@ -131,12 +132,14 @@ fn never<M>(_: &M) -> Option<StopReason> {
     None
 }
 
-/// FINISHED, DIVERGED or FAILED in a SimStatus ends the recording.
+/// FINISHED, DIVERGED, FAILED or STOPPED in a SimStatus ends the recording.
 fn final_status(status: &SimStatus) -> Option<StopReason> {
     if status.flags & STATUS_FLAG_DIVERGED != 0 {
         Some(StopReason::Diverged)
     } else if status.flags & STATUS_FLAG_FAILED != 0 {
         Some(StopReason::SimFailed)
+    } else if status.flags & STATUS_FLAG_STOPPED != 0 {
+        Some(StopReason::SimStopped)
     } else if status.flags & STATUS_FLAG_FINISHED != 0 {
         Some(StopReason::Finished)
     } else {

@@ -1,17 +1,20 @@
-//! The road node (issue 5): publishes the road inputs `RoadInput {u1, u2, du1, du2}` for ticks
+//! The road node: publishes the road inputs `RoadInput {u1, u2, du1, du2}` for ticks
 //! j = 0..=N (N = `scenario.ticks()`), stamped with the simulation time t_j = j·h.
 //!
-//! - **lockstep**: sample j is published only while j ≤ last_seen + `road.lookahead_ticks`,
-//!   where last_seen is the newest model state seq received. Nothing is published before the
-//!   sim's state 0 arrives — topics are volatile, so samples sent before the sim subscribed would
-//!   be lost and the sim would wait for road 0 forever — then 0..=lookahead at once and one sample
-//!   per state the sim publishes.
-//! - **realtime**: one sample per tick of the node's own [`FixedRateClock`] at `sim.rate_hz`
-//!   (j = tick index; with the `skip` overrun policy skipped ticks are not published).
+//! In both modes the road follows the sim's time base, its model state stream: sample j is
+//! published once a state with seq ≥ j − `road.lookahead_ticks` has been seen, so every sample
+//! is computed from its own tick's time and reaches the sim `lookahead_ticks` ahead of need.
+//! Nothing is published before a state arrives — topics are volatile, so samples sent before
+//! the sim subscribed would be lost — then up to lookahead at once and one sample per state.
 //!
-//! The node stops on SIGINT/SIGTERM ([`Shutdown`]), on a [`SimStatus`] with
-//! [`STATUS_FLAG_FINISHED`] or [`STATUS_FLAG_DIVERGED`], or — if no final status comes — once it
-//! has published every sample and `sim.input_timeout_ms` has passed without one.
+//! - **lockstep**: the run starts at sample 0 (the sim waits for it).
+//! - **realtime**: the road starts at the first state it sees (a road started, or restarted,
+//!   mid-run picks up at the sim's current tick) and never sends a sample whose tick the sim has
+//!   already stepped past (after a stall it skips ahead, counting the samples skipped).
+//!
+//! The node stops on SIGINT/SIGTERM/SIGHUP ([`Shutdown`]), on a final [`SimStatus`] (finished,
+//! stopped, diverged, failed), or — if no final status comes — once it has published every
+//! sample and `sim.input_timeout_ms` has passed without one.
 #![forbid(unsafe_code)]
 #![cfg_attr(not(test), deny(clippy::unwrap_used, clippy::expect_used, clippy::panic))]
 
@@ -23,7 +26,6 @@ use std::time::{Duration, Instant};
 
 use fracsim_msgs::{HalfCarState, Message, QuarterCarState, RoadInput, SimStatus, Time};
 use fracsim_scenario::{Mode, ModelKind, Scenario, ScenarioError};
-use fracsim_transport::clock::{FixedRateClock, SystemClock};
 use fracsim_transport::ports::{FanoutPublisher, MergedSubscriber, PortOpener, Transports};
 use fracsim_transport::shutdown::Shutdown;
 pub use fracsim_transport::shutdown::{status_stop, StopReason};
@@ -39,9 +41,13 @@ pub struct RoadSummary {
     pub published: u64,
     /// Seq of the last sample published.
     pub last_seq: Option<u64>,
-    /// Lockstep: the largest j − last_seen over the published samples (last_seen = −1 before
-    /// any state); never above `road.lookahead_ticks`. 0 in realtime mode.
+    /// The largest j − last_seen over the published samples (last_seen = −1 before any state);
+    /// never above `road.lookahead_ticks`.
     pub max_lead_ticks: i64,
+    /// Realtime: samples not sent because the sim had already stepped past their tick.
+    pub skipped: u64,
+    /// Seq of the first sample published (0 in lockstep; the sim's tick at start in realtime).
+    pub first_seq: Option<u64>,
     /// Model states received.
     pub states_seen: u64,
     /// Why the node stopped.
@@ -117,6 +123,7 @@ impl RoadNode {
             du2: s.du2,
         };
         self.publisher.publish(&msg)?;
+        self.summary.first_seq.get_or_insert(j);
         self.summary.published += 1;
         self.summary.last_seq = Some(j);
         Ok(())
@@ -176,6 +183,8 @@ fn run_for<M: Message, R: PortOpener>(
             published: 0,
             last_seq: None,
             max_lead_ticks: 0,
+            skipped: 0,
+            first_seq: None,
             states_seen: 0,
             stop: StopReason::Completed,
         },
@@ -189,37 +198,43 @@ fn run_for<M: Message, R: PortOpener>(
         "road node ready"
     );
     on_ready();
-    let stop = match scenario.sim.mode {
-        Mode::Lockstep => lockstep(&mut node, &mut states, scenario.road.lookahead_ticks, shutdown)?,
-        Mode::Realtime => realtime(&mut node, scenario, shutdown)?,
-    };
+    let stop = follow(&mut node, &mut states, scenario.road.lookahead_ticks, scenario.sim.mode, shutdown)?;
     node.summary.stop = stop;
     tracing::info!(published = node.summary.published, stop = ?stop, "road node stopped");
     Ok(node.summary)
 }
 
-/// The lockstep loop: j is published while j ≤ last_seen + lookahead, once a state was seen.
-fn lockstep<M: Message>(
+/// The loop of both modes: j is published while j ≤ last_seen + lookahead, once a state was
+/// seen; in real time from the first state seen on, skipping ticks already past.
+fn follow<M: Message>(
     node: &mut RoadNode,
     states: &mut MergedSubscriber<M>,
     lookahead: u64,
+    mode: Mode,
     shutdown: &Shutdown,
 ) -> Result<StopReason, NodeError> {
-    let lookahead = i64::try_from(lookahead).unwrap_or(i64::MAX);
-    let mut last_seen: i64 = -1;
+    let mut last_seen: Option<u64> = None;
     let mut next_j: u64 = 0;
-    let mut lead = i64::MIN;
     loop {
-        while next_j <= node.last_tick {
-            let j = i64::try_from(next_j).unwrap_or(i64::MAX);
-            if last_seen < 0 || j > last_seen.saturating_add(lookahead) {
-                break;
+        if let Some(seen) = last_seen {
+            // Real time: state `seen` is out, so the sim's next step needs road seen + 1; the
+            // samples before are past (road 0 only starts step 0). A road that starts late
+            // begins there; one that stalled skips ahead, counting what it skipped.
+            let from = if seen == 0 { 0 } else { seen + 1 };
+            if mode == Mode::Realtime && next_j < from {
+                if node.summary.published > 0 {
+                    node.summary.skipped += from - next_j;
+                }
+                next_j = from;
             }
-            node.publish(next_j)?;
-            lead = lead.max(j - last_seen);
-            next_j += 1;
+            while next_j <= node.last_tick && next_j <= seen.saturating_add(lookahead) {
+                node.publish(next_j)?;
+                let lead =
+                    i64::try_from(next_j).unwrap_or(i64::MAX) - i64::try_from(seen).unwrap_or(i64::MAX);
+                node.summary.max_lead_ticks = node.summary.max_lead_ticks.max(lead);
+                next_j += 1;
+            }
         }
-        node.summary.max_lead_ticks = lead.max(0);
         if let Some(stop) = node.stop_requested(shutdown)? {
             return Ok(stop);
         }
@@ -228,34 +243,12 @@ fn lockstep<M: Message>(
         }
         if let Some(state) = states.recv_timeout(Duration::from_millis(POLL_MS))? {
             node.summary.states_seen += 1;
-            last_seen = last_seen.max(i64::try_from(state.seq()).unwrap_or(i64::MAX));
+            let mut seen = state.seq();
             while let Some(state) = states.try_recv()? {
                 node.summary.states_seen += 1;
-                last_seen = last_seen.max(i64::try_from(state.seq()).unwrap_or(i64::MAX));
+                seen = seen.max(state.seq());
             }
+            last_seen = Some(last_seen.map_or(seen, |l| l.max(seen)));
         }
     }
-}
-
-/// The realtime loop: one sample per tick of the node's own clock.
-fn realtime(node: &mut RoadNode, scenario: &Scenario, shutdown: &Shutdown) -> Result<StopReason, NodeError> {
-    let mut clock = FixedRateClock::with_rate(
-        SystemClock::new(),
-        scenario.sim.rate_hz,
-        Duration::from_micros(scenario.sim.spin_margin_us),
-        scenario.sim.overrun_policy,
-    )?;
-    loop {
-        let tick = clock.wait();
-        if tick.index > node.last_tick {
-            break;
-        }
-        node.publish(tick.index)?;
-        if let Some(stop) = node.stop_requested(shutdown)? {
-            return Ok(stop);
-        }
-    }
-    let stats = clock.stats().summary();
-    tracing::info!(?stats, "road clock");
-    node.wait_for_end(shutdown)
 }

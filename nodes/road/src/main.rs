@@ -8,7 +8,7 @@ use std::process::ExitCode;
 
 use clap::Parser;
 use fracsim_scenario::ScenarioArgs;
-use fracsim_transport::cli::{fail, init_tracing, print_ready, EXIT_BAD_INPUT};
+use fracsim_transport::cli::{fail, follow_supervisor, init_tracing, print_ready, EXIT_BAD_INPUT};
 use fracsim_transport::ports::Transports;
 use fracsim_transport::shutdown::Shutdown;
 
@@ -26,6 +26,9 @@ struct Cli {
 fn main() -> ExitCode {
     let cli = Cli::parse();
     init_tracing();
+    if let Err(e) = follow_supervisor() {
+        return fail(PROGRAM, e.exit_code(), &e);
+    }
     let scenario = match cli.scenario.load() {
         Ok(s) => s,
         Err(e) => return fail(PROGRAM, EXIT_BAD_INPUT, &e),
@@ -39,8 +42,8 @@ fn main() -> ExitCode {
     match result {
         Ok(summary) => {
             eprintln!(
-                "{PROGRAM}: published {} samples (last seq {:?}), stopped: {:?}",
-                summary.published, summary.last_seq, summary.stop
+                "{PROGRAM}: published {} samples (seq {:?}..={:?}, {} skipped as already past), stopped: {:?}",
+                summary.published, summary.first_seq, summary.last_seq, summary.skipped, summary.stop
             );
             ExitCode::SUCCESS
         }

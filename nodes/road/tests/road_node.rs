@@ -1,6 +1,7 @@
 //! The road node run in-process over the crossbeam transport, with the test playing the sim on the
-//! same LocalBus: the lockstep lookahead protocol, the published values against the profiles'
-//! closed forms, the realtime rate, and stopping on a FINISHED status or a signal.
+//! same LocalBus: the lookahead protocol (both modes follow the sim's states), the published
+//! values against the profiles' closed forms, a realtime start mid-run and a stall, and stopping
+//! on a FINISHED status or a signal.
 
 use std::f64::consts::PI;
 use std::path::Path;
@@ -169,36 +170,54 @@ fn iso8608_quarter_car_equals_the_profile_and_stops_on_a_signal() {
     assert_eq!(summary.published, n + 1);
 }
 
+/// Plays the sim's state stream: publishes a state with `seq`.
+fn state(states: &mut impl Publisher<QuarterCarState>, seq: u64) {
+    states
+        .publish(&QuarterCarState { seq, stamp: Time::from_tick(seq, STEP_NS), ..Default::default() })
+        .unwrap();
+}
+
 #[test]
-fn realtime_publishes_one_sample_per_tick_at_its_rate() {
+fn realtime_follows_the_sims_ticks_from_wherever_it_starts_and_never_sends_a_past_tick() {
+    // 10 s of ticks: the sim is "at" tick 5000 when the road starts (a restart mid-run).
     let sc = scenario_for(
-        0.3,
-        "[sim]\nmodel = \"quarter_car\"\nmode = \"realtime\"\n[road]\nprofile = \"step\"\n",
+        10.0,
+        "[sim]\nmodel = \"quarter_car\"\nmode = \"realtime\"\n[road]\nprofile = \"step\"\nlookahead_ticks = 16\n\
+         [road.step]\nstart_s = 5.01\nrise_s = 0.0\nheight_m = 0.02\n",
     );
-    let n = sc.ticks();
     let bus = LocalBus::new(4096);
     let mut road = bus.subscriber::<RoadInput>(RoadInput::TOPIC).unwrap();
+    let mut states = bus.publisher::<QuarterCarState>(QuarterCarState::TOPIC).unwrap();
     let shutdown = Shutdown::manual();
-    let ready = Instant::now();
     let node = start(&sc, &bus, &shutdown);
-    let mut arrivals = Vec::new();
-    while arrivals.len() as u64 <= n {
-        let m = road.recv_timeout(Duration::from_secs(5)).unwrap().expect("realtime sample");
-        arrivals.push((m.seq, ready.elapsed()));
+    // Nothing before the first state: the road does not run on a clock of its own.
+    assert!(drain(&mut road, Duration::from_millis(100)).is_empty());
+    state(&mut states, 5000);
+    let first = drain(&mut road, Duration::from_millis(300));
+    // The sim's next step needs road 5001: 5001..=5000 + lookahead, in order, nothing past.
+    let seqs: Vec<u64> = first.iter().map(|m| m.seq).collect();
+    assert_eq!(seqs, (5001..=5016).collect::<Vec<_>>());
+    // Every sample is the profile at its own tick's time: the step (at 5.01 s) is in sample
+    // 5010 on, not a tick earlier.
+    for m in &first {
+        let want = if m.seq >= 5010 { 0.02 } else { 0.0 };
+        assert_eq!((m.u1, m.stamp), (want, Time::from_tick(m.seq, STEP_NS)), "{m:?}");
     }
+    // One state more, one sample more.
+    state(&mut states, 5001);
+    assert_eq!(
+        drain(&mut road, Duration::from_millis(200)).iter().map(|m| m.seq).collect::<Vec<_>>(),
+        vec![5017]
+    );
+    // The sim ran on 200 ticks while the road was not looking (a stall): it skips to the tick
+    // the sim needs next instead of sending 183 samples for ticks already stepped past.
+    state(&mut states, 5200);
+    let after = drain(&mut road, Duration::from_millis(300));
+    assert_eq!(after.iter().map(|m| m.seq).collect::<Vec<_>>(), (5201..=5216).collect::<Vec<_>>());
     finish(&bus);
     let summary = node.join().unwrap().unwrap();
     assert_eq!(summary.stop, StopReason::Finished);
-    // One sample per tick, in order (the catch-up policy never drops a tick).
-    assert!(arrivals.iter().enumerate().all(|(j, (seq, _))| *seq == j as u64));
-    // Sample j is released at its deadline start + j·h or later, and the clock starts after
-    // `ready` was taken: never early. Late by at most 0.5 s (VM stalls of tens of ms, DESIGN §8).
-    for (seq, at) in &arrivals {
-        assert!(*at >= Duration::from_nanos(seq * STEP_NS), "sample {seq} at {at:?}");
-    }
-    let last = arrivals[n as usize].1;
-    assert!(last < Duration::from_millis(300 + 500), "{last:?}");
-    eprintln!("realtime: {} samples, last at {last:?} (ideal 300 ms)", n + 1);
+    assert_eq!((summary.first_seq, summary.skipped, summary.max_lead_ticks), (Some(5001), 5200 - 5017, 16));
 }
 
 #[test]

@@ -31,8 +31,14 @@ pub use args::ScenarioArgs;
 pub use controller::{ControllerMode, ControllerSection, GainDesign, ReferenceKind, ReferenceSection};
 pub use error::ScenarioError;
 pub use recorder::{Compression, RecorderSection, MIN_ROTATE_SIZE_BYTES};
-pub use road::{BumpSection, HarmonicSection, Iso8608Section, RoadProfileKind, RoadSection, StepSection};
-pub use sim::{Mode, ModelKind, Pace, SimSection, DEFAULT_LINGER_MS, MAX_LINGER_MS};
+pub use road::{
+    BumpSection, HarmonicSection, Iso8608Section, RoadProfileKind, RoadSection, StepSection,
+    DEFAULT_LOOKAHEAD_TICKS, MAX_LOOKAHEAD_TICKS,
+};
+pub use sim::{
+    Mode, ModelKind, Pace, SimSection, DEFAULT_INPUT_LOST_MS, DEFAULT_LINGER_MS, MAX_CPU_INDEX,
+    MAX_LINGER_MS, MAX_PRIORITY,
+};
 
 use std::path::{Path, PathBuf};
 

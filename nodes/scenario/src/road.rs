@@ -5,6 +5,13 @@ use serde::{Deserialize, Serialize};
 
 use crate::ScenarioError;
 
+/// Default [`RoadSection::lookahead_ticks`]: 32 ms at 1 kHz, more than this VM's usual stalls of
+/// 12–28 ms (DESIGN §8), and a start-up burst of 33 samples fits the default 64-deep queues.
+pub const DEFAULT_LOOKAHEAD_TICKS: u64 = 32;
+/// Largest [`RoadSection::lookahead_ticks`]: the sim keeps road samples up to this far ahead
+/// (half of its 128-sample road ring) and the start-up burst must fit a 64-deep queue.
+pub const MAX_LOOKAHEAD_TICKS: u64 = 63;
+
 /// Which road profile the road node publishes.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
@@ -100,7 +107,9 @@ pub struct RoadSection {
     pub profile: RoadProfileKind,
     /// Vehicle speed (km/h).
     pub speed_kmh: f64,
-    /// Lockstep: how many ticks the road node may run ahead of the sim.
+    /// How many ticks ahead of the newest state the road node publishes (both modes: the road
+    /// follows the sim's state stream, so sample j is sent once state j − lookahead_ticks is
+    /// seen). In real time this is the slack the road has before a sample is late.
     pub lookahead_ticks: u64,
     /// Harmonic profile settings.
     pub harmonic: HarmonicSection,
@@ -117,7 +126,7 @@ impl Default for RoadSection {
         Self {
             profile: RoadProfileKind::default(),
             speed_kmh: 60.0,
-            lookahead_ticks: 8,
+            lookahead_ticks: DEFAULT_LOOKAHEAD_TICKS,
             harmonic: HarmonicSection::default(),
             iso8608: Iso8608Section::default(),
             bump: BumpSection::default(),
@@ -143,8 +152,13 @@ impl RoadSection {
                 "must be finite and > 0",
             ));
         }
-        if self.lookahead_ticks == 0 {
-            return Err(ScenarioError::invalid("road", "lookahead_ticks", 0, "must be at least 1"));
+        if !(1..=MAX_LOOKAHEAD_TICKS).contains(&self.lookahead_ticks) {
+            return Err(ScenarioError::invalid(
+                "road",
+                "lookahead_ticks",
+                self.lookahead_ticks,
+                format!("must be in 1..={MAX_LOOKAHEAD_TICKS} (the sim keeps that many future road samples)"),
+            ));
         }
         let positive = |section: &str, field: &str, v: f64| {
             if v.is_finite() && v > 0.0 {

@@ -86,6 +86,14 @@ pub const DEFAULT_LINGER_MS: u64 = 300;
 /// Largest accepted [`SimSection::linger_ms`] (ms).
 pub const MAX_LINGER_MS: u64 = 10_000;
 
+/// Default [`SimSection::input_lost_ms`] (ms): a hundred 1 kHz ticks, well above this VM's
+/// stalls of up to ~28 ms (DESIGN §8), so only a publisher that really stopped counts as lost.
+pub const DEFAULT_INPUT_LOST_MS: u64 = 100;
+/// Highest accepted [`SimSection::priority`] (SCHED_FIFO's range is 1..=99).
+pub const MAX_PRIORITY: u8 = 99;
+/// Highest CPU index accepted in [`SimSection::cpu_affinity`] (the kernel's CPU set size).
+pub const MAX_CPU_INDEX: usize = 1023;
+
 /// The `[sim]` section.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
@@ -106,10 +114,24 @@ pub struct SimSection {
     pub overrun_policy: OverrunPolicy,
     /// The clock sleeps until this long before a deadline, then spins (µs).
     pub spin_margin_us: u64,
-    /// Lockstep: how long to wait for one tick's input before failing (ms).
+    /// Lockstep: how long to wait for one tick's input before failing (ms). Realtime: how long
+    /// the sim waits, before its first tick, for the inputs of tick 0 (then it starts anyway,
+    /// holding and counting what is missing).
     pub input_timeout_ms: u64,
     /// Realtime: after this long without a command the actuator force goes to 0 (ms).
     pub command_timeout_ms: u64,
+    /// Realtime: an input (road, command, reference) from which no new sample arrived for this
+    /// long is counted lost (`SimStatus.<input>_lost`, flag INPUT_LOST) until one arrives (ms).
+    pub input_lost_ms: u64,
+    /// Realtime knob (off when empty): pin the sim's tick thread to these CPUs.
+    pub cpu_affinity: Vec<usize>,
+    /// Realtime knob (off when 0): run the tick thread under SCHED_FIFO at this priority
+    /// (1..=99). Without CAP_SYS_NICE or a high enough RLIMIT_RTPRIO the sim warns and runs on.
+    pub priority: u8,
+    /// Realtime knob (off by default): lock the sim's memory (mlockall current and future) so
+    /// the tick never waits on a page fault. Without CAP_IPC_LOCK or a large enough
+    /// RLIMIT_MEMLOCK the sim warns and runs on.
+    pub lock_memory: bool,
     /// Divergence guard: the run stops when any state's magnitude exceeds this.
     pub state_bound: f64,
     /// SimStatus rate (Hz); the status goes out every [`SimSection::status_every_ticks`] ticks.
@@ -150,6 +172,10 @@ impl Default for SimSection {
             spin_margin_us: DEFAULT_SPIN_MARGIN_US,
             input_timeout_ms: 5_000,
             command_timeout_ms: 100,
+            input_lost_ms: DEFAULT_INPUT_LOST_MS,
+            cpu_affinity: Vec::new(),
+            priority: 0,
+            lock_memory: false,
             state_bound: 1e3,
             status_rate_hz: 10.0,
             linger_ms: DEFAULT_LINGER_MS,
@@ -194,6 +220,24 @@ impl SimSection {
         }
         if self.command_timeout_ms == 0 {
             return Err(bad("command_timeout_ms", 0.0, "must be at least 1"));
+        }
+        if self.input_lost_ms == 0 {
+            return Err(bad("input_lost_ms", 0.0, "must be at least 1"));
+        }
+        if self.priority > MAX_PRIORITY {
+            return Err(bad(
+                "priority",
+                f64::from(self.priority),
+                "must be 0 (off) or a SCHED_FIFO priority 1..=99",
+            ));
+        }
+        if let Some(cpu) = self.cpu_affinity.iter().find(|&&c| c > MAX_CPU_INDEX) {
+            return Err(ScenarioError::invalid(
+                "sim",
+                "cpu_affinity",
+                format!("{:?}", self.cpu_affinity),
+                format!("CPU {cpu} is beyond the largest CPU index {MAX_CPU_INDEX}"),
+            ));
         }
         let h = 1.0 / self.rate_hz;
         let soe_owner = "soe";

@@ -1,5 +1,6 @@
-//! Inputs of the sim node: road samples, commands and the MSD's reference, read tick by tick
-//! (lockstep) or held from the newest sample (realtime).
+//! Inputs of the sim node: road samples, commands and the MSD's reference. Lockstep reads them
+//! tick by tick (here); realtime holds what is late ([`crate::realtime_inputs`]). Both account
+//! per input for the status ([`InputSummaries`]).
 
 use std::time::{Duration, Instant};
 
@@ -9,9 +10,21 @@ use fracsim_scenario::{ModelKind, NodeKind, Scenario};
 use fracsim_transport::lockstep::LockstepInput;
 use fracsim_transport::ports::{MergedSubscriber, PortOpener, Transports};
 use fracsim_transport::shutdown::Shutdown;
-use fracsim_transport::{Subscriber, TransportError};
+use fracsim_transport::TransportError;
 
+use crate::input_account::{InputAccount, InputSummary};
 use crate::model::{road_points, StepInputs};
+
+/// The accounting of every input (zeros for an input the graph does not have).
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+pub struct InputSummaries {
+    /// `/fracsim/road`.
+    pub road: InputSummary,
+    /// `/fracsim/command`.
+    pub command: InputSummary,
+    /// `/fracsim/reference`.
+    pub reference: InputSummary,
+}
 
 /// Which inputs the scenario's graph provides.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -39,9 +52,12 @@ impl InputSet {
 
 /// The subscribers of the inputs in use (node-to-node: the fastest transport).
 pub struct InputPorts {
-    road: Option<MergedSubscriber<RoadInput>>,
-    command: Option<MergedSubscriber<Command>>,
-    reference: Option<MergedSubscriber<Reference>>,
+    /// Road samples (vehicle models).
+    pub road: Option<MergedSubscriber<RoadInput>>,
+    /// Commands (with a controller).
+    pub command: Option<MergedSubscriber<Command>>,
+    /// References (MSD with a controller).
+    pub reference: Option<MergedSubscriber<Reference>>,
 }
 
 impl InputPorts {
@@ -55,13 +71,14 @@ impl InputPorts {
     }
 }
 
-/// Lockstep: every tick waits for its own samples.
+/// Lockstep: every tick waits for its own samples (so every age is 0).
 pub struct LockstepInputs {
     road: Option<LockstepInput<RoadInput, MergedSubscriber<RoadInput>>>,
     command: Option<LockstepInput<Command, MergedSubscriber<Command>>>,
     reference: Option<LockstepInput<Reference, MergedSubscriber<Reference>>>,
     timeout: Duration,
     road_prev: [RoadPoint; 2],
+    accounts: [InputAccount; 3],
 }
 
 impl LockstepInputs {
@@ -73,7 +90,14 @@ impl LockstepInputs {
             reference: ports.reference.map(|s| LockstepInput::new(Reference::TOPIC, s)),
             timeout,
             road_prev: [RoadPoint::default(); 2],
+            accounts: [InputAccount::new(), InputAccount::new(), InputAccount::new()],
         }
+    }
+
+    /// Per-input accounting so far.
+    pub fn summaries(&self) -> InputSummaries {
+        let [road, command, reference] = &self.accounts;
+        InputSummaries { road: road.summary(), command: command.summary(), reference: reference.summary() }
     }
 
     /// Inputs of step k → k+1: Command k (and Reference k), RoadInput k+1 (and RoadInput 0
@@ -85,10 +109,12 @@ impl LockstepInputs {
         if let Some(c) = &mut self.command {
             let Some(cmd) = wait_sliced(c, k, timeout, shutdown)? else { return Ok(None) };
             inputs.forces = [cmd.u1, cmd.u2];
+            self.accounts[1].record(0, false);
         }
         if let Some(r) = &mut self.reference {
             let Some(reference) = wait_sliced(r, k, timeout, shutdown)? else { return Ok(None) };
             inputs.reference = reference.r;
+            self.accounts[2].record(0, false);
         }
         if let Some(road) = &mut self.road {
             if k == 0 {
@@ -100,6 +126,7 @@ impl LockstepInputs {
             inputs.road_start = self.road_prev;
             inputs.road_end = end;
             self.road_prev = end;
+            self.accounts[0].record(0, false);
         }
         Ok(Some(inputs))
     }
@@ -133,97 +160,5 @@ fn wait_sliced<M: Message>(
             }
             Err(e) => return Err(e),
         }
-    }
-}
-
-/// Road samples kept for lookup by seq in realtime mode (the road node may run ahead).
-pub const ROAD_HISTORY: usize = 64;
-
-/// What one realtime tick found.
-#[derive(Debug, Clone, Copy, Default, PartialEq)]
-pub struct RealtimeTick {
-    /// The inputs of the step.
-    pub inputs: StepInputs,
-    /// Some input's newest sample is older than the tick (or none has arrived yet).
-    pub stale: bool,
-    /// No command for `command_timeout`: the forces are 0.
-    pub command_timeout: bool,
-}
-
-/// Realtime: inputs are drained every tick and held from their newest sample.
-pub struct RealtimeInputs {
-    ports: InputPorts,
-    road_history: [Option<RoadInput>; ROAD_HISTORY],
-    road_newest: Option<RoadInput>,
-    road_prev: [RoadPoint; 2],
-    command: Option<Command>,
-    command_at: Option<Duration>,
-    reference: Option<Reference>,
-    command_timeout: Duration,
-}
-
-impl RealtimeInputs {
-    /// Wraps the ports; after `command_timeout` without a command the forces go to 0.
-    pub fn new(ports: InputPorts, command_timeout: Duration) -> Self {
-        Self {
-            ports,
-            road_history: [None; ROAD_HISTORY],
-            road_newest: None,
-            road_prev: [RoadPoint::default(); 2],
-            command: None,
-            command_at: None,
-            reference: None,
-            command_timeout,
-        }
-    }
-
-    /// Drains every subscriber and builds the inputs of step k → k+1 at time `now` (on the
-    /// loop's clock, whose epoch is the start of the run).
-    pub fn poll(&mut self, k: u64, now: Duration) -> Result<RealtimeTick, TransportError> {
-        let mut stale = false;
-        if let Some(sub) = &mut self.ports.road {
-            while let Some(s) = sub.try_recv()? {
-                self.road_history[(s.seq % ROAD_HISTORY as u64) as usize] = Some(s);
-                if self.road_newest.is_none_or(|n| s.seq >= n.seq) {
-                    self.road_newest = Some(s);
-                }
-            }
-            stale |= self.road_newest.is_none_or(|n| n.seq < k);
-        }
-        if let Some(sub) = &mut self.ports.command {
-            while let Some(c) = sub.try_recv()? {
-                self.command = Some(c);
-                self.command_at = Some(now);
-            }
-            stale |= self.command.is_none_or(|c| c.seq < k);
-        }
-        if let Some(sub) = &mut self.ports.reference {
-            while let Some(r) = sub.try_recv()? {
-                self.reference = Some(r);
-            }
-            stale |= self.reference.is_none_or(|r| r.seq < k);
-        }
-        let mut tick = RealtimeTick { stale, ..RealtimeTick::default() };
-        if self.ports.command.is_some() {
-            let since = now.saturating_sub(self.command_at.unwrap_or(Duration::ZERO));
-            tick.command_timeout = since > self.command_timeout;
-            if let (false, Some(c)) = (tick.command_timeout, self.command) {
-                tick.inputs.forces = [c.u1, c.u2];
-            }
-        }
-        tick.inputs.reference = self.reference.map_or(0.0, |r| r.r);
-        if self.ports.road.is_some() {
-            let end = self.road_at(k + 1).or(self.road_newest).map(|s| road_points(&s));
-            let start = self.road_at(k).map(|s| road_points(&s)).unwrap_or(self.road_prev);
-            let end = end.unwrap_or(start);
-            tick.inputs.road_start = start;
-            tick.inputs.road_end = end;
-            self.road_prev = end;
-        }
-        Ok(tick)
-    }
-
-    fn road_at(&self, seq: u64) -> Option<RoadInput> {
-        self.road_history[(seq % ROAD_HISTORY as u64) as usize].filter(|s| s.seq == seq)
     }
 }

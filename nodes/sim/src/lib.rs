@@ -1,37 +1,45 @@
 //! fracsim sim node: integrates the scenario's model one tick at a time and publishes its state
-//! (every transport), `/clock` (ROS 2) and `SimStatus`; lockstep or realtime (DESIGN §3, issue 5).
+//! (every transport), `/clock` (ROS 2) and `SimStatus`; lockstep or realtime (DESIGN §3).
 //!
 //! Tick k ↔ stamp `Time::from_tick(k, step_ns)`, seq k. State 0 is published first; step
 //! k → k+1 then uses Command k (+ Reference k for the MSD) and RoadInput k, k+1, and state k+1
-//! is published. After tick N (`scenario.ticks()`) a final status with `STATUS_FLAG_FINISHED`;
-//! a run stopped by divergence or an error ends with one flagged `STATUS_FLAG_DIVERGED` or
+//! is published. Every other node works on this time base: the controller answers state k with
+//! Command k, the road node publishes sample j once it has seen state j − lookahead. In real time
+//! the sim applies each input's sample of its tick when it has arrived and holds the newest
+//! earlier one otherwise, counting per input (ages, held ticks, late samples, losses:
+//! [`realtime_inputs`]); its deadline grid starts once tick 0's inputs are in.
+//!
+//! After tick N (`scenario.ticks()`) a final status with `STATUS_FLAG_FINISHED`; a run stopped
+//! early ends with `STATUS_FLAG_STOPPED` (a signal), `STATUS_FLAG_DIVERGED` or
 //! `STATUS_FLAG_FAILED`, so the other nodes and the recorder stop with it.
 //! The loop allocates nothing and never blocks on DDS (ROS 2 ports are fed through bounded
-//! queues by their own threads).
+//! queues by their own threads) or logging (input events go to a logger thread).
 #![forbid(unsafe_code)]
 #![cfg_attr(not(test), deny(clippy::unwrap_used, clippy::expect_used, clippy::panic))]
 
+pub mod held_input;
+pub mod input_account;
 pub mod inputs;
 pub mod model;
+pub mod realtime_inputs;
 pub mod status;
+pub mod tick_loop;
 
-use std::time::{Duration, Instant};
+use std::fmt;
+use std::time::Duration;
 
 use fracsim_dynamics::ParamError;
-use fracsim_msgs::{
-    Clock, Message, SimStatus, Time, STATUS_FLAG_COMMAND_TIMEOUT, STATUS_FLAG_DIVERGED, STATUS_FLAG_FAILED,
-    STATUS_FLAG_FINISHED,
-};
-use fracsim_scenario::{Mode, Pace, Scenario, ScenarioError, SimSection};
-use fracsim_transport::clock::{FixedRateClock, LatenessSummary, MonotonicClock, SystemClock};
-use fracsim_transport::ports::{FanoutPublisher, PortOpener, Transports};
-use fracsim_transport::ros2::{open_clock, ClockOpener, Ros2Publisher};
+use fracsim_scenario::{Mode, Scenario, ScenarioError};
+use fracsim_transport::clock::{LatenessSummary, SystemClock};
+use fracsim_transport::ports::{PortOpener, Transports};
+use fracsim_transport::realtime_knobs::{self, KnobError, RealtimeKnobs};
+use fracsim_transport::ros2::ClockOpener;
 use fracsim_transport::shutdown::Shutdown;
-use fracsim_transport::{Publisher, TransportError};
+use fracsim_transport::TransportError;
 
-use crate::inputs::{InputPorts, InputSet, LockstepInputs, RealtimeInputs};
-use crate::model::{BuildError, SimModel};
-use crate::status::StatusAccount;
+pub use crate::inputs::InputSummaries;
+use crate::model::BuildError;
+pub use crate::tick_loop::SimLoop;
 
 /// The node's name (`fracsim-sim`, ROS 2 node `fracsim_sim`).
 pub const NODE_NAME: &str = "sim";
@@ -65,6 +73,9 @@ pub enum NodeError {
         /// `sim.state_bound`.
         bound: f64,
     },
+    /// A real-time knob asked for what this machine lacks (exit code 2).
+    #[error("[sim] {0}")]
+    Knob(#[from] KnobError),
     /// An input sample was unusable (exit code 1).
     #[error("tick {tick}: bad input {}.{} = {}: {}", .source.owner, .source.field, .source.value, .source.reason)]
     Input {
@@ -79,7 +90,7 @@ impl NodeError {
     /// Process exit code: 2 for a bad scenario, 1 for runtime failures.
     pub fn exit_code(&self) -> u8 {
         match self {
-            Self::Scenario(_) => 2,
+            Self::Scenario(_) | Self::Knob(_) => 2,
             _ => 1,
         }
     }
@@ -90,6 +101,64 @@ impl From<BuildError> for NodeError {
         match e {
             BuildError::Scenario(e) => Self::Scenario(e),
             BuildError::Transport(e) => Self::Transport(e),
+        }
+    }
+}
+
+/// How a run ended, as the final status says it (and the binary prints it on stdout, before
+/// the status goes out: `fracsim-sim final: ...`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum FinalStatus {
+    /// The last tick was reached.
+    Finished {
+        /// The last tick.
+        tick: u64,
+    },
+    /// A signal stopped the run before its last tick: incomplete.
+    Stopped {
+        /// The tick reached.
+        tick: u64,
+        /// The last tick of the scenario.
+        of: u64,
+        /// The signal (SIGINT 2, SIGTERM 15, SIGHUP 1), if one.
+        signal: Option<i32>,
+    },
+    /// The divergence guard stopped the run.
+    Diverged {
+        /// The tick reached.
+        tick: u64,
+    },
+    /// An error stopped the run.
+    Failed {
+        /// The tick reached.
+        tick: u64,
+    },
+}
+
+impl FinalStatus {
+    /// The process exit code that goes with it when no error is reported: 0 when finished,
+    /// 128 + the signal (1 without one) when stopped early.
+    pub fn exit_code(&self) -> u8 {
+        match self {
+            Self::Finished { .. } => 0,
+            Self::Stopped { signal: Some(s), .. } => u8::try_from(128 + s).unwrap_or(1),
+            _ => 1,
+        }
+    }
+}
+
+impl fmt::Display for FinalStatus {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            Self::Finished { tick } => write!(f, "finished at tick {tick}"),
+            Self::Stopped { tick, of, signal: Some(s) } => {
+                write!(f, "stopped by signal {s} at tick {tick} of {of}: run incomplete")
+            }
+            Self::Stopped { tick, of, signal: None } => {
+                write!(f, "stopped at tick {tick} of {of}: run incomplete")
+            }
+            Self::Diverged { tick } => write!(f, "diverged at tick {tick}"),
+            Self::Failed { tick } => write!(f, "failed at tick {tick}"),
         }
     }
 }
@@ -107,182 +176,74 @@ pub struct Summary {
     pub rtf: f64,
     /// The run reached `scenario.ticks()` (false when stopped by a signal).
     pub finished: bool,
+    /// What the final status said.
+    pub final_status: FinalStatus,
     /// Lateness of the paced ticks (zeros at pace max).
     pub lateness: LatenessSummary,
     /// Mean model step cost (µs).
     pub step_cost_mean_us: f64,
     /// Largest model step cost (µs).
     pub step_cost_max_us: f64,
-    /// Realtime ticks that used an input older than the tick.
+    /// Realtime ticks at which some input's own sample had not arrived (held).
     pub stale_inputs: u64,
     /// Realtime ticks run with the safe force 0 after the command timeout.
     pub command_timeout_ticks: u64,
+    /// Per-input ages, held ticks, late samples, losses.
+    pub inputs: InputSummaries,
     /// Samples dropped by our publishers.
     pub dropped: u64,
 }
 
-/// Keeps the ports open `sim.linger_ms` after the final status (see [`SimSection::linger_ms`]).
-fn linger(sim: &SimSection) {
-    std::thread::sleep(Duration::from_millis(sim.linger_ms));
-}
-
-/// The loop's publishers: state (+ DAC), status and `/clock`.
-struct Outputs {
-    model: SimModel,
-    status: FanoutPublisher<SimStatus>,
-    clock: Option<Ros2Publisher<Clock>>,
-    step_ns: u64,
-}
-
-impl Outputs {
-    fn publish_state(&mut self, k: u64) -> Result<(), TransportError> {
-        let stamp = Time::from_tick(k, self.step_ns);
-        self.model.publish(k, stamp)?;
-        if let Some(clock) = &self.clock {
-            clock.offer(&Clock { clock: stamp })?;
-        }
-        Ok(())
+/// The real-time knobs of the scenario's `[sim]` section.
+pub fn knobs_of(scenario: &Scenario) -> RealtimeKnobs {
+    RealtimeKnobs {
+        cpu_affinity: scenario.sim.cpu_affinity.clone(),
+        priority: scenario.sim.priority,
+        lock_memory: scenario.sim.lock_memory,
     }
-
-    fn dropped(&self) -> u64 {
-        self.model.dropped() + self.status.dropped() + self.clock.as_ref().map_or(0, Ros2Publisher::lost)
-    }
-
-    fn publish_status(
-        &mut self,
-        account: &mut StatusAccount,
-        k: u64,
-        lateness: &LatenessSummary,
-        mut flags: u32,
-    ) -> Result<(), TransportError> {
-        if account.command_timeout() {
-            flags |= STATUS_FLAG_COMMAND_TIMEOUT;
-        }
-        let dropped = self.dropped();
-        let msg = account.status(k, Time::from_tick(k, self.step_ns), lateness, dropped, flags);
-        self.status.publish(&msg)
-    }
-}
-
-/// The input side of the loop per mode (both hold their ports and buffers; boxed, they are built once at start).
-enum ModeInputs {
-    Lockstep(Box<LockstepInputs>),
-    Realtime(Box<RealtimeInputs>),
 }
 
 /// Runs the sim node until tick N, a signal (`shutdown`), divergence or a failure. `on_ready`
 /// is called once every port is open, just before state 0 is published (the binary prints
-/// [`READY_LINE`]).
+/// [`READY_LINE`]); `on_final` just before the final status goes out.
 pub fn run<R: PortOpener + ClockOpener>(
     scenario: &Scenario,
     transports: &Transports<R>,
     shutdown: &Shutdown,
     on_ready: impl FnOnce(),
+    on_final: impl FnOnce(&FinalStatus),
 ) -> Result<Summary, NodeError> {
-    let sim = &scenario.sim;
-    let (n, h) = (scenario.ticks(), scenario.step_s());
-    let model = SimModel::build(scenario, transports)?;
-    let status = transports.publisher::<SimStatus>(SimStatus::TOPIC)?;
-    let clock = open_clock(transports)?;
-    let mut out = Outputs { model, status, clock, step_ns: scenario.step_ns() };
-    let ports = InputPorts::open(InputSet::of(scenario), transports)?;
-    let mut inputs = match sim.mode {
-        Mode::Lockstep => ModeInputs::Lockstep(Box::new(LockstepInputs::new(
-            ports,
-            Duration::from_millis(sim.input_timeout_ms),
-        ))),
-        Mode::Realtime => ModeInputs::Realtime(Box::new(RealtimeInputs::new(
-            ports,
-            Duration::from_millis(sim.command_timeout_ms),
-        ))),
-    };
-    let status_every = sim.status_every_ticks();
-    let paced = sim.mode == Mode::Realtime || sim.pace == Pace::Wall;
+    let knobs = knobs_of(scenario);
+    // A CPU this machine lacks is refused before any port opens.
+    realtime_knobs::check(&knobs)?;
+    let mut sim = SimLoop::open(scenario, transports, SystemClock::new())?;
     tracing::info!(memory = %model::fractional_memory(scenario), "fracsim-sim fractional memory");
+    // On the tick thread, once every other thread of ours exists (they must not inherit it).
+    let report = realtime_knobs::apply(&knobs)?;
+    for line in &report.applied {
+        tracing::info!("real-time knob: {line}");
+    }
+    for line in &report.warnings {
+        tracing::warn!("{line}");
+    }
     on_ready();
     // Subscribers that opened before our publishers existed (the recorder) attach on their next
     // receive; until then a full queue cannot block us and drops. Give them that receive.
     std::thread::sleep(Duration::from_millis(SUBSCRIBER_ATTACH_GRACE_MS));
-
-    let mut pacer = if paced {
-        let margin = Duration::from_micros(sim.spin_margin_us);
-        Some(FixedRateClock::with_rate(SystemClock::new(), sim.rate_hz, margin, sim.overrun_policy)?)
-    } else {
-        None
-    };
-    let lateness = |p: &Option<FixedRateClock<SystemClock>>| p.as_ref().map(|c| c.stats().summary());
-    let mut account = StatusAccount::new(h);
-    let mut k = 0;
     let outcome = (|| -> Result<(), NodeError> {
-        if let Some(c) = &mut pacer {
-            c.wait();
+        let all_in = sim.start(shutdown)?;
+        if !all_in && !shutdown.requested() && scenario.sim.mode == Mode::Realtime {
+            tracing::warn!(
+                waited_ms = scenario.sim.input_timeout_ms,
+                "not every input of tick 0 came within sim.input_timeout_ms: starting anyway, holding what is missing"
+            );
         }
-        out.publish_state(0)?;
-        while k < n && !shutdown.requested() {
-            let step_inputs = match &mut inputs {
-                ModeInputs::Lockstep(li) => {
-                    let i = li.wait(k, shutdown)?;
-                    if let Some(c) = &mut pacer {
-                        c.wait();
-                    }
-                    match i {
-                        Some(i) => i,
-                        None => break,
-                    }
-                }
-                ModeInputs::Realtime(ri) => {
-                    let now = match &mut pacer {
-                        Some(c) => {
-                            c.wait();
-                            c.clock().now()
-                        }
-                        None => Duration::ZERO,
-                    };
-                    let tick = ri.poll(k, now)?;
-                    account.record_inputs(tick.stale, tick.command_timeout);
-                    tick.inputs
-                }
-            };
-            let t0 = Instant::now();
-            out.model.step(&step_inputs).map_err(|source| NodeError::Input { tick: k, source })?;
-            account.record_step(t0.elapsed());
-            k += 1;
-            out.publish_state(k)?;
-            if let Some((field, value)) = out.model.out_of_bound(sim.state_bound) {
-                return Err(NodeError::Diverged { tick: k, field, value, bound: sim.state_bound });
-            }
-            // The last tick's status is the final one below (one status per seq).
-            if k % status_every == 0 && k != n {
-                let late = lateness(&pacer).unwrap_or_default();
-                out.publish_status(&mut account, k, &late, 0)?;
+        while !sim.done() && !shutdown.requested() {
+            if !sim.tick(shutdown)? {
+                break;
             }
         }
         Ok(())
     })();
-    let late = lateness(&pacer).unwrap_or_default();
-    if let Err(e) = outcome {
-        // Every stop gets a final status, so the other nodes and the recorder stop too.
-        let flag =
-            if matches!(e, NodeError::Diverged { .. }) { STATUS_FLAG_DIVERGED } else { STATUS_FLAG_FAILED };
-        // Best effort: the error that stopped the run is the one to report.
-        let _ = out.publish_status(&mut account, k, &late, flag);
-        linger(sim);
-        return Err(e);
-    }
-    let finished = k == n;
-    out.publish_status(&mut account, k, &late, if finished { STATUS_FLAG_FINISHED } else { 0 })?;
-    linger(sim);
-    Ok(Summary {
-        ticks: k,
-        sim_time_s: k as f64 * h,
-        wall_s: account.wall_s(),
-        rtf: account.rtf(),
-        finished,
-        lateness: late,
-        step_cost_mean_us: account.mean_cost_us(),
-        step_cost_max_us: account.max_cost_us(),
-        stale_inputs: account.stale_inputs(),
-        command_timeout_ticks: account.timeout_ticks(),
-        dropped: out.dropped(),
-    })
+    sim.finish(outcome, shutdown.signal(), Duration::from_millis(scenario.sim.linger_ms), on_final)
 }

@@ -1,10 +1,13 @@
-//! Status accounting of the tick loop: step cost, real-time factor, stale inputs, command
-//! timeouts, and the `SimStatus` message built from them and the clock's lateness statistics.
+//! Status accounting of the tick loop: step cost, real-time factor, held inputs, command
+//! timeouts, and the `SimStatus` message built from them, the per-input accounting and the
+//! clock's lateness statistics.
 
 use std::time::{Duration, Instant};
 
 use fracsim_msgs::{SimStatus, Time};
 use fracsim_transport::clock::LatenessSummary;
+
+use crate::inputs::InputSummaries;
 
 /// Counters of one run; recording never allocates.
 #[derive(Debug, Clone)]
@@ -48,9 +51,10 @@ impl StatusAccount {
         self.steps += 1;
     }
 
-    /// Records a tick's input state (realtime): stale inputs and the command timeout.
-    pub fn record_inputs(&mut self, stale: bool, command_timeout: bool) {
-        self.stale_inputs += u64::from(stale);
+    /// Records a tick's input state (realtime): whether some input was held, and the command
+    /// timeout.
+    pub fn record_inputs(&mut self, held: bool, command_timeout: bool) {
+        self.stale_inputs += u64::from(held);
         self.timeout_ticks += u64::from(command_timeout);
         self.command_timeout = command_timeout;
     }
@@ -60,7 +64,7 @@ impl StatusAccount {
         self.steps
     }
 
-    /// Ticks that used an input older than the tick.
+    /// Ticks at which some input was held.
     pub fn stale_inputs(&self) -> u64 {
         self.stale_inputs
     }
@@ -105,7 +109,7 @@ impl StatusAccount {
     }
 
     /// The status of tick `seq` (mean step cost over the window since the last call, which
-    /// this call closes), with `flags` and the clock's lateness so far.
+    /// this call closes), with `flags`, the clock's lateness and the inputs' accounting so far.
     pub fn status(
         &mut self,
         seq: u64,
@@ -113,6 +117,7 @@ impl StatusAccount {
         lateness: &LatenessSummary,
         dropped: u64,
         flags: u32,
+        inputs: &InputSummaries,
     ) -> SimStatus {
         let step_cost_us = if self.window_steps == 0 {
             0.0
@@ -133,6 +138,27 @@ impl StatusAccount {
             stale_inputs: self.stale_inputs,
             dropped,
             flags,
+            road_age_p50: inputs.road.age_p50,
+            road_age_p99: inputs.road.age_p99,
+            road_age_max: inputs.road.age_max,
+            road_held: inputs.road.held,
+            road_late: inputs.road.late,
+            road_lost: inputs.road.lost,
+            road_resumed: inputs.road.resumed,
+            command_age_p50: inputs.command.age_p50,
+            command_age_p99: inputs.command.age_p99,
+            command_age_max: inputs.command.age_max,
+            command_held: inputs.command.held,
+            command_late: inputs.command.late,
+            command_lost: inputs.command.lost,
+            command_resumed: inputs.command.resumed,
+            reference_age_p50: inputs.reference.age_p50,
+            reference_age_p99: inputs.reference.age_p99,
+            reference_age_max: inputs.reference.age_max,
+            reference_held: inputs.reference.held,
+            reference_late: inputs.reference.late,
+            reference_lost: inputs.reference.lost,
+            reference_resumed: inputs.reference.resumed,
         }
     }
 }

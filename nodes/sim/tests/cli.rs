@@ -1,5 +1,6 @@
 //! The `fracsim-sim` binary: exit code 2 with the section and field named for a bad scenario;
-//! a free-running model on crossbeam prints the ready line and exits 0.
+//! a free-running model on crossbeam prints the ready line and its final status, and exits 0;
+//! a real-time knob naming a CPU this machine lacks exits 2 before the ready line.
 
 use std::path::PathBuf;
 use std::process::Command;
@@ -44,5 +45,18 @@ fn free_running_vdp_prints_ready_and_exits_0() {
     let path = scenario_file("ok", VDP);
     let (code, stdout, stderr) = sim(&["--scenario", path.to_str().unwrap()]);
     assert_eq!(code, Some(0), "{stderr}");
-    assert_eq!(stdout, "fracsim-sim ready\n");
+    assert_eq!(stdout, "fracsim-sim ready\nfracsim-sim final: finished at tick 200\n");
+}
+
+#[test]
+fn a_cpu_this_machine_lacks_exits_2_before_anything_starts() {
+    let path = scenario_file("cpu", VDP);
+    let (code, stdout, stderr) =
+        sim(&["--scenario", path.to_str().unwrap(), "--set", "sim.cpu_affinity=[1023]"]);
+    assert_eq!(code, Some(2), "{stderr}");
+    assert!(
+        stderr.contains("cpu_affinity = [1023]") && stderr.contains("CPU 1023 is not available"),
+        "{stderr}"
+    );
+    assert!(!stdout.contains("ready"), "{stdout}");
 }

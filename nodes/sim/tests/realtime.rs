@@ -1,5 +1,6 @@
-//! Realtime mode: inputs held from the newest sample; when the controller goes silent the force
-//! goes to 0 after `sim.command_timeout_ms` and the status says so.
+//! Realtime mode on the system clock: when the controller goes silent its last command is held,
+//! the force goes to 0 after `sim.command_timeout_ms`, and the status says so (timeout flag, the
+//! command counted lost). The tick-by-tick rules are in realtime_time_base.rs.
 
 mod common;
 
@@ -57,9 +58,11 @@ fn silent_controller_gives_zero_force_and_timeout_flag() {
     let statuses = drain_status(&mut status);
     let last = statuses.last().unwrap();
     assert_ne!(last.flags & STATUS_FLAG_COMMAND_TIMEOUT, 0, "{last:?}");
-    // Realtime: the run took about its duration (catch-up policy recovers stalls), and a tick
-    // without a fresh command counts as stale.
-    assert!(summary.wall_s > 0.45 && summary.wall_s < 1.5, "{summary:?}");
+    // Realtime: the deadlines never let the run go faster than its simulated time (a slow
+    // machine makes it longer, which is not asserted), and a tick without its own command
+    // counts as held.
+    assert!(summary.wall_s >= 0.5 * 0.999, "{summary:?}");
+    assert!(last.rtf <= 1.0 + 1e-3, "{last:?}");
     assert!(last.stale_inputs >= n - LAST_ANSWERED - 10, "{last:?}");
-    assert!(last.rtf > 0.3 && last.rtf < 1.1, "{last:?}");
+    assert_eq!((last.command_lost, last.command_resumed), (1, 0), "{last:?}");
 }

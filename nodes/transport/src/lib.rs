@@ -15,6 +15,7 @@ pub mod iox;
 pub mod local;
 pub mod lockstep;
 pub mod ports;
+pub mod realtime_knobs;
 pub mod ros2;
 mod seq_gap;
 pub mod shutdown;

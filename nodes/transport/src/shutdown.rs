@@ -1,49 +1,64 @@
-//! Clean shutdown on Ctrl-C (SIGINT) and SIGTERM: a flag the node loops poll.
+//! Clean shutdown on Ctrl-C (SIGINT), SIGTERM and SIGHUP (a closed terminal): a flag the node
+//! loops poll.
 //!
 //! iceoryx2's own signal handling is off in our nodes (see `iox`), so every node installs this
 //! once at start and checks [`Shutdown::requested`] in its loop, then finalises (the recorder
 //! closes its MCAP file) and exits 0.
 
-use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::atomic::{AtomicUsize, Ordering};
 use std::sync::Arc;
 
-use fracsim_msgs::{SimStatus, STATUS_FLAG_DIVERGED, STATUS_FLAG_FAILED, STATUS_FLAG_FINISHED};
+use fracsim_msgs::{
+    SimStatus, STATUS_FLAG_DIVERGED, STATUS_FLAG_FAILED, STATUS_FLAG_FINISHED, STATUS_FLAG_STOPPED,
+};
 
 use crate::TransportError;
 
-/// Set when SIGINT or SIGTERM arrives.
+/// The signal [`Shutdown::request`] stands for (SIGTERM).
+pub const REQUEST_SIGNAL: i32 = signal_hook::consts::SIGTERM;
+
+/// Set when SIGINT, SIGTERM or SIGHUP arrives; remembers which.
 #[derive(Debug, Clone)]
 pub struct Shutdown {
-    flag: Arc<AtomicBool>,
+    signal: Arc<AtomicUsize>,
 }
 
 impl Shutdown {
-    /// Installs the handlers for SIGINT and SIGTERM.
+    /// Installs the handlers for SIGINT, SIGTERM and SIGHUP (whose default action would kill the
+    /// node before it finalises: a recorder in a closed terminal would leave a cut file).
     pub fn install() -> Result<Self, TransportError> {
-        let flag = Arc::new(AtomicBool::new(false));
-        for signal in [signal_hook::consts::SIGINT, signal_hook::consts::SIGTERM] {
-            signal_hook::flag::register(signal, Arc::clone(&flag)).map_err(|e| TransportError::Open {
-                topic: String::new(),
-                what: "signal handler",
-                detail: e.to_string(),
+        let signal = Arc::new(AtomicUsize::new(0));
+        for sig in [signal_hook::consts::SIGINT, signal_hook::consts::SIGTERM, signal_hook::consts::SIGHUP] {
+            let value = usize::try_from(sig).unwrap_or(usize::MAX);
+            signal_hook::flag::register_usize(sig, Arc::clone(&signal), value).map_err(|e| {
+                TransportError::Open { topic: String::new(), what: "signal handler", detail: e.to_string() }
             })?;
         }
-        Ok(Self { flag })
+        Ok(Self { signal })
     }
 
     /// A flag that only [`Shutdown::request`] sets (tests, in-process graphs).
     pub fn manual() -> Self {
-        Self { flag: Arc::new(AtomicBool::new(false)) }
+        Self { signal: Arc::new(AtomicUsize::new(0)) }
     }
 
     /// Whether shutdown was requested.
     pub fn requested(&self) -> bool {
-        self.flag.load(Ordering::Relaxed)
+        self.signal.load(Ordering::Relaxed) != 0
     }
 
-    /// Requests shutdown (as a signal would).
+    /// The signal that requested shutdown ([`REQUEST_SIGNAL`] for [`Shutdown::request`]).
+    pub fn signal(&self) -> Option<i32> {
+        match self.signal.load(Ordering::Relaxed) {
+            0 => None,
+            n => Some(i32::try_from(n).unwrap_or(i32::MAX)),
+        }
+    }
+
+    /// Requests shutdown (as SIGTERM would).
     pub fn request(&self) {
-        self.flag.store(true, Ordering::Relaxed);
+        let value = usize::try_from(REQUEST_SIGNAL).unwrap_or(usize::MAX);
+        let _ = self.signal.compare_exchange(0, value, Ordering::Relaxed, Ordering::Relaxed);
     }
 }
 
@@ -56,6 +71,9 @@ pub enum StopReason {
     Diverged,
     /// A SimStatus with the FAILED flag arrived (the sim stopped on an error).
     SimFailed,
+    /// A SimStatus with the STOPPED flag arrived (the sim was stopped by a signal before its
+    /// last tick).
+    SimStopped,
     /// SIGINT/SIGTERM (or [`Shutdown::request`]).
     Signal,
     /// The node's work was done and no final status came within `sim.input_timeout_ms`.
@@ -63,12 +81,14 @@ pub enum StopReason {
 }
 
 /// The stop reason a sim status carries, if any (DIVERGED wins over FAILED, FAILED over
-/// FINISHED).
+/// STOPPED, STOPPED over FINISHED).
 pub fn status_stop(status: &SimStatus) -> Option<StopReason> {
     if status.flags & STATUS_FLAG_DIVERGED != 0 {
         Some(StopReason::Diverged)
     } else if status.flags & STATUS_FLAG_FAILED != 0 {
         Some(StopReason::SimFailed)
+    } else if status.flags & STATUS_FLAG_STOPPED != 0 {
+        Some(StopReason::SimStopped)
     } else if status.flags & STATUS_FLAG_FINISHED != 0 {
         Some(StopReason::Finished)
     } else {

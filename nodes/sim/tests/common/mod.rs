@@ -51,9 +51,15 @@ pub fn start_sim(scenario: &Scenario, bus: &LocalBus) -> SimThread {
     let (ready_tx, ready_rx) = mpsc::channel();
     let handle = std::thread::spawn(move || {
         let transports = Transports::open("sim", &scenario.transport, Some(bus))?;
-        run(&scenario, &transports, &flag, move || {
-            let _ = ready_tx.send(());
-        })
+        run(
+            &scenario,
+            &transports,
+            &flag,
+            move || {
+                let _ = ready_tx.send(());
+            },
+            |_| {},
+        )
     });
     // A run that fails before it is ready drops the sender: join and show the error.
     if ready_rx.recv_timeout(SAMPLE_WAIT).is_err() {

@@ -1,0 +1,70 @@
+//! The control: a bare absolute-deadline loop doing nothing but wait, with the same hybrid wait
+//! as the sim's clock (sleep to `deadline − margin`, then spin) and the same lateness histogram,
+//! written out here rather than through `FixedRateClock` so it shares none of our loop's code.
+
+use std::time::{Duration, Instant};
+
+use fracsim_transport::clock::LatenessStats;
+use serde::Serialize;
+
+/// Lateness of a fixed-rate loop (µs) and its overruns.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct LoopStats {
+    /// Ticks run.
+    pub ticks: u64,
+    /// Ticks whose deadline had passed when the loop came to wait for them.
+    pub overruns: u64,
+    /// Median start lateness (µs).
+    pub lateness_p50_us: f64,
+    /// 99th percentile (µs).
+    pub lateness_p99_us: f64,
+    /// Largest (µs).
+    pub lateness_max_us: f64,
+}
+
+/// Runs the bare loop at `rate_hz` for `duration`, spinning the last `margin` before each
+/// deadline.
+pub fn run(rate_hz: f64, duration: Duration, margin: Duration) -> anyhow::Result<LoopStats> {
+    let period = Duration::from_secs_f64(1.0 / rate_hz);
+    let ticks = (duration.as_secs_f64() * rate_hz).round() as u64;
+    let mut stats = LatenessStats::new()?;
+    let start = Instant::now();
+    let mut deadline = start;
+    for _ in 0..ticks {
+        deadline += period;
+        let overrun = Instant::now() > deadline;
+        let released = loop {
+            let now = Instant::now();
+            if now >= deadline {
+                break now;
+            }
+            let left = deadline - now;
+            if left > margin {
+                std::thread::sleep(left - margin);
+            } else {
+                std::hint::spin_loop();
+            }
+        };
+        stats.record(u64::try_from((released - deadline).as_nanos()).unwrap_or(u64::MAX), overrun);
+    }
+    let s = stats.summary();
+    Ok(LoopStats {
+        ticks: s.ticks,
+        overruns: s.overruns,
+        lateness_p50_us: s.p50_us,
+        lateness_p99_us: s.p99_us,
+        lateness_max_us: s.max_us,
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_short_loop_runs_every_tick() {
+        let s = run(1000.0, Duration::from_millis(50), Duration::from_micros(200)).unwrap();
+        assert_eq!(s.ticks, 50);
+        assert!(s.lateness_p50_us <= s.lateness_p99_us && s.lateness_p99_us <= s.lateness_max_us, "{s:?}");
+    }
+}

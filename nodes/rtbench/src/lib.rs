@@ -1,0 +1,73 @@
+//! `fracsim-rtbench`: the real-time benchmark of issue 10. For each scenario (quarter-car-active
+//! and half-car by default) it runs, back to back on the same machine, the control — a bare
+//! absolute-deadline loop ([`bare`]) — then the whole graph in real time (sim, road, controller,
+//! recorder over iceoryx2 and ROS 2, [`graph`]), each at 1 kHz for 60 s, and reports lateness
+//! p50/p99/max and overruns of both, the ratio p99(sim)/p99(bare) (target ≤ 1.5), and per
+//! input topic the ages of the samples the sim applied (target: road and command p99 ≤ 1 tick),
+//! as JSON and as a markdown table with the machine described.
+#![forbid(unsafe_code)]
+#![cfg_attr(not(test), deny(clippy::unwrap_used, clippy::expect_used, clippy::panic))]
+
+pub mod bare;
+pub mod graph;
+pub mod report;
+
+use std::path::PathBuf;
+use std::time::Duration;
+
+use anyhow::{Context, Result};
+
+use crate::report::{Case, Machine, Report, TARGET_AGE_P99_TICKS, TARGET_P99_RATIO};
+
+/// What to run.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Options {
+    /// Scenario names (launch-scripts/scenarios).
+    pub scenarios: Vec<String>,
+    /// Seconds per loop.
+    pub duration_s: f64,
+    /// Tick rate of the bare loop (the scenarios' own rate is 1 kHz).
+    pub rate_hz: f64,
+    /// Spin margin of the bare loop (µs; the sim's default is the same).
+    pub spin_margin_us: u64,
+    /// The repository (for launch-scripts/run.sh).
+    pub repo: PathBuf,
+    /// Where the fracsim-* binaries are.
+    pub bin_dir: PathBuf,
+    /// Where recordings and the JSON go.
+    pub out_dir: PathBuf,
+}
+
+/// Runs every case, printing progress to stderr, and returns the report.
+pub fn run(opts: &Options) -> Result<Report> {
+    std::fs::create_dir_all(&opts.out_dir).with_context(|| format!("creating {}", opts.out_dir.display()))?;
+    let duration = Duration::from_secs_f64(opts.duration_s);
+    let mut cases = Vec::new();
+    for (i, scenario) in opts.scenarios.iter().enumerate() {
+        let step = |what: &str| {
+            eprintln!(
+                "rtbench [{}/{}] {scenario}: {what} ({} s)",
+                i + 1,
+                opts.scenarios.len(),
+                opts.duration_s
+            )
+        };
+        step("bare absolute-deadline loop (control)");
+        let control = bare::run(opts.rate_hz, duration, Duration::from_micros(opts.spin_margin_us))?;
+        step("whole graph in real time over iceoryx2 + ROS 2");
+        let tag = format!("rtbench{}x{i}", std::process::id());
+        let recording = opts.out_dir.join(format!("{scenario}-realtime.mcap"));
+        let domain = u16::try_from(201 + (std::process::id() + i as u32) % 30).unwrap_or(201);
+        let graph =
+            graph::run(&opts.repo, &opts.bin_dir, scenario, opts.duration_s, &recording, &tag, domain)?;
+        cases.push(Case::new(scenario, control, graph));
+    }
+    Ok(Report {
+        machine: Machine::this(),
+        rate_hz: opts.rate_hz,
+        duration_s: opts.duration_s,
+        target_p99_ratio: TARGET_P99_RATIO,
+        target_age_p99_ticks: TARGET_AGE_P99_TICKS,
+        cases,
+    })
+}

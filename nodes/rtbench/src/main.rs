@@ -1,0 +1,84 @@
+//! `fracsim-rtbench [--duration S] [--scenario NAME]... [--json FILE]`: runs the real-time
+//! benchmark ([`fracsim_rtbench::run`]), prints the markdown table and writes the JSON. Exit 0
+//! when every case met its targets, 1 when one did not (the numbers are still written), 2 for
+//! bad arguments.
+#![forbid(unsafe_code)]
+
+use std::path::PathBuf;
+use std::process::ExitCode;
+
+use clap::Parser;
+use fracsim_transport::cli::positive_finite;
+use fracsim_transport::clock::DEFAULT_SPIN_MARGIN_US;
+
+/// Real-time benchmark: the whole graph at 1 kHz against a bare absolute-deadline loop.
+#[derive(Debug, Parser)]
+#[command(name = "fracsim-rtbench", version, about)]
+struct Cli {
+    /// Seconds per loop (control and graph each).
+    #[arg(long, default_value_t = 60.0, value_parser = positive_finite, value_name = "SECONDS")]
+    duration: f64,
+    /// Scenario to run (repeatable; default quarter-car-active and half-car).
+    #[arg(long = "scenario", value_name = "NAME")]
+    scenarios: Vec<String>,
+    /// Where the fracsim-* binaries are (default: next to this one).
+    #[arg(long, value_name = "DIR")]
+    bin_dir: Option<PathBuf>,
+    /// Directory for the recordings.
+    #[arg(long, default_value = "recordings/bench", value_name = "DIR")]
+    out_dir: PathBuf,
+    /// The JSON report.
+    #[arg(long, default_value = "recordings/bench/realtime.json", value_name = "FILE")]
+    json: PathBuf,
+}
+
+fn main() -> ExitCode {
+    let cli = Cli::parse();
+    let repo = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../..");
+    let bin_dir = cli.bin_dir.unwrap_or_else(|| {
+        std::env::current_exe()
+            .ok()
+            .and_then(|e| e.parent().map(PathBuf::from))
+            .unwrap_or_else(|| repo.join("target/release"))
+    });
+    let scenarios = if cli.scenarios.is_empty() {
+        vec!["quarter-car-active".to_string(), "half-car".to_string()]
+    } else {
+        cli.scenarios
+    };
+    let opts = fracsim_rtbench::Options {
+        scenarios,
+        duration_s: cli.duration,
+        rate_hz: 1000.0,
+        spin_margin_us: DEFAULT_SPIN_MARGIN_US,
+        repo,
+        bin_dir,
+        out_dir: cli.out_dir,
+    };
+    let report = match fracsim_rtbench::run(&opts) {
+        Ok(r) => r,
+        Err(e) => {
+            eprintln!("fracsim-rtbench: {e:#}");
+            return ExitCode::FAILURE;
+        }
+    };
+    print!("{}", report.markdown());
+    let json = match serde_json::to_string_pretty(&report) {
+        Ok(j) => j,
+        Err(e) => {
+            eprintln!("fracsim-rtbench: {e}");
+            return ExitCode::FAILURE;
+        }
+    };
+    if let Err(e) = std::fs::write(&cli.json, json + "\n") {
+        eprintln!("fracsim-rtbench: writing {}: {e}", cli.json.display());
+        return ExitCode::FAILURE;
+    }
+    eprintln!("fracsim-rtbench: wrote {}", cli.json.display());
+    if report.meets_targets() {
+        ExitCode::SUCCESS
+    } else {
+        eprintln!("fracsim-rtbench: a target was missed (see the table)");
+        ExitCode::FAILURE
+    }
+}

@@ -1,0 +1,232 @@
+//! The benchmark's report: the machine, each case's control and graph, the ratio and the
+//! targets, as JSON (serde) and a markdown table.
+
+use std::fmt::Write as _;
+
+use serde::Serialize;
+
+use crate::bare::LoopStats;
+use crate::graph::GraphStats;
+
+/// Target of p99 lateness, sim over bare loop.
+pub const TARGET_P99_RATIO: f64 = 1.5;
+/// Target of the road and command ages at p99 over iceoryx2 (ticks).
+pub const TARGET_AGE_P99_TICKS: i64 = 1;
+/// The bare loop's p99 is floored at this (µs) for the ratio: a control that never woke late
+/// would make any ratio infinite; 1 µs is the histogram's resolution here.
+pub const RATIO_FLOOR_US: f64 = 1.0;
+
+/// The machine the numbers were measured on.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Machine {
+    /// CPU model (/proc/cpuinfo).
+    pub cpu: String,
+    /// Logical CPUs available.
+    pub cpus: usize,
+    /// Kernel release.
+    pub kernel: String,
+    /// Memory (MemTotal, kB).
+    pub memory_kb: u64,
+    /// When (UTC, RFC 3339).
+    pub date_utc: String,
+}
+
+impl Machine {
+    /// This machine, now.
+    pub fn this() -> Self {
+        let cpuinfo = std::fs::read_to_string("/proc/cpuinfo").unwrap_or_default();
+        let cpu = cpuinfo
+            .lines()
+            .find_map(|l| {
+                l.strip_prefix("model name")
+                    .and_then(|r| r.split_once(':'))
+                    .map(|(_, v)| v.trim().to_string())
+            })
+            .unwrap_or_else(|| "unknown".to_string());
+        let meminfo = std::fs::read_to_string("/proc/meminfo").unwrap_or_default();
+        let memory_kb = meminfo
+            .lines()
+            .find_map(|l| l.strip_prefix("MemTotal:"))
+            .and_then(|v| v.trim().trim_end_matches("kB").trim().parse().ok())
+            .unwrap_or(0);
+        Self {
+            cpu,
+            cpus: std::thread::available_parallelism().map_or(0, |n| n.get()),
+            kernel: std::fs::read_to_string("/proc/sys/kernel/osrelease")
+                .unwrap_or_default()
+                .trim()
+                .to_string(),
+            memory_kb,
+            date_utc: chrono::Utc::now().to_rfc3339_opts(chrono::SecondsFormat::Secs, true),
+        }
+    }
+}
+
+/// One scenario: its control, its graph, and how they compare.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Case {
+    /// Scenario name.
+    pub scenario: String,
+    /// The bare loop run just before.
+    pub control: LoopStats,
+    /// The graph.
+    pub graph: GraphStats,
+    /// p99(sim) / max(p99(bare), [`RATIO_FLOOR_US`]).
+    pub p99_ratio: f64,
+    /// `p99_ratio` ≤ [`TARGET_P99_RATIO`].
+    pub meets_ratio: bool,
+    /// Road and command p99 ages ≤ [`TARGET_AGE_P99_TICKS`].
+    pub meets_age: bool,
+}
+
+impl Case {
+    /// Compares `graph` with its `control`.
+    pub fn new(scenario: &str, control: LoopStats, graph: GraphStats) -> Self {
+        let p99_ratio = graph.sim.lateness_p99_us / control.lateness_p99_us.max(RATIO_FLOOR_US);
+        let meets_age = graph
+            .inputs
+            .iter()
+            .filter(|i| i.topic == "/fracsim/road" || i.topic == "/fracsim/command")
+            .all(|i| i.p99 <= TARGET_AGE_P99_TICKS);
+        Self {
+            scenario: scenario.to_string(),
+            control,
+            graph,
+            p99_ratio,
+            meets_ratio: p99_ratio <= TARGET_P99_RATIO,
+            meets_age,
+        }
+    }
+}
+
+/// The whole benchmark.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Report {
+    /// Where it ran.
+    pub machine: Machine,
+    /// Tick rate (Hz).
+    pub rate_hz: f64,
+    /// Seconds per loop.
+    pub duration_s: f64,
+    /// [`TARGET_P99_RATIO`].
+    pub target_p99_ratio: f64,
+    /// [`TARGET_AGE_P99_TICKS`].
+    pub target_age_p99_ticks: i64,
+    /// One per scenario.
+    pub cases: Vec<Case>,
+}
+
+fn ages(g: &GraphStats, topic: &str) -> String {
+    g.inputs.iter().find(|i| i.topic == topic).map_or("–".to_string(), |i| {
+        format!("{} / {} / {} (held {}, lost {})", i.p50, i.p99, i.max, i.held, i.lost)
+    })
+}
+
+impl Report {
+    /// Whether every case met both targets.
+    pub fn meets_targets(&self) -> bool {
+        self.cases.iter().all(|c| c.meets_ratio && c.meets_age)
+    }
+
+    /// The markdown table (and the machine line above it).
+    pub fn markdown(&self) -> String {
+        let m = &self.machine;
+        let mut s = format!(
+            "{} logical CPUs ({}), {:.1} GiB, Linux {}, {}; {} Hz for {} s per loop.\n\n",
+            m.cpus,
+            m.cpu,
+            m.memory_kb as f64 / 1024.0 / 1024.0,
+            m.kernel,
+            m.date_utc,
+            self.rate_hz,
+            self.duration_s
+        );
+        s.push_str(
+            "| scenario | loop | ticks | overruns | lateness p50 / p99 / max (µs) | p99 ratio | road age p50 / p99 / max (ticks) | command age p50 / p99 / max (ticks) |\n\
+             |---|---|---:|---:|---|---:|---|---|\n",
+        );
+        for c in &self.cases {
+            let b = &c.control;
+            let _ = writeln!(
+                s,
+                "| {} | bare loop (control) | {} | {} | {:.1} / {:.1} / {:.1} | | | |",
+                c.scenario, b.ticks, b.overruns, b.lateness_p50_us, b.lateness_p99_us, b.lateness_max_us
+            );
+            let g = &c.graph.sim;
+            let _ = writeln!(
+                s,
+                "| {} | sim in the graph | {} | {} | {:.1} / {:.1} / {:.1} | {:.2}{} | {} | {} |",
+                c.scenario,
+                g.ticks,
+                g.overruns,
+                g.lateness_p50_us,
+                g.lateness_p99_us,
+                g.lateness_max_us,
+                c.p99_ratio,
+                if c.meets_ratio { "" } else { " (above 1.5)" },
+                ages(&c.graph, "/fracsim/road"),
+                ages(&c.graph, "/fracsim/command")
+            );
+        }
+        s
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::graph::InputAges;
+
+    fn stats(p99: f64) -> LoopStats {
+        LoopStats {
+            ticks: 1000,
+            overruns: 1,
+            lateness_p50_us: 1.0,
+            lateness_p99_us: p99,
+            lateness_max_us: 100.0,
+        }
+    }
+
+    fn graph(p99: f64, road_p99: i64) -> GraphStats {
+        GraphStats {
+            sim: stats(p99),
+            step_cost_us: 1.0,
+            dropped: 0,
+            inputs: vec![InputAges {
+                topic: "/fracsim/road",
+                p50: 0,
+                p99: road_p99,
+                max: 3,
+                held: 2,
+                lost: 0,
+            }],
+            recording: "x.mcap".into(),
+        }
+    }
+
+    #[test]
+    fn ratio_and_targets() {
+        let c = Case::new("half-car", stats(20.0), graph(25.0, 0));
+        assert!((c.p99_ratio - 1.25).abs() < 1e-12 && c.meets_ratio && c.meets_age);
+        let c = Case::new("half-car", stats(20.0), graph(40.0, 2));
+        assert!(!c.meets_ratio && !c.meets_age);
+        // A control that never woke late does not make the ratio infinite.
+        assert!((Case::new("x", stats(0.0), graph(1.2, 0)).p99_ratio - 1.2).abs() < 1e-12);
+    }
+
+    #[test]
+    fn the_table_has_both_loops_of_each_case() {
+        let r = Report {
+            machine: Machine::this(),
+            rate_hz: 1000.0,
+            duration_s: 60.0,
+            target_p99_ratio: TARGET_P99_RATIO,
+            target_age_p99_ticks: TARGET_AGE_P99_TICKS,
+            cases: vec![Case::new("half-car", stats(20.0), graph(25.0, 0))],
+        };
+        let md = r.markdown();
+        assert!(md.contains("| half-car | bare loop (control) | 1000 | 1 | 1.0 / 20.0 / 100.0 |"), "{md}");
+        assert!(md.contains("| 1.25 | 0 / 0 / 3 (held 2, lost 0) | – |"), "{md}");
+        assert!(serde_json::to_string(&r).unwrap().contains("\"p99_ratio\":1.25"));
+    }
+}

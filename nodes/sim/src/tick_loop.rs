@@ -1,0 +1,272 @@
+//! The sim's tick loop, one tick at a time: open the ports, start (state 0, then in real time
+//! the wait for tick 0's inputs and the epoch of the deadline grid), tick, finish with the final
+//! status. Generic over the clock so tests can run it on [`fracsim_transport::clock::MockClock`].
+
+use std::time::{Duration, Instant};
+
+use fracsim_msgs::{
+    Clock, Message, SimStatus, Time, STATUS_FLAG_COMMAND_TIMEOUT, STATUS_FLAG_DIVERGED, STATUS_FLAG_FAILED,
+    STATUS_FLAG_FINISHED, STATUS_FLAG_INPUT_HELD, STATUS_FLAG_INPUT_LOST, STATUS_FLAG_STOPPED,
+};
+use fracsim_scenario::{Mode, Pace, Scenario};
+use fracsim_transport::clock::{FixedRateClock, LatenessSummary, MonotonicClock};
+use fracsim_transport::ports::{FanoutPublisher, PortOpener, Transports};
+use fracsim_transport::ros2::{open_clock, ClockOpener, Ros2Publisher};
+use fracsim_transport::shutdown::Shutdown;
+use fracsim_transport::{Publisher, TransportError};
+
+use crate::inputs::{InputPorts, InputSet, InputSummaries, LockstepInputs};
+use crate::model::SimModel;
+use crate::realtime_inputs::RealtimeInputs;
+use crate::status::StatusAccount;
+use crate::{FinalStatus, NodeError, Summary};
+
+/// Pause between polls of the real-time start-up wait for tick 0's inputs (µs).
+pub const START_POLL_US: u64 = 100;
+
+/// The loop's publishers: state (+ DAC), status and `/clock`.
+struct Outputs {
+    model: SimModel,
+    status: FanoutPublisher<SimStatus>,
+    clock: Option<Ros2Publisher<Clock>>,
+    step_ns: u64,
+}
+
+impl Outputs {
+    fn publish_state(&mut self, k: u64) -> Result<(), TransportError> {
+        let stamp = Time::from_tick(k, self.step_ns);
+        self.model.publish(k, stamp)?;
+        if let Some(clock) = &self.clock {
+            clock.offer(&Clock { clock: stamp })?;
+        }
+        Ok(())
+    }
+
+    fn dropped(&self) -> u64 {
+        self.model.dropped() + self.status.dropped() + self.clock.as_ref().map_or(0, Ros2Publisher::lost)
+    }
+}
+
+/// The input side per mode (boxed: built once at start).
+enum ModeInputs {
+    Lockstep(Box<LockstepInputs>),
+    Realtime(Box<RealtimeInputs>),
+}
+
+impl ModeInputs {
+    fn summaries(&self) -> InputSummaries {
+        match self {
+            Self::Lockstep(l) => l.summaries(),
+            Self::Realtime(r) => r.summaries(),
+        }
+    }
+}
+
+/// A sim run in progress.
+pub struct SimLoop<C: MonotonicClock> {
+    out: Outputs,
+    inputs: ModeInputs,
+    pacer: Option<FixedRateClock<C>>,
+    account: StatusAccount,
+    k: u64,
+    n: u64,
+    step_s: f64,
+    status_every: u64,
+    state_bound: f64,
+    start_wait: Duration,
+}
+
+impl<C: MonotonicClock> SimLoop<C> {
+    /// Builds the model and opens every port; `clock` paces real time and lockstep at wall
+    /// pace (unused at pace max).
+    pub fn open<R: PortOpener + ClockOpener>(
+        scenario: &Scenario,
+        transports: &Transports<R>,
+        clock: C,
+    ) -> Result<Self, NodeError> {
+        let sim = &scenario.sim;
+        let model = SimModel::build(scenario, transports)?;
+        let status = transports.publisher::<SimStatus>(SimStatus::TOPIC)?;
+        let ros_clock = open_clock(transports)?;
+        let out = Outputs { model, status, clock: ros_clock, step_ns: scenario.step_ns() };
+        let ports = InputPorts::open(InputSet::of(scenario), transports)?;
+        let inputs = match sim.mode {
+            Mode::Lockstep => ModeInputs::Lockstep(Box::new(LockstepInputs::new(
+                ports,
+                Duration::from_millis(sim.input_timeout_ms),
+            ))),
+            Mode::Realtime => ModeInputs::Realtime(Box::new(RealtimeInputs::new(
+                ports,
+                Duration::from_millis(sim.input_lost_ms),
+                Duration::from_millis(sim.command_timeout_ms),
+            ))),
+        };
+        let paced = sim.mode == Mode::Realtime || sim.pace == Pace::Wall;
+        let pacer = if paced {
+            let margin = Duration::from_micros(sim.spin_margin_us);
+            Some(FixedRateClock::with_rate(clock, sim.rate_hz, margin, sim.overrun_policy)?)
+        } else {
+            None
+        };
+        Ok(Self {
+            out,
+            inputs,
+            pacer,
+            account: StatusAccount::new(scenario.step_s()),
+            k: 0,
+            n: scenario.ticks(),
+            step_s: scenario.step_s(),
+            status_every: sim.status_every_ticks(),
+            state_bound: sim.state_bound,
+            start_wait: Duration::from_millis(sim.input_timeout_ms),
+        })
+    }
+
+    /// The tick reached (the last state published).
+    pub fn tick_index(&self) -> u64 {
+        self.k
+    }
+
+    /// Whether the last tick has been reached.
+    pub fn done(&self) -> bool {
+        self.k >= self.n
+    }
+
+    /// Publishes state 0. In real time it then waits (at most `sim.input_timeout_ms`, or until
+    /// `shutdown`) for tick 0's inputs, so the first step applies its own samples, and starts the
+    /// deadline grid there: the real-time epoch of the run. Returns whether every input of tick
+    /// 0 came (in real time; always true otherwise).
+    pub fn start(&mut self, shutdown: &Shutdown) -> Result<bool, NodeError> {
+        let ModeInputs::Realtime(ri) = &mut self.inputs else {
+            if let Some(c) = &mut self.pacer {
+                c.wait();
+            }
+            self.out.publish_state(0)?;
+            return Ok(true);
+        };
+        self.out.publish_state(0)?;
+        let Some(pacer) = &mut self.pacer else { return Ok(true) };
+        let began = pacer.clock().now();
+        let mut ready = ri.prime(began)?;
+        while !ready && !shutdown.requested() && pacer.clock().now().saturating_sub(began) < self.start_wait {
+            pacer.clock().sleep(Duration::from_micros(START_POLL_US));
+            ready = ri.prime(pacer.clock().now())?;
+        }
+        pacer.restart();
+        // The run's wall time (real-time factor) starts with its epoch.
+        self.account = StatusAccount::new(self.step_s);
+        pacer.wait();
+        Ok(ready)
+    }
+
+    /// One tick: this step's inputs, step k → k+1, state k+1, the divergence guard, the
+    /// periodic status. `false` when a lockstep wait was ended by `shutdown`.
+    pub fn tick(&mut self, shutdown: &Shutdown) -> Result<bool, NodeError> {
+        let k = self.k;
+        let step_inputs = match &mut self.inputs {
+            ModeInputs::Lockstep(li) => {
+                let i = li.wait(k, shutdown)?;
+                if let Some(c) = &mut self.pacer {
+                    c.wait();
+                }
+                match i {
+                    Some(i) => i,
+                    None => return Ok(false),
+                }
+            }
+            ModeInputs::Realtime(ri) => {
+                let now = match &mut self.pacer {
+                    Some(c) => {
+                        c.wait();
+                        c.clock().now()
+                    }
+                    None => Duration::ZERO,
+                };
+                let tick = ri.poll(k, now)?;
+                self.account.record_inputs(tick.held, tick.command_timeout);
+                tick.inputs
+            }
+        };
+        let t0 = Instant::now();
+        self.out.model.step(&step_inputs).map_err(|source| NodeError::Input { tick: k, source })?;
+        self.account.record_step(t0.elapsed());
+        self.k = k + 1;
+        self.out.publish_state(self.k)?;
+        if let Some((field, value)) = self.out.model.out_of_bound(self.state_bound) {
+            return Err(NodeError::Diverged { tick: self.k, field, value, bound: self.state_bound });
+        }
+        // The last tick's status is the final one (one status per seq).
+        if self.k.is_multiple_of(self.status_every) && self.k != self.n {
+            self.publish_status(0)?;
+        }
+        Ok(true)
+    }
+
+    fn lateness(&self) -> LatenessSummary {
+        self.pacer.as_ref().map(|c| c.stats().summary()).unwrap_or_default()
+    }
+
+    fn publish_status(&mut self, mut flags: u32) -> Result<(), TransportError> {
+        let inputs = self.inputs.summaries();
+        if self.account.command_timeout() {
+            flags |= STATUS_FLAG_COMMAND_TIMEOUT;
+        }
+        if self.account.stale_inputs() > 0 {
+            flags |= STATUS_FLAG_INPUT_HELD;
+        }
+        if inputs.road.lost + inputs.command.lost + inputs.reference.lost > 0 {
+            flags |= STATUS_FLAG_INPUT_LOST;
+        }
+        let (lateness, dropped, k) = (self.lateness(), self.out.dropped(), self.k);
+        let stamp = Time::from_tick(k, self.out.step_ns);
+        let msg = self.account.status(k, stamp, &lateness, dropped, flags, &inputs);
+        self.out.status.publish(&msg)
+    }
+
+    /// Ends the run: the final status (FINISHED at the last tick, STOPPED before it, DIVERGED or
+    /// FAILED after `outcome`'s error), announced first through `on_final` (the binary prints
+    /// it, so the launcher knows the final status is out before the other nodes stop on it),
+    /// then `linger`, then the summary. `stop_signal` is the signal that stopped the run early.
+    pub fn finish(
+        mut self,
+        outcome: Result<(), NodeError>,
+        stop_signal: Option<i32>,
+        linger: Duration,
+        on_final: impl FnOnce(&FinalStatus),
+    ) -> Result<Summary, NodeError> {
+        let (k, n) = (self.k, self.n);
+        let (flag, fin) = match &outcome {
+            Err(NodeError::Diverged { .. }) => (STATUS_FLAG_DIVERGED, FinalStatus::Diverged { tick: k }),
+            Err(_) => (STATUS_FLAG_FAILED, FinalStatus::Failed { tick: k }),
+            Ok(()) if k == n => (STATUS_FLAG_FINISHED, FinalStatus::Finished { tick: k }),
+            Ok(()) => (STATUS_FLAG_STOPPED, FinalStatus::Stopped { tick: k, of: n, signal: stop_signal }),
+        };
+        on_final(&fin);
+        let published = self.publish_status(flag);
+        std::thread::sleep(linger);
+        if let ModeInputs::Realtime(ri) = &mut self.inputs {
+            ri.close_log();
+            if ri.events_dropped() > 0 {
+                tracing::warn!(dropped = ri.events_dropped(), "input events not logged (log queue full)");
+            }
+        }
+        // The error that stopped the run is the one to report.
+        outcome?;
+        published?;
+        Ok(Summary {
+            ticks: k,
+            sim_time_s: k as f64 * self.step_s,
+            wall_s: self.account.wall_s(),
+            rtf: self.account.rtf(),
+            finished: k == n,
+            final_status: fin,
+            lateness: self.lateness(),
+            step_cost_mean_us: self.account.mean_cost_us(),
+            step_cost_max_us: self.account.max_cost_us(),
+            stale_inputs: self.account.stale_inputs(),
+            command_timeout_ticks: self.account.timeout_ticks(),
+            inputs: self.inputs.summaries(),
+            dropped: self.out.dropped(),
+        })
+    }
+}
