@@ -1,14 +1,16 @@
 #!/usr/bin/env bash
 # fracsim's benchmarks that need the whole graph (cargo bench covers the rest).
 #
-#   launch-scripts/bench.sh realtime [--duration S] [--scenario NAME]... [--json FILE]
+#   launch-scripts/bench.sh realtime [--duration S] [--scenario NAME]...
 #       Builds in release, then for each scenario (default quarter-car-active, then half-car)
-#       runs a bare absolute-deadline loop (the control) and right after it the whole graph in
-#       real time — sim, road, controller, recorder over iceoryx2 + ROS 2 — each at 1 kHz for
-#       60 s (about 4 min in all). Prints a markdown table (lateness p50/p99/max and overruns of
-#       both loops, p99(sim)/p99(bare) against the 1.5 target, road and command ages against
-#       the 1-tick target) and writes recordings/bench/realtime.json with the machine described.
-#       Exit 1 if a target was missed or a run did not finish (then nothing is a measurement).
+#       runs a bare absolute-deadline loop (the control), the whole graph in real time — sim,
+#       road, controller, recorder over iceoryx2 + ROS 2 — and the control again, each at 1 kHz
+#       for 60 s; all of it twice: with the defaults, then with the real-time knobs on
+#       (sim.priority = 80, sim.lock_memory = true). About 12 min in all. Prints a markdown
+#       table per configuration (lateness p50/p99/max and overruns of every loop,
+#       p99(sim)/p99(control) against the 1.5 target, road and command ages against the 1-tick
+#       target) and writes recordings/bench/realtime-defaults.json and realtime-knobs.json with
+#       the machine described. Exit 1 if a target was missed or a run did not finish.
 #   launch-scripts/bench.sh -h | --help   this text (nothing is built)
 set -euo pipefail
 repo="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
@@ -38,4 +40,12 @@ echo "bench.sh: cargo build --release (first build: a few minutes)" >&2
 cargo build --release -p fracsim-sim -p fracsim-road -p fracsim-controller -p fracsim-recorder -p fracsim-plot \
     -p fracsim-rtbench
 mkdir -p recordings/bench
-exec "$repo/target/release/fracsim-rtbench" --bin-dir "$repo/target/release" "$@"
+bench="$repo/target/release/fracsim-rtbench"
+rc=0
+echo "bench.sh: real time with the defaults" >&2
+"$bench" --bin-dir "$repo/target/release" --json recordings/bench/realtime-defaults.json "$@" || rc=1
+echo
+echo "bench.sh: real time with the knobs: sim.priority = 80 (SCHED_FIFO), sim.lock_memory = true" >&2
+"$bench" --bin-dir "$repo/target/release" --json recordings/bench/realtime-knobs.json \
+    --set sim.priority=80 --set sim.lock_memory=true "$@" || rc=1
+exit "$rc"

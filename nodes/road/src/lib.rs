@@ -31,8 +31,13 @@ use fracsim_transport::shutdown::Shutdown;
 pub use fracsim_transport::shutdown::{status_stop, StopReason};
 use fracsim_transport::{Publisher, Subscriber, TransportError};
 
-/// Longest the lockstep loop blocks waiting for a state before it re-checks status and signals.
+/// Longest the loop blocks waiting for a state before it re-checks status and signals.
 pub const POLL_MS: u64 = 5;
+/// Real time: the pause between looks at the state stream (µs). The road runs
+/// `road.lookahead_ticks` ahead, so it need not wake on every state: a sleep of half a tick
+/// instead of a busy poll leaves the CPU to the sim's tick (on a 2-core machine the busy poll
+/// cost the sim's deadlines measurably).
+pub const REALTIME_POLL_US: u64 = 500;
 
 /// What the road node did.
 #[derive(Debug, Clone, PartialEq)]
@@ -241,7 +246,17 @@ fn follow<M: Message>(
         if next_j > node.last_tick {
             return node.wait_for_end(shutdown);
         }
-        if let Some(state) = states.recv_timeout(Duration::from_millis(POLL_MS))? {
+        let first = match mode {
+            Mode::Lockstep => states.recv_timeout(Duration::from_millis(POLL_MS))?,
+            Mode::Realtime => match states.try_recv()? {
+                Some(state) => Some(state),
+                None => {
+                    std::thread::sleep(Duration::from_micros(REALTIME_POLL_US));
+                    states.try_recv()?
+                }
+            },
+        };
+        if let Some(state) = first {
             node.summary.states_seen += 1;
             let mut seen = state.seq();
             while let Some(state) = states.try_recv()? {

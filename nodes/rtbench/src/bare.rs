@@ -25,11 +25,10 @@ pub struct LoopStats {
 /// Runs the bare loop at `rate_hz` for `duration`, spinning the last `margin` before each
 /// deadline.
 pub fn run(rate_hz: f64, duration: Duration, margin: Duration) -> anyhow::Result<LoopStats> {
-    let period = Duration::from_secs_f64(1.0 / rate_hz);
     let ticks = (duration.as_secs_f64() * rate_hz).round() as u64;
+    let period = Duration::from_secs_f64(1.0 / rate_hz);
     let mut stats = LatenessStats::new()?;
-    let start = Instant::now();
-    let mut deadline = start;
+    let mut deadline = Instant::now();
     for _ in 0..ticks {
         deadline += period;
         let overrun = Instant::now() > deadline;

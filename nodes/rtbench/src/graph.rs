@@ -50,25 +50,39 @@ pub fn launcher(repo: &Path) -> PathBuf {
     repo.join("launch-scripts/run.sh")
 }
 
-/// Runs `scenario` in real time for `duration_s` with both transports, recording to
-/// `recording`; fails unless the run finished (a run that did not is not a measurement).
-pub fn run(
-    repo: &Path,
-    bin_dir: &Path,
-    scenario: &str,
-    duration_s: f64,
-    recording: &Path,
-    tag: &str,
-    domain: u16,
-) -> Result<GraphStats> {
-    let out = Command::new(launcher(repo))
-        .arg(scenario)
+/// One graph run to make.
+#[derive(Debug, Clone, Copy)]
+pub struct GraphRun<'a> {
+    /// Scenario name.
+    pub scenario: &'a str,
+    /// Seconds.
+    pub duration_s: f64,
+    /// Where the recording goes.
+    pub recording: &'a Path,
+    /// Namespace and iceoryx2 prefix of the run (isolates it).
+    pub tag: &'a str,
+    /// Its DDS domain.
+    pub domain: u16,
+    /// Extra `--set` overrides.
+    pub sets: &'a [String],
+}
+
+/// Runs the scenario in real time with both transports; fails unless the run finished (a run
+/// that did not is not a measurement).
+pub fn run(repo: &Path, bin_dir: &Path, r: &GraphRun<'_>) -> Result<GraphStats> {
+    let (scenario, recording, tag, domain) = (r.scenario, r.recording, r.tag, r.domain);
+    let mut cmd = Command::new(launcher(repo));
+    cmd.arg(scenario)
         .arg("--duration")
-        .arg(duration_s.to_string())
+        .arg(r.duration_s.to_string())
         .arg("--out")
         .arg(recording)
         .args(["--set", "sim.mode=\"realtime\""])
-        .args(["--set", "transport.transports=[\"iceoryx2\", \"ros2\"]"])
+        .args(["--set", "transport.transports=[\"iceoryx2\", \"ros2\"]"]);
+    for kv in r.sets {
+        cmd.arg("--set").arg(kv);
+    }
+    let out = cmd
         .env("FRACSIM_BIN_DIR", bin_dir)
         .env("FRACSIM_NAMESPACE", tag)
         .env("FRACSIM_IOX_PREFIX", format!("{tag}_"))

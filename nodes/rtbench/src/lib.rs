@@ -1,10 +1,12 @@
-//! `fracsim-rtbench`: the real-time benchmark of issue 10. For each scenario (quarter-car-active
-//! and half-car by default) it runs, back to back on the same machine, the control — a bare
-//! absolute-deadline loop ([`bare`]) — then the whole graph in real time (sim, road, controller,
-//! recorder over iceoryx2 and ROS 2, [`graph`]), each at 1 kHz for 60 s, and reports lateness
-//! p50/p99/max and overruns of both, the ratio p99(sim)/p99(bare) (target ≤ 1.5), and per
-//! input topic the ages of the samples the sim applied (target: road and command p99 ≤ 1 tick),
-//! as JSON and as a markdown table with the machine described.
+//! `fracsim-rtbench`: the real-time benchmark. For each scenario (quarter-car-active and
+//! half-car by default) it runs the control — a bare absolute-deadline loop ([`bare`]) — then the
+//! whole graph in real time (sim, road, controller, recorder over iceoryx2 and ROS 2,
+//! [`graph`]), then the control again, each at 1 kHz for 60 s. This VM's timing drifts between
+//! quieter and noisier minutes, so the control brackets the graph run and the reference is the
+//! mean of its two p99s. It reports lateness p50/p99/max and overruns of each loop, the ratio
+//! p99(sim)/p99(control) (target ≤ 1.5), and per input topic the ages of the samples the sim
+//! applied (target: road and command p99 ≤ 1 tick), as JSON and as a markdown table with the
+//! machine described.
 #![forbid(unsafe_code)]
 #![cfg_attr(not(test), deny(clippy::unwrap_used, clippy::expect_used, clippy::panic))]
 
@@ -28,8 +30,10 @@ pub struct Options {
     pub duration_s: f64,
     /// Tick rate of the bare loop (the scenarios' own rate is 1 kHz).
     pub rate_hz: f64,
-    /// Spin margin of the bare loop (µs; the sim's default is the same).
+    /// Spin margin of both loops (µs).
     pub spin_margin_us: u64,
+    /// Extra overrides for the graph runs.
+    pub sets: Vec<String>,
     /// The repository (for launch-scripts/run.sh).
     pub repo: PathBuf,
     /// Where the fracsim-* binaries are.
@@ -52,18 +56,32 @@ pub fn run(opts: &Options) -> Result<Report> {
                 opts.duration_s
             )
         };
-        step("bare absolute-deadline loop (control)");
-        let control = bare::run(opts.rate_hz, duration, Duration::from_micros(opts.spin_margin_us))?;
+        let margin = Duration::from_micros(opts.spin_margin_us);
+        step("bare absolute-deadline loop (control, before)");
+        let before = bare::run(opts.rate_hz, duration, margin)?;
         step("whole graph in real time over iceoryx2 + ROS 2");
         let tag = format!("rtbench{}x{i}", std::process::id());
         let recording = opts.out_dir.join(format!("{scenario}-realtime.mcap"));
         let domain = u16::try_from(201 + (std::process::id() + i as u32) % 30).unwrap_or(201);
-        let graph =
-            graph::run(&opts.repo, &opts.bin_dir, scenario, opts.duration_s, &recording, &tag, domain)?;
-        cases.push(Case::new(scenario, control, graph));
+        let mut sets = vec![format!("sim.spin_margin_us={}", opts.spin_margin_us)];
+        sets.extend(opts.sets.iter().cloned());
+        let run = graph::GraphRun {
+            scenario,
+            duration_s: opts.duration_s,
+            recording: &recording,
+            tag: &tag,
+            domain,
+            sets: &sets,
+        };
+        let graph = graph::run(&opts.repo, &opts.bin_dir, &run)?;
+        step("bare absolute-deadline loop (control, after)");
+        let after = bare::run(opts.rate_hz, duration, margin)?;
+        cases.push(Case::new(scenario, before, after, graph));
     }
     Ok(Report {
         machine: Machine::this(),
+        spin_margin_us: opts.spin_margin_us,
+        sets: opts.sets.clone(),
         rate_hz: opts.rate_hz,
         duration_s: opts.duration_s,
         target_p99_ratio: TARGET_P99_RATIO,

@@ -24,6 +24,13 @@ struct Cli {
     /// Where the fracsim-* binaries are (default: next to this one).
     #[arg(long, value_name = "DIR")]
     bin_dir: Option<PathBuf>,
+    /// Spin margin of both loops (µs): each sleeps until this long before its deadline, then
+    /// spins (the sim's `sim.spin_margin_us`).
+    #[arg(long, default_value_t = DEFAULT_SPIN_MARGIN_US, value_name = "MICROSECONDS")]
+    spin_margin_us: u64,
+    /// Extra `--set section.key=value` for the graph runs (e.g. `sim.priority=80`; repeatable).
+    #[arg(long = "set", value_name = "SECTION.KEY=VALUE")]
+    sets: Vec<String>,
     /// Directory for the recordings.
     #[arg(long, default_value = "recordings/bench", value_name = "DIR")]
     out_dir: PathBuf,
@@ -50,7 +57,8 @@ fn main() -> ExitCode {
         scenarios,
         duration_s: cli.duration,
         rate_hz: 1000.0,
-        spin_margin_us: DEFAULT_SPIN_MARGIN_US,
+        spin_margin_us: cli.spin_margin_us,
+        sets: cli.sets,
         repo,
         bin_dir,
         out_dir: cli.out_dir,

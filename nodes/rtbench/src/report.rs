@@ -67,11 +67,15 @@ impl Machine {
 pub struct Case {
     /// Scenario name.
     pub scenario: String,
-    /// The bare loop run just before.
-    pub control: LoopStats,
+    /// The bare loop just before the graph.
+    pub control_before: LoopStats,
+    /// The bare loop just after it.
+    pub control_after: LoopStats,
+    /// The mean of the two controls' p99 (µs): the reference of the ratio.
+    pub control_p99_us: f64,
     /// The graph.
     pub graph: GraphStats,
-    /// p99(sim) / max(p99(bare), [`RATIO_FLOOR_US`]).
+    /// p99(sim) / max(`control_p99_us`, [`RATIO_FLOOR_US`]).
     pub p99_ratio: f64,
     /// `p99_ratio` ≤ [`TARGET_P99_RATIO`].
     pub meets_ratio: bool,
@@ -80,9 +84,15 @@ pub struct Case {
 }
 
 impl Case {
-    /// Compares `graph` with its `control`.
-    pub fn new(scenario: &str, control: LoopStats, graph: GraphStats) -> Self {
-        let p99_ratio = graph.sim.lateness_p99_us / control.lateness_p99_us.max(RATIO_FLOOR_US);
+    /// Compares `graph` with the controls run just before and just after it.
+    pub fn new(
+        scenario: &str,
+        control_before: LoopStats,
+        control_after: LoopStats,
+        graph: GraphStats,
+    ) -> Self {
+        let control_p99_us = 0.5 * (control_before.lateness_p99_us + control_after.lateness_p99_us);
+        let p99_ratio = graph.sim.lateness_p99_us / control_p99_us.max(RATIO_FLOOR_US);
         let meets_age = graph
             .inputs
             .iter()
@@ -90,7 +100,9 @@ impl Case {
             .all(|i| i.p99 <= TARGET_AGE_P99_TICKS);
         Self {
             scenario: scenario.to_string(),
-            control,
+            control_before,
+            control_after,
+            control_p99_us,
             graph,
             p99_ratio,
             meets_ratio: p99_ratio <= TARGET_P99_RATIO,
@@ -108,6 +120,10 @@ pub struct Report {
     pub rate_hz: f64,
     /// Seconds per loop.
     pub duration_s: f64,
+    /// Spin margin of both loops (µs).
+    pub spin_margin_us: u64,
+    /// Extra overrides of the graph runs.
+    pub sets: Vec<String>,
     /// [`TARGET_P99_RATIO`].
     pub target_p99_ratio: f64,
     /// [`TARGET_AGE_P99_TICKS`].
@@ -132,26 +148,30 @@ impl Report {
     pub fn markdown(&self) -> String {
         let m = &self.machine;
         let mut s = format!(
-            "{} logical CPUs ({}), {:.1} GiB, Linux {}, {}; {} Hz for {} s per loop.\n\n",
+            "{} logical CPUs ({}), {:.1} GiB, Linux {}, {}; {} Hz for {} s per loop, spin margin {} µs{}.\n\n",
             m.cpus,
             m.cpu,
             m.memory_kb as f64 / 1024.0 / 1024.0,
             m.kernel,
             m.date_utc,
             self.rate_hz,
-            self.duration_s
+            self.duration_s,
+            self.spin_margin_us,
+            if self.sets.is_empty() { String::new() } else { format!(", graph with --set {}", self.sets.join(" --set ")) }
         );
         s.push_str(
             "| scenario | loop | ticks | overruns | lateness p50 / p99 / max (µs) | p99 ratio | road age p50 / p99 / max (ticks) | command age p50 / p99 / max (ticks) |\n\
              |---|---|---:|---:|---|---:|---|---|\n",
         );
         for c in &self.cases {
-            let b = &c.control;
-            let _ = writeln!(
-                s,
-                "| {} | bare loop (control) | {} | {} | {:.1} / {:.1} / {:.1} | | | |",
-                c.scenario, b.ticks, b.overruns, b.lateness_p50_us, b.lateness_p99_us, b.lateness_max_us
-            );
+            let row = |s: &mut String, what: &str, b: &LoopStats| {
+                let _ = writeln!(
+                    s,
+                    "| {} | {what} | {} | {} | {:.1} / {:.1} / {:.1} | | | |",
+                    c.scenario, b.ticks, b.overruns, b.lateness_p50_us, b.lateness_p99_us, b.lateness_max_us
+                );
+            };
+            row(&mut s, "bare loop (control, before)", &c.control_before);
             let g = &c.graph.sim;
             let _ = writeln!(
                 s,
@@ -167,6 +187,7 @@ impl Report {
                 ages(&c.graph, "/fracsim/road"),
                 ages(&c.graph, "/fracsim/command")
             );
+            row(&mut s, "bare loop (control, after)", &c.control_after);
         }
         s
     }
@@ -206,12 +227,13 @@ mod tests {
 
     #[test]
     fn ratio_and_targets() {
-        let c = Case::new("half-car", stats(20.0), graph(25.0, 0));
+        // The controls bracket the run: the reference is their mean p99.
+        let c = Case::new("half-car", stats(10.0), stats(30.0), graph(25.0, 0));
         assert!((c.p99_ratio - 1.25).abs() < 1e-12 && c.meets_ratio && c.meets_age);
-        let c = Case::new("half-car", stats(20.0), graph(40.0, 2));
+        let c = Case::new("half-car", stats(20.0), stats(20.0), graph(40.0, 2));
         assert!(!c.meets_ratio && !c.meets_age);
         // A control that never woke late does not make the ratio infinite.
-        assert!((Case::new("x", stats(0.0), graph(1.2, 0)).p99_ratio - 1.2).abs() < 1e-12);
+        assert!((Case::new("x", stats(0.0), stats(0.0), graph(1.2, 0)).p99_ratio - 1.2).abs() < 1e-12);
     }
 
     #[test]
@@ -220,12 +242,22 @@ mod tests {
             machine: Machine::this(),
             rate_hz: 1000.0,
             duration_s: 60.0,
+            spin_margin_us: 200,
+            sets: Vec::new(),
             target_p99_ratio: TARGET_P99_RATIO,
             target_age_p99_ticks: TARGET_AGE_P99_TICKS,
-            cases: vec![Case::new("half-car", stats(20.0), graph(25.0, 0))],
+            cases: vec![Case::new("half-car", stats(5.0), stats(35.0), graph(25.0, 0))],
         };
         let md = r.markdown();
-        assert!(md.contains("| half-car | bare loop (control) | 1000 | 1 | 1.0 / 20.0 / 100.0 |"), "{md}");
+        assert!(
+            md.contains("| half-car | bare loop (control, before) | 1000 | 1 | 1.0 / 5.0 / 100.0 |"),
+            "{md}"
+        );
+        assert!(
+            md.contains("| half-car | bare loop (control, after) | 1000 | 1 | 1.0 / 35.0 / 100.0 |"),
+            "{md}"
+        );
+        // (5 + 35) / 2 = 20 µs: 25 / 20.
         assert!(md.contains("| 1.25 | 0 / 0 / 3 (held 2, lost 0) | – |"), "{md}");
         assert!(serde_json::to_string(&r).unwrap().contains("\"p99_ratio\":1.25"));
     }

@@ -60,3 +60,88 @@ fn a_cpu_this_machine_lacks_exits_2_before_anything_starts() {
     );
     assert!(!stdout.contains("ready"), "{stdout}");
 }
+
+/// 1 s of the VdP in real time with every real-time knob on.
+const KNOBS: [&str; 8] = [
+    "--set",
+    "sim.mode=\"realtime\"",
+    "--set",
+    "sim.priority=10",
+    "--set",
+    "sim.lock_memory=true",
+    "--set",
+    "sim.cpu_affinity=[0]",
+];
+
+/// (rt_priority, policy) of each thread of `pid`, from /proc/<pid>/task/*/stat (fields 40, 41).
+fn thread_policies(pid: u32) -> Vec<(u32, u32)> {
+    let Ok(tasks) = std::fs::read_dir(format!("/proc/{pid}/task")) else { return Vec::new() };
+    tasks
+        .flatten()
+        .filter_map(|t| std::fs::read_to_string(t.path().join("stat")).ok())
+        .filter_map(|stat| {
+            let fields: Vec<&str> = stat[stat.rfind(')')? + 2..].split_whitespace().collect();
+            Some((fields.get(37)?.parse().ok()?, fields.get(38)?.parse().ok()?))
+        })
+        .collect()
+}
+
+#[test]
+fn realtime_knobs_are_applied_where_permitted() {
+    let path = scenario_file("knobs", &VDP.replace("duration_s = 0.2", "duration_s = 1.0"));
+    let mut args = vec!["--scenario", path.to_str().unwrap()];
+    args.extend(KNOBS);
+    let child = Command::new(env!("CARGO_BIN_EXE_fracsim-sim"))
+        .args(&args)
+        .stdout(std::process::Stdio::piped())
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .unwrap();
+    // Mid-run: the tick thread (one of the sim's) runs SCHED_FIFO (policy 1) at priority 10, and
+    // the process holds locked memory.
+    std::thread::sleep(std::time::Duration::from_millis(700));
+    let policies = thread_policies(child.id());
+    let status = std::fs::read_to_string(format!("/proc/{}/status", child.id())).unwrap_or_default();
+    let out = child.wait_with_output().unwrap();
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(0), "{stderr}");
+    assert!(policies.contains(&(10, 1)), "no SCHED_FIFO thread at priority 10: {policies:?}\n{stderr}");
+    // Only the tick thread: the DDS and logger threads stay on SCHED_OTHER.
+    assert!(policies.iter().any(|&(_, p)| p == 0), "{policies:?}");
+    let locked_kb: u64 = status
+        .lines()
+        .find_map(|l| l.strip_prefix("VmLck:"))
+        .and_then(|v| v.trim().trim_end_matches("kB").trim().parse().ok())
+        .unwrap_or(0);
+    assert!(locked_kb > 0, "VmLck {locked_kb} kB\n{status}");
+    for applied in ["SCHED_FIFO priority 10", "memory locked", "pinned to CPUs [0]"] {
+        assert!(stderr.contains(applied), "{applied}: {stderr}");
+    }
+}
+
+#[test]
+fn realtime_knobs_refused_for_lack_of_privilege_warn_and_the_run_goes_on() {
+    let path = scenario_file("noknobs", VDP);
+    // CAP_SYS_NICE and CAP_IPC_LOCK out of reach (RLIMIT_RTPRIO is 0 and RLIMIT_MEMLOCK far below
+    // the process size, as for an ordinary user).
+    let out = Command::new("setpriv")
+        .args(["--bounding-set", "-sys_nice,-ipc_lock", "--inh-caps", "-sys_nice,-ipc_lock"])
+        .args(["prlimit", "--rtprio=0", "--memlock=65536"])
+        .arg(env!("CARGO_BIN_EXE_fracsim-sim"))
+        .args(["--scenario", path.to_str().unwrap()])
+        .args(KNOBS)
+        .output()
+        .expect("setpriv and prlimit (util-linux) run the sim without the capabilities");
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(0), "{stderr}");
+    assert!(
+        stderr.contains("sim.priority = 10: SCHED_FIFO refused")
+            && stderr.contains("CAP_SYS_NICE or RLIMIT_RTPRIO >= 10 (soft limit now 0"),
+        "{stderr}"
+    );
+    assert!(
+        stderr.contains("sim.lock_memory = true: mlockall refused") && stderr.contains("CAP_IPC_LOCK"),
+        "{stderr}"
+    );
+    assert!(String::from_utf8_lossy(&out.stdout).contains("fracsim-sim final: finished"));
+}
