@@ -126,6 +126,15 @@ impl GraphRun {
         Ok(c)
     }
 
+    /// The `transport.*` overrides of this run as every node gets them (its isolation and the
+    /// test's own), for a tool that takes only those (`fracsim-replay --set`).
+    pub fn transport_sets(&self) -> Vec<String> {
+        self.isolation_sets()
+            .into_iter()
+            .chain(self.sets.iter().filter(|kv| kv.starts_with("transport.")).cloned())
+            .collect()
+    }
+
     /// The overrides the launcher derives from the run's environment (namespace, file prefix).
     fn isolation_sets(&self) -> [String; 2] {
         [

@@ -2,13 +2,14 @@
 //! sim applied at every tick k (recorded in state k) equal the road's sample k — computed here
 //! from the closed form, and as recorded from the road node — so the start has no step and the
 //! end no freeze; the sim reports every road age 0 and nothing held; a bump reaches the recorded
-//! states at its designed tick.
+//! states at its designed tick; a recorded road replayed into a live sim (`fracsim-replay
+//! --follow-sim`) is applied sample k at tick k.
 
 use fracsim_msgs::{HalfCarState, RoadInput, SimStatus, STATUS_FLAGS_FINAL, STATUS_FLAG_FINISHED};
 use fracsim_plot::recording::Recording;
 use fracsim_plot::series::by_tick;
 use fracsim_scenario::SimSection;
-use fracsim_tests::graph::GraphRun;
+use fracsim_tests::graph::{node_binary, GraphRun};
 
 const STEP_S: f64 = 1e-3;
 const SPEED_M_S: f64 = 60.0 / 3.6;
@@ -126,4 +127,53 @@ fn a_bump_reaches_the_recorded_states_at_its_designed_tick() {
     let last = *by_tick::<SimStatus>(&rec).unwrap().last().unwrap();
     assert_eq!((last.road_age_max, last.road_held), (0, 0), "{last:?}");
     eprintln!("bump: designed tick {designed}, in the states at {arrival}, wheel moving at {moved}");
+}
+
+#[test]
+fn a_recorded_road_replayed_into_a_live_sim_is_applied_at_the_ticks_it_names() {
+    // The road of a bump run, recorded...
+    let bump = |run: GraphRun| {
+        run.set("sim.mode=\"realtime\"")
+            .set("road.profile=\"bump\"")
+            .set("road.bump.start_m=2.0")
+            .set("road.bump.height_m=0.05")
+            .duration(1.0)
+    };
+    let first = bump(GraphRun::new("rtrec", "half-car").unwrap());
+    first.run().unwrap();
+    let recorded = by_tick::<RoadInput>(&Recording::open(&first.recording).unwrap()).unwrap();
+    assert_eq!(recorded.len(), 1001, "the first run's road is whole");
+    // ...feeds a second run, started before its sim and following it.
+    let second = bump(GraphRun::new("rtfeed", "half-car").unwrap()).external("road");
+    let scenario = fracsim_tests::graph::repo_root().join("launch-scripts/scenarios/half-car.toml");
+    let mut replay = std::process::Command::new(node_binary("replay").unwrap());
+    replay
+        .arg(&first.recording)
+        .args(["--follow-sim", "--topics", "/fracsim/road", "--scenario"])
+        .arg(&scenario);
+    for kv in second.transport_sets() {
+        replay.arg("--set").arg(kv);
+    }
+    let replay =
+        replay.stdout(std::process::Stdio::piped()).stderr(std::process::Stdio::piped()).spawn().unwrap();
+    second.run().unwrap();
+    let replay_out = replay.wait_with_output().unwrap();
+    let replay_stdout = String::from_utf8_lossy(&replay_out.stdout);
+    assert!(replay_out.status.success(), "{replay_stdout}\n{}", String::from_utf8_lossy(&replay_out.stderr));
+    // Every recorded sample went out, none for a tick already past.
+    assert!(
+        replay_stdout.contains("/fracsim/road")
+            && replay_stdout.contains("1001        0")
+            && replay_stdout.contains("; 0 samples not sent"),
+        "{replay_stdout}"
+    );
+    let rec = Recording::open(&second.recording).unwrap();
+    let states = by_tick::<HalfCarState>(&rec).unwrap();
+    assert_eq!(states.len(), 1001);
+    for s in &states {
+        let r = &recorded[s.seq as usize];
+        assert_eq!((s.u1, s.u2), (r.u1, r.u2), "tick {}: applied another tick's recorded road", s.seq);
+    }
+    let last = *by_tick::<SimStatus>(&rec).unwrap().last().unwrap();
+    assert_eq!((last.road_age_max, last.road_held), (0, 0), "{last:?}");
 }

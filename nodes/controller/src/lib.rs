@@ -3,9 +3,13 @@
 //! `Reference k` (r(t_k) from [`reference::ReferenceGenerator`]) and `Command k` (the feedback law
 //! on state k), both stamped with the state's stamp and seq.
 //!
-//! It stops on SIGINT/SIGTERM ([`Shutdown`]), on a [`SimStatus`] with [`STATUS_FLAG_FINISHED`] or
-//! [`STATUS_FLAG_DIVERGED`], or — if no final status comes — `sim.input_timeout_ms` after it
-//! answered the last state N.
+//! Answering each state as it comes puts the controller on the sim's time base in both modes: a
+//! controller started (or restarted) mid-run answers the states it sees, and the sim applies
+//! Command k at its tick k.
+//!
+//! It stops on SIGINT/SIGTERM/SIGHUP ([`Shutdown`]), on the sim's final [`SimStatus`] (finished,
+//! stopped, diverged, failed: [`status_stop`]), or — if no final status comes —
+//! `sim.input_timeout_ms` after it answered the last state N.
 #![forbid(unsafe_code)]
 #![cfg_attr(not(test), deny(clippy::unwrap_used, clippy::expect_used, clippy::panic))]
 

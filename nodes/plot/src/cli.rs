@@ -42,7 +42,10 @@ pub enum Command {
         #[command(flatten)]
         scenario: ScenarioArgs,
     },
-    /// Prints a recording's per-topic counts, the model's metrics and the sim's last status.
+    /// Prints a recording's per-topic counts, the model's metrics and the sim's last status with
+    /// its per-input ages. A recording whose last status is not a FINISHED final status (the
+    /// run stopped early, diverged, failed, or was cut) is a run incomplete: the summary says so
+    /// instead of printing metrics and exits 3.
     Summary {
         /// The MCAP recording.
         recording: PathBuf,

@@ -16,9 +16,11 @@
 //!   a cut file into a finalised one.
 //! - With `recorder.rotate_size_bytes` / `recorder.rotate_duration_s` the run is split into
 //!   complete files `<stem>_<index>.mcap` ([`rotation`]).
-//! - Finalised (summary, metadata record `fracsim_recorder`, footer) on a SimStatus with
-//!   FINISHED or DIVERGED (after draining [`DRAIN_AFTER_FINAL_STATUS_MS`] more), on SIGINT /
-//!   SIGTERM, and after a runtime error.
+//! - Finalised (summary, metadata record `fracsim_recorder`, footer) on the sim's final
+//!   SimStatus — FINISHED, STOPPED, DIVERGED or FAILED — (after draining
+//!   [`DRAIN_AFTER_FINAL_STATUS_MS`] more), on SIGINT / SIGTERM / SIGHUP (after waiting up to
+//!   [`SHUTDOWN_DRAIN_MS`] for the final status the sim sends on the same signal), and after a
+//!   runtime error.
 #![forbid(unsafe_code)]
 #![cfg_attr(not(test), deny(clippy::unwrap_used, clippy::expect_used, clippy::panic))]
 

@@ -11,12 +11,16 @@
 //! - `/clock` (ROS 2 only): the recording's own `/clock` channel if it has one, else derived
 //!   from the messages' header stamps (sim time), published whenever the stamp advances.
 //! - `--loop` starts over at the first message after the last (seq and `/clock` restart).
+//! - `--follow-sim` feeds a live sim instead, on its time base ([`follow`]): each recorded
+//!   input sample (road, command, reference) goes out once the sim's states have reached its
+//!   tick − lookahead, so the sim applies recorded sample k at its tick k.
 //!
 //! [`FanoutPublisher`]: fracsim_transport::ports::FanoutPublisher
 #![forbid(unsafe_code)]
 #![cfg_attr(not(test), deny(clippy::unwrap_used, clippy::expect_used, clippy::panic))]
 
 mod error;
+pub mod follow;
 pub mod outlets;
 pub mod recording;
 pub mod schedule;
@@ -39,6 +43,7 @@ use fracsim_transport::ports::{PortOpener, Transports};
 use fracsim_transport::ros2::{open_clock, ClockOpener, Ros2Publisher};
 use fracsim_transport::shutdown::Shutdown;
 
+use crate::follow::{header_seq, Gate, SimFollower, INPUT_TOPICS};
 use crate::outlets::{open_outlet, Outlet, OutletError, PLAYABLE_TYPES};
 use crate::schedule::wait_until;
 
@@ -62,17 +67,21 @@ pub struct ReplayOptions {
     /// Topics to play; empty plays every channel. `/clock` is always accepted (it is derived
     /// from the stamps when the recording has no `/clock` channel).
     pub topics: Vec<String>,
+    /// Feed a live sim on its time base, this many ticks ahead of its states ([`follow`]);
+    /// then only input topics are played and `rate`, `looping` and `/clock` do not apply.
+    pub follow: Option<u64>,
 }
 
 impl Default for ReplayOptions {
     fn default() -> Self {
-        Self { rate: Rate::Factor(1.0), looping: false, topics: Vec::new() }
+        Self { rate: Rate::Factor(1.0), looping: false, topics: Vec::new(), follow: None }
     }
 }
 
 impl ReplayOptions {
     fn selects(&self, topic: &str) -> bool {
-        self.topics.is_empty() || self.topics.iter().any(|t| t == topic)
+        let listed = self.topics.is_empty() || self.topics.iter().any(|t| t == topic);
+        listed && (self.follow.is_none() || INPUT_TOPICS.contains(&topic))
     }
 }
 
@@ -120,6 +129,7 @@ pub struct Replay {
     options: ReplayOptions,
     outlets: BTreeMap<u16, Box<dyn Outlet>>,
     derived_clock: Option<DerivedClock>,
+    follower: Option<SimFollower>,
 }
 
 impl Replay {
@@ -155,6 +165,17 @@ impl Replay {
                 ),
             });
         }
+        if options.follow.is_some() {
+            if let Some(bad) = options.topics.iter().find(|t| !INPUT_TOPICS.contains(&t.as_str())) {
+                return Err(ReplayError::Topics {
+                    value: bad.clone(),
+                    reason: format!(
+                        "--follow-sim feeds a live sim its inputs ({}); it publishes {bad} itself",
+                        INPUT_TOPICS.join(", ")
+                    ),
+                });
+            }
+        }
         let selected: Vec<&ChannelInfo> =
             recording.channels.values().filter(|c| options.selects(&c.topic)).collect();
         for c in &selected {
@@ -188,12 +209,15 @@ impl Replay {
             }
         }
         let has_clock = recording.channels.values().any(|c| c.schema_name == Clock::ROS_TYPE);
-        let derived_clock = if has_clock || !options.selects(CLOCK_TOPIC) {
+        // Following a live sim: the sim is the one `/clock` writer.
+        let derived_clock = if has_clock || !options.selects(CLOCK_TOPIC) || options.follow.is_some() {
             None
         } else {
             open_clock(transports)?.map(|port| DerivedClock { port, last: None, published: 0 })
         };
-        Ok(Self { recording, options, outlets, derived_clock })
+        let follower =
+            options.follow.map(|lookahead| SimFollower::open(transports, lookahead)).transpose()?;
+        Ok(Self { recording, options, outlets, derived_clock, follower })
     }
 
     /// The recording.
@@ -222,7 +246,7 @@ impl Replay {
         clock: &C,
         shutdown: &Shutdown,
     ) -> Result<ReplaySummary, ReplayError> {
-        let Self { recording, options, mut outlets, mut derived_clock } = self;
+        let Self { recording, options, mut outlets, mut derived_clock, mut follower } = self;
         let mut lateness = LatenessStats::new()?;
         let mut passes = 0;
         let mut recorded_ns = 0u64;
@@ -242,7 +266,21 @@ impl Replay {
                 if shutdown.requested() {
                     break 'passes StopReason::Shutdown;
                 }
-                if let Some(due) = schedule.due(log_ns) {
+                if let Some(f) = follower.as_mut() {
+                    let seq = header_seq(&data).ok_or_else(|| ReplayError::Decode {
+                        path: recording.path().to_path_buf(),
+                        topic: outlet.topic().to_string(),
+                        index: counts.get(&channel).copied().unwrap_or(0),
+                        ros_type: outlet.ros_type().to_string(),
+                        detail: "no stamp/seq header to follow the sim by".to_string(),
+                    })?;
+                    match f.gate(seq, clock, shutdown)? {
+                        Gate::Send => {}
+                        Gate::Past => continue,
+                        Gate::SimEnded => break 'passes StopReason::SimEnded,
+                        Gate::Shutdown => break 'passes StopReason::Shutdown,
+                    }
+                } else if let Some(due) = schedule.due(log_ns) {
                     if !wait_until(clock, due, || shutdown.requested()) {
                         break 'passes StopReason::Shutdown;
                     }
@@ -310,6 +348,7 @@ impl Replay {
             achieved_rate: if wall_s > 0.0 && recorded_s > 0.0 { recorded_s / wall_s } else { 0.0 },
             lateness: lateness.summary(),
             topics,
+            followed: follower.map(|f| (f.last_seen(), f.skipped())),
         })
     }
 }

@@ -34,8 +34,19 @@ struct Cli {
     #[arg(long, conflicts_with = "rate")]
     max: bool,
     /// Start over after the last message, until SIGINT/SIGTERM.
-    #[arg(long = "loop")]
+    #[arg(long = "loop", conflicts_with = "follow_sim")]
     looping: bool,
+    /// Feed a running sim on its time base instead of the recorded pace: each recorded input
+    /// sample (road, command, reference; only these are played) goes out once the sim's states
+    /// have reached its tick minus --lookahead, samples of ticks already past are skipped, and
+    /// the replay ends with the sim's final status. /clock is left to the sim.
+    #[arg(long, conflicts_with_all = ["rate", "max"])]
+    follow_sim: bool,
+    /// With --follow-sim: ticks ahead of the sim's states (1..=63).
+    #[arg(long, value_name = "TICKS", default_value_t = fracsim_replay::follow::DEFAULT_LOOKAHEAD_TICKS,
+          requires = "follow_sim",
+          value_parser = clap::value_parser!(u64).range(1..=fracsim_replay::follow::MAX_LOOKAHEAD_TICKS))]
+    lookahead: u64,
     /// Play only these topics, comma-separated (e.g. /fracsim/road,/fracsim/command).
     #[arg(long, value_name = "/a,/b")]
     topics: Option<String>,
@@ -60,13 +71,16 @@ fn fail(code: u8, e: &dyn std::fmt::Display) -> ExitCode {
 fn options(cli: &Cli) -> Result<ReplayOptions, ReplayError> {
     let topics = cli.topics.as_deref().map(parse_topics).transpose()?.unwrap_or_default();
     let rate = if cli.max { Rate::Max } else { cli.rate };
-    Ok(ReplayOptions { rate, looping: cli.looping, topics })
+    Ok(ReplayOptions { rate, looping: cli.looping, topics, follow: cli.follow_sim.then_some(cli.lookahead) })
 }
 
 fn main() -> ExitCode {
     // clap exits with status 2 on usage errors (a bad --rate among them) and 0 for --help.
     let cli = Cli::parse();
     node_cli::init_tracing();
+    if let Err(e) = node_cli::follow_supervisor() {
+        return fail(e.exit_code(), &e);
+    }
     let options = match options(&cli) {
         Ok(o) => o,
         Err(e) => return fail(e.exit_code(), &e),

@@ -12,6 +12,8 @@ pub enum StopReason {
     Finished,
     /// SIGINT / SIGTERM (or [`fracsim_transport::shutdown::Shutdown::request`]) mid-pass.
     Shutdown,
+    /// `--follow-sim`: the live sim sent its final status.
+    SimEnded,
 }
 
 impl StopReason {
@@ -20,6 +22,7 @@ impl StopReason {
         match self {
             Self::Finished => "finished",
             Self::Shutdown => "shutdown",
+            Self::SimEnded => "the sim ended",
         }
     }
 }
@@ -58,6 +61,9 @@ pub struct ReplaySummary {
     pub lateness: LatenessSummary,
     /// Per played topic, in channel order (the derived `/clock` last).
     pub topics: Vec<TopicCount>,
+    /// `--follow-sim`: the newest state seq seen, and the samples not sent because the sim had
+    /// stepped past their tick.
+    pub followed: Option<(Option<u64>, u64)>,
 }
 
 impl ReplaySummary {
@@ -93,6 +99,13 @@ impl fmt::Display for ReplaySummary {
         for t in &self.topics {
             let topic = if t.derived { format!("{} (from stamps)", t.topic) } else { t.topic.clone() };
             writeln!(f, "  {:<32} {:<34} {:>9} {:>8}", topic, t.ros_type, t.published, t.dropped)?;
+        }
+        if let Some((seen, skipped)) = self.followed {
+            let seen = seen.map_or("none".to_string(), |s| s.to_string());
+            writeln!(
+                f,
+                "  followed the sim to state {seen}; {skipped} samples not sent (their tick was past)"
+            )?;
         }
         Ok(())
     }

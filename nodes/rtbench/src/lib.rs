@@ -38,8 +38,10 @@ pub struct Options {
     pub repo: PathBuf,
     /// Where the fracsim-* binaries are.
     pub bin_dir: PathBuf,
-    /// Where recordings and the JSON go.
+    /// Where the recordings go (`<label>-<scenario>.mcap`, replaced on a rerun).
     pub out_dir: PathBuf,
+    /// Names this configuration's recordings.
+    pub label: String,
 }
 
 /// Runs every case, printing progress to stderr, and returns the report.
@@ -61,9 +63,12 @@ pub fn run(opts: &Options) -> Result<Report> {
         let before = bare::run(opts.rate_hz, duration, margin)?;
         step("whole graph in real time over iceoryx2 + ROS 2");
         let tag = format!("rtbench{}x{i}", std::process::id());
-        let recording = opts.out_dir.join(format!("{scenario}-realtime.mcap"));
+        let recording = opts.out_dir.join(format!("{}-{scenario}.mcap", opts.label));
         let domain = u16::try_from(201 + (std::process::id() + i as u32) % 30).unwrap_or(201);
-        let mut sets = vec![format!("sim.spin_margin_us={}", opts.spin_margin_us)];
+        let mut sets = vec![
+            format!("sim.spin_margin_us={}", opts.spin_margin_us),
+            "recorder.overwrite=true".to_string(),
+        ];
         sets.extend(opts.sets.iter().cloned());
         let run = graph::GraphRun {
             scenario,

@@ -62,6 +62,7 @@ fn main() -> ExitCode {
         repo,
         bin_dir,
         out_dir: cli.out_dir,
+        label: cli.json.file_stem().map_or("realtime".to_string(), |s| s.to_string_lossy().into_owned()),
     };
     let report = match fracsim_rtbench::run(&opts) {
         Ok(r) => r,
