@@ -4,7 +4,8 @@
 #   recordings/half-car-<time>.mcap   the MCAP recording (ROS 2 profile: Foxglove, ros2 bag, Python)
 #   recordings/half-car-<time>.png    y_C and φ over time
 # and prints the summary: amplitudes of y_C and φ beside the frequency response and the paper's
-# (0.15 m, 0.024 rad at 60 km/h), overruns and lateness of the real-time loop.
+# (0.15 m, 0.024 rad at 60 km/h), overruns and lateness of the real-time loop, and the ages of
+# the road samples the sim applied (0 = each tick's own sample).
 #
 #   launch-scripts/demo.sh [--duration S] [--set section.key=value ...]   (passed to run.sh)
 #   e.g. launch-scripts/demo.sh --set road.speed_kmh=25
