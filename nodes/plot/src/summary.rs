@@ -357,8 +357,17 @@ impl fmt::Display for Summary {
         }
         if let Some(why) = &self.incomplete {
             writeln!(f, "RUN INCOMPLETE: {why}; no metrics (they would not be this scenario's results)")?;
-        } else if let Some(m) = &self.metrics {
-            write!(f, "{m}")?;
+        } else {
+            if self.last_status.is_some_and(|s| s.flags & STATUS_FLAG_INPUT_LOST != 0) {
+                writeln!(
+                    f,
+                    "WARNING: an input was lost during the run (see the input lines): the metrics include \
+                     ticks run on held inputs"
+                )?;
+            }
+            if let Some(m) = &self.metrics {
+                write!(f, "{m}")?;
+            }
         }
         match &self.last_status {
             Some(s) => {
@@ -426,7 +435,26 @@ pub fn input_line(topic: &str, s: &SimStatus) -> String {
 
 #[cfg(test)]
 mod tests {
-    use super::missing_seqs;
+    use super::{incomplete_reason, missing_seqs};
+    use fracsim_msgs::{SimStatus, STATUS_FLAG_FINISHED, STATUS_FLAG_INPUT_LOST, STATUS_FLAG_STOPPED};
+
+    #[test]
+    fn only_a_finished_final_status_is_a_complete_run() {
+        let status = |seq, flags| SimStatus { seq, flags, ..SimStatus::default() };
+        assert_eq!(
+            incomplete_reason(Some(&status(10_000, STATUS_FLAG_FINISHED | STATUS_FLAG_INPUT_LOST))),
+            None
+        );
+        assert_eq!(
+            incomplete_reason(Some(&status(1234, STATUS_FLAG_STOPPED))).as_deref(),
+            Some("the sim was stopped by a signal at tick 1234")
+        );
+        assert_eq!(
+            incomplete_reason(Some(&status(900, 0))).as_deref(),
+            Some("the recording ends at the sim's tick 900 without a final status")
+        );
+        assert_eq!(incomplete_reason(None).as_deref(), Some("no sim status recorded"));
+    }
 
     #[test]
     fn per_tick_topic_counts_each_hole() {

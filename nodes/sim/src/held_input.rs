@@ -156,7 +156,10 @@ impl<M: Message> HeldInput<M> {
             }
         };
         let age = match self.applied {
-            Some(a) => i64::try_from(due - a.seq()).unwrap_or(i64::MAX),
+            // Signed: a sample of a later tick would show as a negative age (it is never picked).
+            Some(a) => i64::try_from(due)
+                .unwrap_or(i64::MAX)
+                .saturating_sub(i64::try_from(a.seq()).unwrap_or(i64::MAX)),
             None => i64::try_from(due).unwrap_or(i64::MAX).saturating_add(1),
         };
         self.account.record(age, held);

@@ -29,8 +29,6 @@ pub struct RealtimeTick {
     pub inputs: StepInputs,
     /// Some input's own sample had not arrived: an earlier one was held.
     pub held: bool,
-    /// Some input is lost (silent for the loss timeout).
-    pub lost: bool,
     /// No command for `command_timeout`: the forces are 0.
     pub command_timeout: bool,
 }
@@ -155,7 +153,6 @@ impl RealtimeInputs {
         if let Some(p) = &mut self.command {
             let picked = p.input.pick(k, now, &mut |e| events.send(e));
             tick.held |= picked.held;
-            tick.lost |= p.input.is_lost();
             tick.command_timeout = p.input.since_arrival(now) > self.command_timeout;
             if let (false, Some(c)) = (tick.command_timeout, picked.sample) {
                 tick.inputs.forces = [c.u1, c.u2];
@@ -164,7 +161,6 @@ impl RealtimeInputs {
         if let Some(p) = &mut self.reference {
             let picked = p.input.pick(k, now, &mut |e| events.send(e));
             tick.held |= picked.held;
-            tick.lost |= p.input.is_lost();
             tick.inputs.reference = picked.sample.map_or(0.0, |r| r.r);
         }
         if let Some(p) = &mut self.road {
@@ -175,7 +171,6 @@ impl RealtimeInputs {
             }
             let picked = p.input.pick(k + 1, now, &mut |e| events.send(e));
             tick.held |= picked.held;
-            tick.lost |= p.input.is_lost();
             let end = picked.sample.map_or(self.road_prev, |s| road_points(&s));
             tick.inputs.road_start = self.road_prev;
             tick.inputs.road_end = end;

@@ -243,6 +243,8 @@ impl<C: MonotonicClock> SimLoop<C> {
         };
         on_final(&fin);
         let published = self.publish_status(flag);
+        // The run's wall time ends with its final status, not with the linger after it.
+        let (wall_s, rtf) = (self.account.wall_s(), self.account.rtf());
         std::thread::sleep(linger);
         if let ModeInputs::Realtime(ri) = &mut self.inputs {
             ri.close_log();
@@ -256,8 +258,8 @@ impl<C: MonotonicClock> SimLoop<C> {
         Ok(Summary {
             ticks: k,
             sim_time_s: k as f64 * self.step_s,
-            wall_s: self.account.wall_s(),
-            rtf: self.account.rtf(),
+            wall_s,
+            rtf,
             finished: k == n,
             final_status: fin,
             lateness: self.lateness(),
