@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # fracsim's test command: sets up everything the tests need on a fresh machine, then runs them.
 #   ./launch-scripts/test.sh            # whole workspace
-#   ./launch-scripts/test.sh -p fracsim-dynamics   # extra args go to `cargo test`
+#   ./launch-scripts/test.sh -p fracsim-dynamics   # extra args go to `cargo nextest run`
 # Python tools used by the interop tests (Cyclone DDS, MCAP readers) are installed into the
 # git-ignored .venv/ at the repository root; FRACSIM_PYTHON points the tests at it.
 # First it checks for the system packages a fresh machine may lack (pkg-config, fontconfig's
@@ -36,10 +36,24 @@ if [ -f "$requirements" ]; then
     export FRACSIM_PYTHON="$repo/.venv/bin/python"
 fi
 
-# The end-to-end graph tests (tests/tests/graph_*.rs) run the fracsim-* node binaries; they look
-# for them next to the test executables, i.e. in target/debug/ — where `cargo build --profile test`
-# puts them, built with the same settings as the tests (so `cargo test` reuses them).
+# The end-to-end graph tests (tests/tests/it/graph_*.rs) run the fracsim-* node binaries; they
+# look for them next to the test executables, i.e. in target/debug/ — where `cargo build
+# --profile test` puts them, built with the same settings as the tests (so the test build reuses
+# them).
 echo "test.sh: cargo build --workspace --bins --profile test" >&2
 cargo build --workspace --bins --profile test
-echo "test.sh: cargo test --workspace $*" >&2
-cargo test --workspace "$@"
+
+# The runner: cargo-nextest (each test in a process of its own, a slow-test report, JUnit XML in
+# target/nextest/ci/junit.xml), installed from crates.io where it is missing.
+if ! cargo nextest --version >/dev/null 2>&1; then
+    echo "test.sh: cargo-nextest missing: cargo install cargo-nextest --locked" >&2
+    cargo install cargo-nextest --locked
+fi
+echo "test.sh: cargo nextest run --workspace --profile ci $*" >&2
+cargo nextest run --workspace --profile ci "$@"
+# nextest does not run doc tests: the workspace has them in fracsim-transport only (the other
+# libraries set doctest = false).
+if [ $# -eq 0 ]; then
+    echo "test.sh: cargo test --doc -p fracsim-transport" >&2
+    cargo test --doc -p fracsim-transport
+fi

@@ -8,6 +8,7 @@
 //! DESIGN §6 (see [`TopicQos`]).
 
 mod clock_opener;
+mod domain_claim;
 mod publisher;
 mod qos;
 mod subscriber;
@@ -23,6 +24,7 @@ use ros2_client::{Context, ContextOptions, MessageTypeName, Name, NodeName, Node
 use serde::{de::DeserializeOwned, Serialize};
 
 pub use clock_opener::{open_clock, ClockOpener, CLOCK_QUEUE};
+pub use domain_claim::{claim_domain, domain_lock_path, CLAIM_FIRST_DOMAIN};
 pub use publisher::{ClockPublisher, PublisherCounts, Ros2Publisher, MATCH_REFRESH_MS};
 pub use qos::{Delivery, TopicQos, CLOCK_DEPTH, COMMAND_DEPTH, RELIABLE_WRITE_WAIT_MS, STATE_DEPTH};
 pub use subscriber::{Ros2Subscriber, SubscriberCounts};

@@ -1,0 +1,5 @@
+//! Integration tests of fracsim-controller, one test binary: each former test file is a module.
+
+mod cli;
+mod controller_node;
+mod quarter_car_and_reference;

@@ -1,0 +1,147 @@
+//! The conformance suite over ROS 2 (ros2-client / RustDDS), one DDS domain per test.
+
+use std::thread;
+use std::time::{Duration, Instant};
+
+use crate::conformance::{Harness, Overflow};
+use fracsim_msgs::{MsdState, RoadInput};
+use fracsim_transport::config::Ros2Config;
+use fracsim_transport::ros2::{Ros2Node, TopicQos};
+
+/// Time given to discovery after opening ports, before the first sample (see `discovery`).
+const SETTLE_MS: u64 = 1500;
+
+struct Ros2 {
+    /// Claimed per test function, so no two tests (processes or threads) share a domain.
+    domain: u16,
+    settings: Ros2Config,
+}
+
+impl Ros2 {
+    fn new(_k: u32) -> Self {
+        Self { domain: fracsim_transport::ros2::claim_domain().unwrap(), settings: Ros2Config::default() }
+    }
+
+    /// The claimed domain (0 stays free for real ROS 2 graphs).
+    fn domain(&self) -> u16 {
+        self.domain
+    }
+}
+
+impl Harness for Ros2 {
+    type Opener = Ros2Node;
+    fn opener(&self, test: &str) -> Ros2Node {
+        let cfg = Ros2Config { domain_id: Some(self.domain()), ..self.settings.clone() };
+        Ros2Node::from_config(&format!("conf_{test}"), &cfg).unwrap()
+    }
+    /// The smallest queue on the way: the publisher queue, or the best-effort DDS writer's
+    /// keep-last history (the topic's QoS depth, raised to `history_depth`); the reader holds
+    /// at least as much.
+    fn capacity(&self) -> usize {
+        let writer = TopicQos::for_type::<RoadInput>().depth.max(self.settings.history_depth);
+        writer.min(self.settings.queue)
+    }
+    fn overflow(&self) -> Overflow {
+        Overflow::Interleaved
+    }
+    /// `publish` queues for the DDS writer thread (see [`crate::conformance::Harness::late_join_is_exact`]).
+    fn late_join_is_exact(&self) -> bool {
+        false
+    }
+    fn settle(&self) -> Duration {
+        Duration::from_millis(SETTLE_MS)
+    }
+}
+
+#[test]
+fn ordering() {
+    crate::conformance::ordering(&Ros2::new(0));
+}
+
+#[test]
+fn no_loss_at_1khz() {
+    crate::conformance::no_loss_at_1khz(&Ros2::new(1));
+}
+
+#[test]
+fn late_joiner() {
+    crate::conformance::late_joiner(&Ros2::new(2));
+}
+
+#[test]
+fn large_bursts() {
+    crate::conformance::large_bursts(&Ros2::new(3));
+}
+
+#[test]
+fn type_mismatch() {
+    crate::conformance::type_mismatch(&Ros2::new(4));
+}
+
+#[test]
+fn send_times() {
+    crate::conformance::send_times(&Ros2::new(6));
+}
+
+/// Discovery within one participant completes well inside `SETTLE_MS`.
+#[test]
+fn discovery() {
+    let h = Ros2::new(5);
+    let node = h.opener("discovery");
+    let t0 = Instant::now();
+    let publ = node.create_publisher::<RoadInput>("/conf/discovery", TopicQos::STATE, 10).unwrap();
+    let sub = node.create_subscriber::<RoadInput>("/conf/discovery", TopicQos::STATE, 10).unwrap();
+    assert!(publ.wait_for_subscriptions(1, Duration::from_millis(SETTLE_MS)));
+    let t_pub = t0.elapsed();
+    assert!(sub.wait_for_publishers(1, Duration::from_millis(SETTLE_MS)));
+    eprintln!("discovery: writer matched after {t_pub:?}, reader after {:?}", t0.elapsed());
+}
+
+/// Across participants (two nodes, as two processes would be). `MsdState` and `RoadInput` are
+/// both best-effort state topics with the same CDR layout (stamp, seq, four f64), so only the
+/// type name tells them apart. RustDDS 0.15 matches by topic name only — the `MsdState` writer
+/// *is* matched (asserted, so a RustDDS that starts checking types shows up here) — and our
+/// reader discards its samples by the type name the writer announced in discovery, counting them
+/// (`wrong_type`), while the `RoadInput` writer on the same topic is received in full.
+#[test]
+fn type_mismatch_across_nodes_is_not_delivered() {
+    let h = Ros2::new(7);
+    let writer_node = h.opener("mismatch_writer");
+    let reader_node = h.opener("mismatch_reader");
+    let topic = "/conf/mismatch_nodes";
+    let msd_pub = writer_node.create_publisher::<MsdState>(topic, TopicQos::STATE, 16).unwrap();
+    let mut sub = reader_node.create_subscriber::<RoadInput>(topic, TopicQos::STATE, 16).unwrap();
+    // The control: a second writer node with the right type, to know discovery has happened.
+    let road_node = h.opener("mismatch_road");
+    let road_pub = road_node.create_publisher::<RoadInput>(topic, TopicQos::STATE, 16).unwrap();
+    assert!(
+        sub.wait_for_publishers(1, Duration::from_millis(3 * SETTLE_MS)),
+        "the RoadInput writer never matched"
+    );
+    thread::sleep(Duration::from_millis(SETTLE_MS));
+    assert!(
+        msd_pub.wait_for_subscriptions(1, Duration::from_millis(SETTLE_MS)),
+        "RustDDS now checks type names"
+    );
+    for seq in 0..10 {
+        msd_pub.offer(&MsdState { seq: 1000 + seq, y: 1.0, ..MsdState::default() }).unwrap();
+        road_pub.offer(&RoadInput { seq, u1: 2.0, ..RoadInput::default() }).unwrap();
+        thread::sleep(Duration::from_millis(2));
+    }
+    let mut got = Vec::new();
+    let limit = Instant::now() + Duration::from_secs(2);
+    while got.len() < 10 && Instant::now() < limit {
+        if let Some(m) =
+            fracsim_transport::Subscriber::recv_timeout(&mut sub, Duration::from_millis(10)).unwrap()
+        {
+            got.push(m.seq);
+        }
+    }
+    thread::sleep(Duration::from_millis(100));
+    while let Some(m) = sub.poll_next().unwrap() {
+        got.push(m.seq);
+    }
+    assert_eq!(got, (0..10).collect::<Vec<_>>(), "an MsdState arrived as a RoadInput");
+    assert_eq!(sub.counts().wrong_type, 10, "every MsdState sample discarded and counted");
+    assert_eq!(fracsim_transport::Subscriber::missed(&sub), 0);
+}
