@@ -36,12 +36,13 @@ if [ -f "$requirements" ]; then
     export FRACSIM_PYTHON="$repo/.venv/bin/python"
 fi
 
-# The end-to-end graph tests (tests/tests/it/graph_*.rs) run the fracsim-* node binaries; they
-# look for them next to the test executables, i.e. in target/debug/ — where `cargo build
-# --profile test` puts them, built with the same settings as the tests (so the test build reuses
-# them).
-echo "test.sh: cargo build --workspace --bins --profile test" >&2
-cargo build --workspace --bins --profile test
+# One build of everything the tests run: the test executables and the fracsim-* node binaries
+# the graph tests (tests/tests/it/graph_*.rs) start, which they look for next to the test
+# executables in target/debug/. Built in one command so both use one feature resolution (with
+# the dev-dependencies): a separate `cargo build --bins` resolves features without them and
+# nextest's build would then compile rustdds, tracing-subscriber and every fracsim crate again.
+echo "test.sh: cargo build --workspace --bins --tests --profile test" >&2
+cargo build --workspace --bins --tests --profile test
 
 # The runner: cargo-nextest (each test in a process of its own, a slow-test report, JUnit XML in
 # target/nextest/ci/junit.xml), installed from crates.io where it is missing.
@@ -52,8 +53,9 @@ fi
 echo "test.sh: cargo nextest run --workspace --profile ci $*" >&2
 cargo nextest run --workspace --profile ci "$@"
 # nextest does not run doc tests: the workspace has them in fracsim-transport only (the other
-# libraries set doctest = false).
+# libraries set doctest = false). `--workspace`, not `-p`, for the same feature resolution as
+# the build above (a `-p` build would compile ~60 dependencies again).
 if [ $# -eq 0 ]; then
-    echo "test.sh: cargo test --doc -p fracsim-transport" >&2
-    cargo test --doc -p fracsim-transport
+    echo "test.sh: cargo test --doc --workspace" >&2
+    cargo test --doc --workspace
 fi

@@ -48,20 +48,36 @@ pub trait Message:
     fn set_header(&mut self, stamp: Time, seq: u64);
 }
 
+/// Calls `$callback!(T, ...)` with every message type of the contract (DESIGN §9), in the order of
+/// [`TOPICS`]: the one list of our types, for code that does something per type (port
+/// constructors in fracsim-transport, [`TOPICS`] itself).
+#[macro_export]
+macro_rules! for_each_message_type {
+    ($callback:ident) => {
+        $callback! {
+            $crate::RoadInput,
+            $crate::HalfCarState,
+            $crate::QuarterCarState,
+            $crate::MsdState,
+            $crate::VdpState,
+            $crate::DacOutput,
+            $crate::ThirdOrderState,
+            $crate::Command,
+            $crate::Reference,
+            $crate::SimStatus
+        }
+    };
+}
+
+macro_rules! topics_of {
+    ($($t:ty),*) => {
+        [$(<$t as Message>::TOPIC),*]
+    };
+}
+
 /// Every topic of the message contract (DESIGN §9) carrying one of our types, in type order
 /// (besides [`CLOCK_TOPIC`], which carries rosgraph_msgs/Clock).
-pub const TOPICS: [&str; 10] = [
-    RoadInput::TOPIC,
-    HalfCarState::TOPIC,
-    QuarterCarState::TOPIC,
-    MsdState::TOPIC,
-    VdpState::TOPIC,
-    DacOutput::TOPIC,
-    ThirdOrderState::TOPIC,
-    Command::TOPIC,
-    Reference::TOPIC,
-    SimStatus::TOPIC,
-];
+pub const TOPICS: [&str; 10] = for_each_message_type!(topics_of);
 
 /// ROS 2 topic name of the simulation clock.
 pub const CLOCK_TOPIC: &str = "/clock";

@@ -9,12 +9,9 @@ use std::thread::JoinHandle;
 use std::time::{Duration, Instant};
 
 use anyhow::{anyhow, Context, Result};
-use fracsim_msgs::{
-    Command, DacOutput, HalfCarState, Message, MsdState, QuarterCarState, Reference, RoadInput, SimStatus,
-    ThirdOrderState, VdpState,
-};
 use fracsim_transport::config::{Iceoryx2Config, IoxDelivery};
 use fracsim_transport::iox::IoxNode;
+use fracsim_transport::ports::PortMessage;
 use fracsim_transport::Subscriber;
 use serde_json::Value;
 
@@ -25,8 +22,8 @@ pub type Received = BTreeMap<String, Vec<Value>>;
 
 type Poll = Box<dyn FnMut() -> Result<Option<Value>> + Send>;
 
-fn poll_of<M: Message + serde::Serialize>(node: &IoxNode) -> Result<(String, Poll)> {
-    let mut sub = node.subscriber::<M>(M::TOPIC)?;
+fn poll_of<M: PortMessage>(node: &IoxNode) -> Result<(String, Poll)> {
+    let mut sub = M::iox_subscriber(node, M::TOPIC)?;
     let poll: Poll = Box::new(move || match sub.try_recv()? {
         Some(m) => Ok(Some(serde_json::to_value(m)?)),
         None => Ok(None),
@@ -35,18 +32,12 @@ fn poll_of<M: Message + serde::Serialize>(node: &IoxNode) -> Result<(String, Pol
 }
 
 fn open_all(node: &IoxNode) -> Result<Vec<(String, Poll)>> {
-    Ok(vec![
-        poll_of::<RoadInput>(node)?,
-        poll_of::<HalfCarState>(node)?,
-        poll_of::<QuarterCarState>(node)?,
-        poll_of::<MsdState>(node)?,
-        poll_of::<VdpState>(node)?,
-        poll_of::<DacOutput>(node)?,
-        poll_of::<ThirdOrderState>(node)?,
-        poll_of::<Command>(node)?,
-        poll_of::<Reference>(node)?,
-        poll_of::<SimStatus>(node)?,
-    ])
+    macro_rules! polls_of {
+        ($($t:ty),*) => {
+            vec![$(poll_of::<$t>(node)?),*]
+        };
+    }
+    Ok(fracsim_msgs::for_each_message_type!(polls_of))
 }
 
 /// A thread subscribed to every fracsim topic of one [`GraphRun`] (its namespace and iceoryx2

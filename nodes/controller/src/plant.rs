@@ -1,7 +1,8 @@
 //! The state vector x of each controllable model's state message, in the order of the model's
 //! state space (the order the gains K are designed in).
 
-use fracsim_msgs::{HalfCarState, Message, MsdState, QuarterCarState};
+use fracsim_msgs::{HalfCarState, MsdState, QuarterCarState};
+use fracsim_transport::ports::PortMessage;
 
 /// Most states any controllable model has (the half-car's 8).
 pub const MAX_STATES: usize = 8;
@@ -26,7 +27,7 @@ impl StateVector {
 }
 
 /// A model state message the controller feeds back.
-pub trait PlantState: Message {
+pub trait PlantState: PortMessage {
     /// x in state-space order.
     fn state_vector(&self) -> StateVector;
 }

@@ -10,7 +10,7 @@ use fracsim_msgs::{
 };
 use fracsim_scenario::{ModelKind, NodeKind, Scenario, ScenarioError};
 use fracsim_transport::config::TransportKind;
-use fracsim_transport::ports::{MergedSubscriber, PortOpener, Transports};
+use fracsim_transport::ports::{MergedSubscriber, PortMessage, PortOpener, Transports};
 use fracsim_transport::{Subscriber, Timed};
 
 use crate::clock_tap::{ClockSubscriberOpener, ClockTap};
@@ -185,7 +185,7 @@ impl<M: Message> Tap for TypedTap<M> {
     }
 }
 
-fn tap<M: Message, R: PortOpener>(
+fn tap<M: PortMessage, R: PortOpener>(
     transports: &Transports<R>,
     topic: &'static str,
     stop_on: fn(&M) -> Option<StopReason>,

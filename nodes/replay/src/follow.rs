@@ -12,7 +12,7 @@ use fracsim_msgs::{
     ThirdOrderState, VdpState,
 };
 use fracsim_transport::clock::MonotonicClock;
-use fracsim_transport::ports::{MergedSubscriber, PortOpener, Transports};
+use fracsim_transport::ports::{MergedSubscriber, PortMessage, PortOpener, Transports};
 use fracsim_transport::shutdown::{status_stop, Shutdown};
 use fracsim_transport::{Subscriber, TransportError};
 
@@ -40,7 +40,7 @@ pub fn header_seq(payload: &[u8]) -> Option<u64> {
 
 type SeqPoll = Box<dyn FnMut() -> Result<Option<u64>, TransportError> + Send>;
 
-fn seq_poll<M: Message, R: PortOpener>(transports: &Transports<R>) -> Result<SeqPoll, TransportError> {
+fn seq_poll<M: PortMessage, R: PortOpener>(transports: &Transports<R>) -> Result<SeqPoll, TransportError> {
     let mut sub = transports.fastest_subscriber::<M>(M::TOPIC)?;
     Ok(Box::new(move || Ok(sub.try_recv()?.map(|m| m.seq()))))
 }

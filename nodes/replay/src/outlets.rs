@@ -6,7 +6,7 @@ use fracsim_msgs::{
     Clock, Command, DacOutput, HalfCarState, Message, MsdState, QuarterCarState, Reference, RoadInput,
     RosMessage, SimStatus, ThirdOrderState, Time, VdpState,
 };
-use fracsim_transport::ports::{FanoutPublisher, PortOpener, Transports};
+use fracsim_transport::ports::{FanoutPublisher, PortMessage, PortOpener, Transports};
 use fracsim_transport::ros2::{open_clock, ClockOpener, Ros2Publisher};
 use fracsim_transport::{Publisher, TransportError};
 
@@ -115,7 +115,7 @@ impl Outlet for ClockOutlet {
     }
 }
 
-fn typed<M: Message, R: PortOpener>(
+fn typed<M: PortMessage, R: PortOpener>(
     transports: &Transports<R>,
     topic: &str,
 ) -> Result<Option<Box<dyn Outlet>>, TransportError> {

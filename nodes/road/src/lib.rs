@@ -26,7 +26,7 @@ use std::time::{Duration, Instant};
 
 use fracsim_msgs::{HalfCarState, Message, QuarterCarState, RoadInput, SimStatus, Time};
 use fracsim_scenario::{Mode, ModelKind, Scenario, ScenarioError};
-use fracsim_transport::ports::{FanoutPublisher, MergedSubscriber, PortOpener, Transports};
+use fracsim_transport::ports::{FanoutPublisher, MergedSubscriber, PortMessage, PortOpener, Transports};
 use fracsim_transport::shutdown::Shutdown;
 pub use fracsim_transport::shutdown::{status_stop, StopReason};
 use fracsim_transport::{Publisher, Subscriber, TransportError};
@@ -166,7 +166,7 @@ impl RoadNode {
     }
 }
 
-fn run_for<M: Message, R: PortOpener>(
+fn run_for<M: PortMessage, R: PortOpener>(
     scenario: &Scenario,
     transports: &Transports<R>,
     shutdown: &Shutdown,

@@ -14,6 +14,7 @@ mod error;
 pub mod iox;
 pub mod local;
 pub mod lockstep;
+pub mod port_message;
 pub mod ports;
 pub mod realtime_knobs;
 pub mod ros2;

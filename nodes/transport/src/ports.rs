@@ -22,6 +22,7 @@ use fracsim_msgs::Message;
 use crate::config::{TransportConfig, TransportKind};
 use crate::iox::IoxNode;
 use crate::local::LocalBus;
+pub use crate::port_message::PortMessage;
 use crate::ros2::Ros2Node;
 use crate::seq_gap::SeqGapCounter;
 use crate::{poll_until, Publisher, Subscriber, Timed, TransportError};
@@ -32,20 +33,20 @@ pub trait PortOpener {
     /// Which transport this is.
     fn kind(&self) -> TransportKind;
     /// A publisher of `M` on `topic`.
-    fn open_publisher<M: Message>(&self, topic: &str) -> Result<Box<dyn Publisher<M>>, TransportError>;
+    fn open_publisher<M: PortMessage>(&self, topic: &str) -> Result<Box<dyn Publisher<M>>, TransportError>;
     /// A subscriber of `M` on `topic`.
-    fn open_subscriber<M: Message>(&self, topic: &str) -> Result<Box<dyn Subscriber<M>>, TransportError>;
+    fn open_subscriber<M: PortMessage>(&self, topic: &str) -> Result<Box<dyn Subscriber<M>>, TransportError>;
 }
 
 impl PortOpener for IoxNode {
     fn kind(&self) -> TransportKind {
         TransportKind::Iceoryx2
     }
-    fn open_publisher<M: Message>(&self, topic: &str) -> Result<Box<dyn Publisher<M>>, TransportError> {
-        Ok(Box::new(self.publisher::<M>(topic)?))
+    fn open_publisher<M: PortMessage>(&self, topic: &str) -> Result<Box<dyn Publisher<M>>, TransportError> {
+        M::iox_publisher(self, topic)
     }
-    fn open_subscriber<M: Message>(&self, topic: &str) -> Result<Box<dyn Subscriber<M>>, TransportError> {
-        Ok(Box::new(self.subscriber::<M>(topic)?))
+    fn open_subscriber<M: PortMessage>(&self, topic: &str) -> Result<Box<dyn Subscriber<M>>, TransportError> {
+        M::iox_subscriber(self, topic)
     }
 }
 
@@ -53,10 +54,10 @@ impl PortOpener for LocalBus {
     fn kind(&self) -> TransportKind {
         TransportKind::Crossbeam
     }
-    fn open_publisher<M: Message>(&self, topic: &str) -> Result<Box<dyn Publisher<M>>, TransportError> {
+    fn open_publisher<M: PortMessage>(&self, topic: &str) -> Result<Box<dyn Publisher<M>>, TransportError> {
         Ok(Box::new(self.publisher::<M>(topic)?))
     }
-    fn open_subscriber<M: Message>(&self, topic: &str) -> Result<Box<dyn Subscriber<M>>, TransportError> {
+    fn open_subscriber<M: PortMessage>(&self, topic: &str) -> Result<Box<dyn Subscriber<M>>, TransportError> {
         Ok(Box::new(self.subscriber::<M>(topic)?))
     }
 }
@@ -80,10 +81,10 @@ impl PortOpener for NoRos2 {
     fn kind(&self) -> TransportKind {
         TransportKind::Ros2
     }
-    fn open_publisher<M: Message>(&self, topic: &str) -> Result<Box<dyn Publisher<M>>, TransportError> {
+    fn open_publisher<M: PortMessage>(&self, topic: &str) -> Result<Box<dyn Publisher<M>>, TransportError> {
         Err(Self::unavailable(topic))
     }
-    fn open_subscriber<M: Message>(&self, topic: &str) -> Result<Box<dyn Subscriber<M>>, TransportError> {
+    fn open_subscriber<M: PortMessage>(&self, topic: &str) -> Result<Box<dyn Subscriber<M>>, TransportError> {
         Err(Self::unavailable(topic))
     }
 }
@@ -194,7 +195,7 @@ impl<R: PortOpener> Transports<R> {
     }
 
     /// A publisher of `M` on `topic` that publishes to every selected transport.
-    pub fn publisher<M: Message>(&self, topic: &str) -> Result<FanoutPublisher<M>, TransportError> {
+    pub fn publisher<M: PortMessage>(&self, topic: &str) -> Result<FanoutPublisher<M>, TransportError> {
         let ports = self.each(topic, |o| o.publisher::<M>(topic))?;
         Ok(FanoutPublisher { ports })
     }
@@ -202,7 +203,10 @@ impl<R: PortOpener> Transports<R> {
     /// A subscriber of `M` on `topic` over the fastest selected transport only (iceoryx2, else
     /// crossbeam, else ROS 2): what nodes of one graph use between themselves, while they
     /// publish on every selected transport for outside consumers.
-    pub fn fastest_subscriber<M: Message>(&self, topic: &str) -> Result<MergedSubscriber<M>, TransportError> {
+    pub fn fastest_subscriber<M: PortMessage>(
+        &self,
+        topic: &str,
+    ) -> Result<MergedSubscriber<M>, TransportError> {
         let mut ports = self.each(topic, |o| o.subscriber::<M>(topic))?;
         let rank = |k: &TransportKind| match k {
             TransportKind::Iceoryx2 => 0,
@@ -216,7 +220,7 @@ impl<R: PortOpener> Transports<R> {
 
     /// A subscriber of `M` on `topic` that merges every selected transport (duplicates of one
     /// sample arriving over several transports are delivered once).
-    pub fn subscriber<M: Message>(&self, topic: &str) -> Result<MergedSubscriber<M>, TransportError> {
+    pub fn subscriber<M: PortMessage>(&self, topic: &str) -> Result<MergedSubscriber<M>, TransportError> {
         let ports = self.each(topic, |o| o.subscriber::<M>(topic))?;
         Ok(MergedSubscriber { ports, next: 0, last_seq: None, gaps: SeqGapCounter::new(), duplicates: 0 })
     }
@@ -229,14 +233,14 @@ enum Opener<'a, R> {
 }
 
 impl<R: PortOpener> Opener<'_, R> {
-    fn publisher<M: Message>(&self, topic: &str) -> Result<Box<dyn Publisher<M>>, TransportError> {
+    fn publisher<M: PortMessage>(&self, topic: &str) -> Result<Box<dyn Publisher<M>>, TransportError> {
         match self {
             Self::Iox(o) => o.open_publisher(topic),
             Self::Local(o) => o.open_publisher(topic),
             Self::Ros2(o) => o.open_publisher(topic),
         }
     }
-    fn subscriber<M: Message>(&self, topic: &str) -> Result<Box<dyn Subscriber<M>>, TransportError> {
+    fn subscriber<M: PortMessage>(&self, topic: &str) -> Result<Box<dyn Subscriber<M>>, TransportError> {
         match self {
             Self::Iox(o) => o.open_subscriber(topic),
             Self::Local(o) => o.open_subscriber(topic),

@@ -17,6 +17,7 @@ use fracsim_transport::cli::positive_finite;
 use fracsim_transport::clock::{FixedRateClock, OverrunPolicy, SystemClock, DEFAULT_SPIN_MARGIN_US};
 use fracsim_transport::config::Iceoryx2Config;
 use fracsim_transport::iox::IoxNode;
+use fracsim_transport::ports::PortMessage;
 use fracsim_transport::Publisher;
 
 /// Test helper: publishes `RoadInput` (u1 = seq) over iceoryx2 at a fixed rate until stdin
@@ -41,7 +42,7 @@ fn run(cli: Cli) -> Result<(), String> {
     let node = IoxNode::new("fracsim_test_publisher", &namespace, &settings).map_err(|e| e.to_string())?;
     let mut out = std::io::stdout();
     writeln!(out, "dead_nodes_cleaned={}", node.dead_nodes_cleaned()).map_err(|e| e.to_string())?;
-    let mut publisher = node.publisher::<RoadInput>(RoadInput::TOPIC).map_err(|e| e.to_string())?;
+    let mut publisher = RoadInput::iox_publisher(&node, RoadInput::TOPIC).map_err(|e| e.to_string())?;
     writeln!(out, "publishing").map_err(|e| e.to_string())?;
     out.flush().map_err(|e| e.to_string())?;
 

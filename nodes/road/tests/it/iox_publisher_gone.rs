@@ -10,7 +10,8 @@ use std::time::{Duration, Instant};
 
 use fracsim_msgs::{Message, RoadInput, Time};
 use fracsim_transport::config::Iceoryx2Config;
-use fracsim_transport::iox::{IoxNode, IoxSubscriber};
+use fracsim_transport::iox::IoxNode;
+use fracsim_transport::ports::PortMessage;
 use fracsim_transport::{Publisher, Subscriber};
 
 /// Samples sent just before the publisher goes away.
@@ -35,7 +36,7 @@ fn sample(seq: u64) -> RoadInput {
 }
 
 /// Every seq received within `DRAIN_MS`.
-fn drain(sub: &mut IoxSubscriber<RoadInput>) -> Vec<u64> {
+fn drain(sub: &mut dyn Subscriber<RoadInput>) -> Vec<u64> {
     let mut got = Vec::new();
     let start = Instant::now();
     while start.elapsed() < Duration::from_millis(DRAIN_MS) {
@@ -52,9 +53,9 @@ fn last_samples_after_publisher_left(tag: &str, connect: bool) -> Vec<u64> {
     let cfg = settings(tag);
     let ns = format!("gone{tag}");
     let sub_node = IoxNode::new("fracsim_test_recorder", &ns, &cfg).unwrap();
-    let mut sub = sub_node.subscriber::<RoadInput>(RoadInput::TOPIC).unwrap();
+    let mut sub = RoadInput::iox_subscriber(&sub_node, RoadInput::TOPIC).unwrap();
     let pub_node = IoxNode::new("fracsim_test_road", &ns, &cfg).unwrap();
-    let mut publisher = pub_node.publisher::<RoadInput>(RoadInput::TOPIC).unwrap();
+    let mut publisher = RoadInput::iox_publisher(&pub_node, RoadInput::TOPIC).unwrap();
     publisher.publish(&sample(0)).unwrap();
     let mut got = Vec::new();
     if connect {

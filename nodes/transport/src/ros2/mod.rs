@@ -30,6 +30,7 @@ pub use qos::{Delivery, TopicQos, CLOCK_DEPTH, COMMAND_DEPTH, RELIABLE_WRITE_WAI
 pub use subscriber::{Ros2Subscriber, SubscriberCounts};
 
 use crate::config::{Ros2Config, TransportKind, DEFAULT_ROS2_HISTORY_DEPTH};
+use crate::port_message::PortMessage;
 use crate::ports::PortOpener;
 use crate::{Publisher, Subscriber, TransportError};
 
@@ -167,6 +168,22 @@ impl Ros2Node {
         self.create_subscriber(M::TOPIC, TopicQos::for_type::<M>(), self.queue_capacity)
     }
 
+    /// [`Self::create_publisher`] on `topic` with `M`'s QoS, boxed (for [`PortMessage`]).
+    pub(crate) fn boxed_publisher<M: Message>(
+        &self,
+        topic: &str,
+    ) -> Result<Box<dyn Publisher<M>>, TransportError> {
+        Ok(Box::new(self.create_publisher::<M>(topic, TopicQos::for_type::<M>(), self.queue_capacity)?))
+    }
+
+    /// [`Self::create_subscriber`] on `topic` with `M`'s QoS, boxed (for [`PortMessage`]).
+    pub(crate) fn boxed_subscriber<M: Message>(
+        &self,
+        topic: &str,
+    ) -> Result<Box<dyn Subscriber<M>>, TransportError> {
+        Ok(Box::new(self.create_subscriber::<M>(topic, TopicQos::for_type::<M>(), self.queue_capacity)?))
+    }
+
     /// A publisher on `topic` (absolute ROS 2 name) with `qos`; `capacity` samples may wait for
     /// the DDS thread before the oldest is discarded. The DDS writer keeps
     /// `max(qos.depth, history_depth)` samples (see [`Ros2Config::history_depth`]).
@@ -295,12 +312,12 @@ impl PortOpener for Ros2Node {
 
     /// Opens on `topic` with the QoS DESIGN §6 gives `M` (state: best-effort keep-last 5;
     /// commands: reliable keep-last 10).
-    fn open_publisher<M: Message>(&self, topic: &str) -> Result<Box<dyn Publisher<M>>, TransportError> {
-        Ok(Box::new(self.create_publisher::<M>(topic, TopicQos::for_type::<M>(), self.queue_capacity)?))
+    fn open_publisher<M: PortMessage>(&self, topic: &str) -> Result<Box<dyn Publisher<M>>, TransportError> {
+        M::ros2_publisher(self, topic)
     }
 
-    fn open_subscriber<M: Message>(&self, topic: &str) -> Result<Box<dyn Subscriber<M>>, TransportError> {
-        Ok(Box::new(self.create_subscriber::<M>(topic, TopicQos::for_type::<M>(), self.queue_capacity)?))
+    fn open_subscriber<M: PortMessage>(&self, topic: &str) -> Result<Box<dyn Subscriber<M>>, TransportError> {
+        M::ros2_subscriber(self, topic)
     }
 }
 
