@@ -15,6 +15,7 @@
 //! construction. The difference from full-memory L1 is bounded by ε times the history's
 //! magnitude (the SOE's relative kernel error ε on [h, T_max]).
 
+use super::dot::dot;
 use super::soe::{SoeConfig, SoeKernel};
 use super::{Definition, FractionalOperator, OperatorParams, Sample};
 use crate::error::ParamError;
@@ -215,21 +216,6 @@ impl FractionalOperator for FastL1 {
                 + self.inject.capacity()
                 + self.history.capacity())
     }
-}
-
-/// Σ aᵢbᵢ with four independent partial sums, so the compiler can vectorise it and the adds do
-/// not form one long latency chain (the evaluation's cost is this dot product).
-fn dot(a: &[f64], b: &[f64]) -> f64 {
-    const LANES: usize = 4;
-    let mut acc = [0.0; LANES];
-    let (chunks_a, chunks_b) = (a.chunks_exact(LANES), b.chunks_exact(LANES));
-    let tail: f64 = chunks_a.remainder().iter().zip(chunks_b.remainder()).map(|(x, y)| x * y).sum();
-    for (ca, cb) in chunks_a.zip(chunks_b) {
-        for ((s, x), y) in acc.iter_mut().zip(ca).zip(cb) {
-            *s += x * y;
-        }
-    }
-    (acc[0] + acc[1]) + (acc[2] + acc[3]) + tail
 }
 
 #[cfg(test)]

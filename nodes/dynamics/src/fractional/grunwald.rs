@@ -13,6 +13,7 @@
 //! linear in the candidate. Interpolation and extrapolation add O(h^(2−α)) errors, so the
 //! off-grid value is first order like the grid one.
 
+use super::dot::dot_reversed;
 use super::{Definition, FractionalOperator, OperatorParams, Sample};
 
 /// The ratio b_j / b_{j−1} = 1 − (1+α)/j of the Grünwald–Letnikov weights (seed 002, eq. 5),
@@ -46,12 +47,15 @@ impl GrunwaldLetnikov {
 
     /// Σ_{j=0}^{n} b_j f_{n−j}, the grid sum at t_n (without h^(−α)).
     fn sum_at_last(&self) -> f64 {
-        self.values.iter().rev().zip(&self.weights).map(|(f, b)| f * b).sum()
+        let m = self.values.len().min(self.weights.len());
+        dot_reversed(&self.weights[..m], &self.values[self.values.len() - m..])
     }
 
     /// Σ_{j=1}^{n+1} b_j f_{n+1−j}, the history part of the grid sum at t_{n+1}.
     fn history_at_next(&self) -> f64 {
-        self.values.iter().rev().zip(&self.weights[1..]).map(|(f, b)| f * b).sum()
+        let weights = &self.weights[1..];
+        let m = self.values.len().min(weights.len());
+        dot_reversed(&weights[..m], &self.values[self.values.len() - m..])
     }
 }
 

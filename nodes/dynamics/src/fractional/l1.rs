@@ -2,6 +2,7 @@
 //! exactly against (t − τ)^(−α). Order 2 − α for smooth f; O(n) per evaluation — the full-memory
 //! reference that the fast operators are tested against.
 
+use super::dot::dot_reversed;
 use super::{Definition, FractionalOperator, OperatorParams, Sample};
 use crate::special::gamma;
 
@@ -94,7 +95,7 @@ impl FractionalOperator for L1Caputo {
             None
         };
         let mut sum: f64 = match table {
-            Some(w) => self.increments.iter().zip(w.iter().rev()).map(|(d, w)| d * w).sum(),
+            Some(w) => dot_reversed(&self.increments, w),
             None => self.increments.iter().enumerate().map(|(j, d)| d * self.weight(theta, n - j)).sum(),
         };
         if theta > 0.0 {

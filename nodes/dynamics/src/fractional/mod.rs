@@ -9,6 +9,7 @@
 //! [`FractionalOperator::definition`]: Caputo and Riemann–Liouville agree when f(0) = 0.
 
 pub mod cfe;
+mod dot;
 pub mod fast_l1;
 mod grunwald;
 mod kind;

@@ -30,12 +30,15 @@ pub const DEFAULT_EPSILON: f64 = 1e-8;
 pub const DEFAULT_T_MAX_S: f64 = 86_400.0;
 /// Largest admissible ε (exclusive): coarser approximations are not worth the name.
 pub const MAX_EPSILON: f64 = 0.1;
+/// Smallest admissible ε: about ten times the f64 rounding of a sum of a few hundred terms, so
+/// nothing finer can be met. (A subnormal ε once made the construction allocate without end.)
+pub const MIN_EPSILON: f64 = 1e-15;
 
 /// Accuracy settings of a sum-of-exponentials kernel (config section `soe`).
 #[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct SoeConfig {
-    /// Relative kernel error ε ∈ (0, 0.1) on [h, T_max].
+    /// Relative kernel error ε ∈ [1e-15, 0.1) on [h, T_max].
     pub epsilon: f64,
     /// Longest time span T_max (s) the kernel must be accurate over; T_max > h. Past it the
     /// accuracy degrades gradually, about ε·(t/T_max)²/4 relative (the lumped slowest mode).
@@ -49,11 +52,12 @@ impl Default for SoeConfig {
 }
 
 impl SoeConfig {
-    /// Validates ε ∈ (0, 0.1) and T_max > h > 0 (all finite); `owner` names the config section.
+    /// Validates ε ∈ [[`MIN_EPSILON`], [`MAX_EPSILON`]) and T_max > h > 0 (all finite); `owner`
+    /// names the config section.
     pub fn validate(&self, owner: &'static str, h: f64) -> Result<(), ParamError> {
         let h = require_positive(owner, "h", h)?;
-        if !(self.epsilon.is_finite() && self.epsilon > 0.0 && self.epsilon < MAX_EPSILON) {
-            return Err(ParamError::new(owner, "epsilon", self.epsilon, "must be in (0, 0.1)"));
+        if !(self.epsilon.is_finite() && self.epsilon >= MIN_EPSILON && self.epsilon < MAX_EPSILON) {
+            return Err(ParamError::new(owner, "epsilon", self.epsilon, "must be in [1e-15, 0.1)"));
         }
         if !(self.t_max_s.is_finite() && self.t_max_s > h) {
             return Err(ParamError::new(owner, "t_max_s", self.t_max_s, "must be finite and > h"));
@@ -265,6 +269,30 @@ mod tests {
                 let err = ((k.eval(t) - k.exact(t)) / k.exact(t)).abs();
                 assert!(err <= cfg.epsilon * ratio * ratio / 2.0, "beta {beta} t/T {ratio}: {err:e}");
             }
+        }
+    }
+
+    /// ε is refused outside [MIN_EPSILON, MAX_EPSILON) with the range named (1e-310, a
+    /// subnormal, once made the construction allocate until the process aborted); at the finest
+    /// ε the kernel is built with a bounded number of modes and meets ε to within rounding.
+    #[test]
+    fn epsilon_outside_its_range_is_refused_and_the_finest_is_built() {
+        for bad in [0.0, -1e-8, 1e-16, 1e-310, f64::MIN_POSITIVE / 2.0, 0.1, f64::NAN, f64::INFINITY] {
+            let config = SoeConfig { epsilon: bad, ..SoeConfig::default() };
+            let err = SoeKernel::derivative_kernel("sim.soe", 0.5, 1e-3, config).unwrap_err().to_string();
+            assert!(err.contains("epsilon") && err.contains("[1e-15, 0.1)"), "{bad:e}: {err}");
+        }
+        // Measured: 156–157 modes, relative error ≤ 2.4e-15. Bounds: a quarter above the modes
+        // measured; and the worst-case rounding of a sum of ~160 positive terms,
+        // 160 × 1.1e-16 ≈ 1.8e-14.
+        const FINEST_N_EXP_MAX: usize = 200;
+        const FINEST_ERROR_MAX: f64 = 2e-14;
+        let finest = SoeConfig { epsilon: MIN_EPSILON, ..SoeConfig::default() };
+        for beta in [0.02, 0.5, 0.98] {
+            let k = SoeKernel::new("test", beta, 1.0, 1e-3, finest).unwrap();
+            let err = max_relative_error(&k, finest.t_max_s);
+            assert!(k.n_exp() <= FINEST_N_EXP_MAX, "beta {beta}: N_exp {}", k.n_exp());
+            assert!(err <= FINEST_ERROR_MAX, "beta {beta}: {err:e} (N_exp {})", k.n_exp());
         }
     }
 }
