@@ -27,6 +27,9 @@ use crate::ScenarioError;
 
 /// Smallest non-zero `rotate_size_bytes` (bytes): one file holds at least a small chunk.
 pub const MIN_ROTATE_SIZE_BYTES: u64 = 1024;
+/// Largest accepted `rotate_duration_s` (s): 365 days. (1e20 s once panicked converting it to a
+/// `Duration`.)
+pub const MAX_ROTATE_DURATION_S: f64 = 365.0 * 86_400.0;
 
 /// Chunk compression.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
@@ -112,6 +115,14 @@ impl RecorderSection {
         }
         require_non_negative("recorder", "rotate_duration_s", self.rotate_duration_s)
             .map_err(|e| ScenarioError::from_param("recorder", e))?;
+        if self.rotate_duration_s > MAX_ROTATE_DURATION_S {
+            return Err(ScenarioError::invalid(
+                "recorder",
+                "rotate_duration_s",
+                self.rotate_duration_s,
+                format!("must be 0 (off) or at most {MAX_ROTATE_DURATION_S} s (365 days)"),
+            ));
+        }
         if let Some(out) = &self.out {
             if out.extension().and_then(|e| e.to_str()) != Some("mcap") {
                 return Err(ScenarioError::invalid("recorder", "out", out.display(), "must end in .mcap"));
@@ -144,10 +155,13 @@ mod tests {
         assert!(load("rotate_duration_s = 0.5").unwrap().recorder.rotates());
         let e = load("rotate_size_bytes = 10").unwrap_err();
         assert!(e.contains("[recorder] rotate_size_bytes = 10") && e.contains(">= 1024"), "{e}");
-        for bad in ["-1.0", "nan", "inf"] {
+        for bad in ["-1.0", "nan", "inf", "1e20", "31536000.5"] {
             let e = load(&format!("rotate_duration_s = {bad}")).unwrap_err();
             assert!(e.contains("[recorder] rotate_duration_s"), "{bad}: {e}");
         }
+        let e = load("rotate_duration_s = 1e20").unwrap_err();
+        assert!(e.contains("at most 31536000 s"), "the range is named: {e}");
+        assert!(load("rotate_duration_s = 31536000").unwrap().recorder.rotates());
         let e = load("rotate_every = 3").unwrap_err();
         assert!(e.contains("rotate_every"), "unknown keys are errors: {e}");
     }

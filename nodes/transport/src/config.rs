@@ -65,6 +65,17 @@ pub const DEFAULT_ROS2_HISTORY_DEPTH: usize = 64;
 pub const DEFAULT_BACKPRESSURE_TIMEOUT_MS: u64 = 1000;
 /// Largest accepted [`Iceoryx2Config::backpressure_timeout_ms`] (ms).
 pub const MAX_BACKPRESSURE_TIMEOUT_MS: u64 = 60_000;
+/// Largest accepted iceoryx2 port and node count per service (`max_publishers`,
+/// `max_subscribers`, `max_nodes`): far beyond a graph's few nodes; iceoryx2 sizes its shared
+/// management segments by them.
+pub const MAX_IOX_PORTS: usize = 256;
+/// Largest accepted iceoryx2 `subscriber_buffer` (samples): 65 s at 1 kHz; the shared memory
+/// of one publisher grows with it times `max_subscribers` times the sample size (≤ 256 bytes).
+pub const MAX_IOX_SUBSCRIBER_BUFFER: usize = 1 << 16;
+/// Largest accepted in-process queue depth (`crossbeam.capacity`, `ros2.queue`,
+/// `ros2.history_depth`; samples): 17 min at 1 kHz, at most 256 MiB of our largest message.
+/// These queues are allocated whole when a port opens.
+pub const MAX_QUEUE_SAMPLES: usize = 1 << 20;
 
 /// What an iceoryx2 publisher does when a subscriber's queue is full.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
@@ -204,13 +215,14 @@ impl Default for TransportConfig {
     }
 }
 
-fn invalid(field: &'static str, value: impl ToString, reason: &'static str) -> TransportError {
-    TransportError::InvalidConfig { field, value: value.to_string(), reason }
+fn invalid(field: &'static str, value: impl ToString, reason: impl Into<String>) -> TransportError {
+    TransportError::InvalidConfig { field, value: value.to_string(), reason: reason.into() }
 }
 
-fn require_count(field: &'static str, value: usize) -> Result<(), TransportError> {
-    if value == 0 {
-        return Err(invalid(field, value, "must be at least 1"));
+/// `value` must be in 1..=`max`.
+fn require_count(field: &'static str, value: usize, max: usize) -> Result<(), TransportError> {
+    if value == 0 || value > max {
+        return Err(invalid(field, value, format!("must be in 1..={max}")));
     }
     Ok(())
 }
@@ -241,10 +253,14 @@ impl TransportConfig {
             return Err(invalid("transport.namespace", ns, "must not start or end with '/' or hold '//'"));
         }
         let i = &self.iceoryx2;
-        require_count("transport.iceoryx2.max_publishers", i.max_publishers)?;
-        require_count("transport.iceoryx2.max_subscribers", i.max_subscribers)?;
-        require_count("transport.iceoryx2.max_nodes", i.max_nodes)?;
-        require_count("transport.iceoryx2.subscriber_buffer", i.subscriber_buffer)?;
+        require_count("transport.iceoryx2.max_publishers", i.max_publishers, MAX_IOX_PORTS)?;
+        require_count("transport.iceoryx2.max_subscribers", i.max_subscribers, MAX_IOX_PORTS)?;
+        require_count("transport.iceoryx2.max_nodes", i.max_nodes, MAX_IOX_PORTS)?;
+        require_count(
+            "transport.iceoryx2.subscriber_buffer",
+            i.subscriber_buffer,
+            MAX_IOX_SUBSCRIBER_BUFFER,
+        )?;
         if i.history > i.subscriber_buffer {
             return Err(invalid(
                 "transport.iceoryx2.history",
@@ -264,9 +280,9 @@ impl TransportConfig {
                 return Err(invalid("transport.iceoryx2.file_prefix", p, "use 1+ of [A-Za-z0-9_-]"));
             }
         }
-        require_count("transport.crossbeam.capacity", self.crossbeam.capacity)?;
-        require_count("transport.ros2.queue", self.ros2.queue)?;
-        require_count("transport.ros2.history_depth", self.ros2.history_depth)?;
+        require_count("transport.crossbeam.capacity", self.crossbeam.capacity, MAX_QUEUE_SAMPLES)?;
+        require_count("transport.ros2.queue", self.ros2.queue, MAX_QUEUE_SAMPLES)?;
+        require_count("transport.ros2.history_depth", self.ros2.history_depth, MAX_QUEUE_SAMPLES)?;
         if self.ros2.domain_id.is_some_and(|d| d > 232) {
             return Err(invalid("transport.ros2.domain_id", format!("{:?}", self.ros2.domain_id), "0..=232"));
         }
@@ -323,5 +339,34 @@ mod tests {
         assert!(e.contains("transport.iceoryx2.backpressure_timeout_ms"), "{e}");
         let c: TransportConfig = toml::from_str("[ros2]\nhistory_depth = 5\n").unwrap();
         assert_eq!((c.ros2.history_depth, c.ros2.queue), (5, DEFAULT_ROS2_QUEUE));
+    }
+
+    /// Every size is bounded above, the bound named: `ros2.queue = i64::MAX` once panicked in
+    /// crossbeam-channel and `1e12` aborted allocating 72 TB.
+    #[test]
+    fn sizes_beyond_their_bound_are_refused_with_the_range() {
+        type Set = fn(&mut TransportConfig, usize);
+        let fields: [(&str, usize, Set); 7] = [
+            ("transport.ros2.queue", MAX_QUEUE_SAMPLES, |c, v| c.ros2.queue = v),
+            ("transport.ros2.history_depth", MAX_QUEUE_SAMPLES, |c, v| c.ros2.history_depth = v),
+            ("transport.crossbeam.capacity", MAX_QUEUE_SAMPLES, |c, v| c.crossbeam.capacity = v),
+            ("transport.iceoryx2.subscriber_buffer", MAX_IOX_SUBSCRIBER_BUFFER, |c, v| {
+                c.iceoryx2.subscriber_buffer = v
+            }),
+            ("transport.iceoryx2.max_publishers", MAX_IOX_PORTS, |c, v| c.iceoryx2.max_publishers = v),
+            ("transport.iceoryx2.max_subscribers", MAX_IOX_PORTS, |c, v| c.iceoryx2.max_subscribers = v),
+            ("transport.iceoryx2.max_nodes", MAX_IOX_PORTS, |c, v| c.iceoryx2.max_nodes = v),
+        ];
+        for (field, max, set) in fields {
+            for bad in [max + 1, 1_000_000_000_000, i64::MAX as usize, usize::MAX] {
+                let mut c = TransportConfig::default();
+                set(&mut c, bad);
+                let e = c.validate().unwrap_err().to_string();
+                assert!(e.contains(&format!("{field} = {bad}")) && e.contains(&format!("1..={max}")), "{e}");
+            }
+            let mut c = TransportConfig::default();
+            set(&mut c, max);
+            c.validate().unwrap_or_else(|e| panic!("{field} = {max} is allowed: {e}"));
+        }
     }
 }

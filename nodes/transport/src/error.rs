@@ -66,8 +66,8 @@ pub enum TransportError {
         field: &'static str,
         /// The value given, as text.
         value: String,
-        /// Why it is rejected.
-        reason: &'static str,
+        /// Why it is rejected (the allowed range, where there is one).
+        reason: String,
     },
     /// A transport was asked for in the config but is not available in this process.
     #[error("topic {topic}: transport {transport} was selected but is not available: {detail}")]

@@ -1,4 +1,5 @@
-//! The `fracsim-sim` binary: exit code 2 with the section and field named for a bad scenario;
+//! The `fracsim-sim` binary: exit code 2 with the section and field named for a bad scenario
+//! (and the range, for values beyond a bound);
 //! a free-running model on crossbeam prints the ready line and its final status, and exits 0;
 //! a real-time knob naming a CPU this machine lacks exits 2 before the ready line.
 
@@ -38,6 +39,24 @@ fn invalid_value_exits_2_naming_section_and_field() {
     let (code, _, stderr) = sim(&["--scenario", path.to_str().unwrap(), "--set", "sim.rate_hz=-5"]);
     assert_eq!(code, Some(2), "{stderr}");
     assert!(stderr.contains("[sim] rate_hz = -5"), "{stderr}");
+}
+
+/// Values that once panicked or allocated until the process aborted are refused at start-up,
+/// exit 2, with the field and the allowed range named.
+#[test]
+fn values_beyond_their_bounds_exit_2_naming_the_field_and_range() {
+    let path = scenario_file("bounds", VDP);
+    for (set, field, range) in [
+        ("sim.soe.epsilon=1e-310", "epsilon", "[1e-15, 0.1)"),
+        ("transport.ros2.queue=9223372036854775807", "transport.ros2.queue", "1..=1048576"),
+        ("transport.ros2.queue=1000000000000", "transport.ros2.queue", "1..=1048576"),
+        ("recorder.rotate_duration_s=1e20", "rotate_duration_s", "at most 31536000 s"),
+    ] {
+        let (code, stdout, stderr) = sim(&["--scenario", path.to_str().unwrap(), "--set", set]);
+        assert_eq!(code, Some(2), "{set}: {stderr}");
+        assert!(stderr.contains(field) && stderr.contains(range), "{set}: {stderr}");
+        assert!(!stderr.contains("panicked") && !stdout.contains("ready"), "{set}: {stderr}");
+    }
 }
 
 #[test]

@@ -68,7 +68,7 @@ impl<C: MonotonicClock> FixedRateClock<C> {
             return Err(TransportError::InvalidConfig {
                 field: "clock.period",
                 value: format!("{period:?}"),
-                reason: "must be positive",
+                reason: "must be positive".into(),
             });
         }
         let start_ns = duration_ns(clock.now());
@@ -94,7 +94,7 @@ impl<C: MonotonicClock> FixedRateClock<C> {
             return Err(TransportError::InvalidConfig {
                 field: "clock.rate_hz",
                 value: rate_hz.to_string(),
-                reason: "must be finite and in (0, 1e9]",
+                reason: "must be finite and in (0, 1e9]".into(),
             });
         }
         Self::new(clock, Duration::from_nanos((1e9 / rate_hz).round() as u64), spin_margin, policy)

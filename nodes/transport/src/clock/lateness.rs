@@ -43,7 +43,7 @@ impl LatenessStats {
             TransportError::InvalidConfig {
                 field: "clock.lateness_histogram",
                 value: format!("1..={LATENESS_MAX_NS} ns, {SIGNIFICANT_DIGITS} digits: {e:?}"),
-                reason: "hdrhistogram rejected the bounds",
+                reason: "hdrhistogram rejected the bounds".into(),
             }
         })?;
         Ok(Self { hist, ticks: 0, overruns: 0, skipped: 0 })

@@ -148,7 +148,7 @@ impl Ros2Node {
             return Err(TransportError::InvalidConfig {
                 field: "transport.ros2.history_depth",
                 value: "0".to_string(),
-                reason: "must be at least 1",
+                reason: "must be at least 1".into(),
             });
         }
         let mut ros2 = Self::with_domain(node, domain)?;
