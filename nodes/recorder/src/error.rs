@@ -27,8 +27,8 @@ pub enum NodeError {
         /// The I/O error.
         source: std::io::Error,
     },
-    /// The MCAP writer failed.
-    #[error("{path}: MCAP writer: {source}")]
+    /// The MCAP writer failed (with the OS error underneath, e.g. "No space left on device").
+    #[error("{path}: MCAP writer: {}", with_causes(.source))]
     Mcap {
         /// The recording file.
         path: PathBuf,
@@ -43,6 +43,23 @@ pub enum NodeError {
         /// The encoder's message.
         detail: String,
     },
+}
+
+/// `e`'s message followed by those of its sources (": "-separated, each once): the mcap
+/// crate's "I/O error from writing, or reading a compression stream" alone hides the OS error
+/// (ENOSPC, EROFS, EACCES) that a user can act on.
+pub fn with_causes(e: &(dyn std::error::Error + 'static)) -> String {
+    let mut text = e.to_string();
+    let mut source = e.source();
+    while let Some(cause) = source {
+        let part = cause.to_string();
+        if !text.contains(&part) {
+            text.push_str(": ");
+            text.push_str(&part);
+        }
+        source = cause.source();
+    }
+    text
 }
 
 impl NodeError {

@@ -187,9 +187,14 @@ impl Recorder {
     }
 }
 
-/// Longest the recorder goes on after a signal waiting for the sim's final status (ms): the sim
-/// sends it within a tick of the same signal and then lingers 300 ms (`sim.linger_ms`).
-pub const SHUTDOWN_DRAIN_MS: u64 = 250;
+/// Longest the recorder goes on after a signal waiting for the sim's final status (ms); it stops
+/// as soon as the status is in. The sim sends it within a tick of the same signal and then
+/// lingers 300 ms (`sim.linger_ms`), but a recorder starved of CPU can be behind by more than
+/// that: with 250 ms, in one of five full test runs on the loaded 2-core machine (real-time
+/// graphs and numeric tests side by side), two supervised runs were recorded without their
+/// STOPPED status, the last ~50 states missing too.
+/// Only a sim that died without one makes the recorder wait this long.
+pub const SHUTDOWN_DRAIN_MS: u64 = 1000;
 
 /// Opens the recorder ([`Recorder::open`], file named after the current UNIX time), calls
 /// `on_ready` once every port is open, records until the run ends and returns the summary.

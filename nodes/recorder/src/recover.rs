@@ -17,11 +17,13 @@ use std::collections::BTreeMap;
 use std::fmt;
 use std::fs::File;
 use std::io::{BufReader, BufWriter, Read};
+use std::os::unix::fs::MetadataExt;
 use std::path::{Path, PathBuf};
 
 use mcap::records::{op, Record};
 use mcap::sans_io::{LinearReadEvent, LinearReader, LinearReaderOptions};
 
+use crate::error::with_causes;
 use crate::rosbag2_metadata::{BagMetadata, BagTopic, ROSBAG2_METADATA_NAME, SERIALIZED_METADATA_KEY};
 use crate::sink::{QOS_METADATA_KEY, TYPE_HASH_METADATA_KEY};
 
@@ -236,8 +238,8 @@ struct Copier {
 }
 
 impl Copier {
-    fn err(&self, e: impl fmt::Display) -> RecoverError {
-        RecoverError::Write { path: self.path.clone(), detail: e.to_string() }
+    fn err(&self, e: impl std::error::Error + 'static) -> RecoverError {
+        RecoverError::Write { path: self.path.clone(), detail: with_causes(&e) }
     }
 
     /// Copies one record of IN's data section (top level or inside a chunk).
@@ -474,11 +476,13 @@ fn copy_data_section(input: &Path, src: &mut Source, out: &mut Copier) -> Result
 pub fn recover(input: &Path, output: &Path, force: bool) -> Result<RecoveryReport, RecoverError> {
     let file =
         File::open(input).map_err(|source| RecoverError::Input { path: input.to_path_buf(), source })?;
-    let input_bytes =
-        file.metadata().map_err(|source| RecoverError::Input { path: input.to_path_buf(), source })?.len();
-    if output.exists() {
-        let same = std::fs::canonicalize(input).ok() == std::fs::canonicalize(output).ok();
-        if same {
+    let input_meta =
+        file.metadata().map_err(|source| RecoverError::Input { path: input.to_path_buf(), source })?;
+    let input_bytes = input_meta.len();
+    if let Ok(existing) = std::fs::metadata(output) {
+        // The same file under another name (a hard link, a symlink, `./x` and `x`) is the same
+        // device and inode.
+        if (existing.dev(), existing.ino()) == (input_meta.dev(), input_meta.ino()) {
             return Err(RecoverError::SameFile { path: output.to_path_buf() });
         }
         if !force {
@@ -487,9 +491,47 @@ pub fn recover(input: &Path, output: &Path, force: bool) -> Result<RecoveryRepor
     }
     let mut src = Source::new(file, input_bytes);
     let header = read_header(input, &mut src)?;
-    let write_err =
-        |e: &dyn fmt::Display| RecoverError::Write { path: output.to_path_buf(), detail: e.to_string() };
-    let out_file = File::create(output).map_err(|e| write_err(&e))?;
+    // OUT is written under a temporary name beside it and renamed over OUT once finalised, so a
+    // failure part-way never leaves a partial OUT (nor replaces an existing one).
+    let partial = partial_path(output);
+    let result = write_output(input, input_bytes, &mut src, header, &partial, output);
+    match result {
+        Ok(report) => std::fs::rename(&partial, output).map(|()| report).map_err(|e| {
+            let _ = std::fs::remove_file(&partial);
+            RecoverError::Write {
+                path: output.to_path_buf(),
+                detail: format!("renaming {}: {e}", partial.display()),
+            }
+        }),
+        Err(e) => {
+            let _ = std::fs::remove_file(&partial);
+            Err(e)
+        }
+    }
+}
+
+/// Where OUT is written until it is complete: `.<name>.partial-<pid>` in OUT's directory (the
+/// same file system, so the final rename is atomic).
+fn partial_path(output: &Path) -> PathBuf {
+    let name = output.file_name().map_or_else(|| "recovered".into(), |n| n.to_string_lossy());
+    output.with_file_name(format!(".{name}.partial-{}", std::process::id()))
+}
+
+/// Copies what `src` (IN, `input_bytes` long, after its header) holds into a finalised MCAP file
+/// at `partial`; errors and the report name `output`, the file the user asked for.
+fn write_output(
+    input: &Path,
+    input_bytes: u64,
+    src: &mut Source,
+    header: mcap::records::Header,
+    partial: &Path,
+    output: &Path,
+) -> Result<RecoveryReport, RecoverError> {
+    let write_err = |e: &(dyn std::error::Error + 'static)| RecoverError::Write {
+        path: output.to_path_buf(),
+        detail: with_causes(e),
+    };
+    let out_file = File::create(partial).map_err(|e| write_err(&e))?;
     let writer = mcap::WriteOptions::new()
         .profile(header.profile)
         .library(header.library)
@@ -510,7 +552,7 @@ pub fn recover(input: &Path, output: &Path, force: bool) -> Result<RecoveryRepor
         attachments: 0,
         orphan_messages: 0,
     };
-    let end = copy_data_section(input, &mut src, &mut out)?;
+    let end = copy_data_section(input, src, &mut out)?;
     out.write_bag_metadata()?;
     out.writer.finish().map_err(|e| write_err(&e))?;
     let file = out.writer.into_inner().into_inner().map_err(|e| write_err(&e.into_error()))?;

@@ -347,3 +347,81 @@ fn recovered_file_has_a_rosbag2_record_counting_what_it_holds() {
         assert!(report.to_string().contains("rosbag2 metadata record rebuilt"), "{report}");
     }
 }
+
+#[test]
+fn the_input_under_another_name_is_refused_even_with_force_and_left_whole() {
+    let good = good_file("recover-links", 500);
+    let input = out_path("recover-links-in");
+    std::fs::write(&input, &good).unwrap();
+    let hard = out_path("recover-links-hard");
+    std::fs::hard_link(&input, &hard).unwrap();
+    let soft = out_path("recover-links-soft");
+    std::os::unix::fs::symlink(&input, &soft).unwrap();
+    let dotted = input.parent().unwrap().join(".").join(input.file_name().unwrap());
+    for other in [&hard, &soft, &dotted] {
+        let err = recover(&input, other, true).unwrap_err();
+        assert!(matches!(err, RecoverError::SameFile { .. }), "{}: {err}", other.display());
+        assert_eq!(err.exit_code(), EXIT_RECOVER_USAGE);
+        assert!(err.to_string().contains(&other.display().to_string()), "{err}");
+    }
+    // The bytes are untouched (a hard link once got the input truncated to 1/5).
+    assert_eq!(std::fs::read(&input).unwrap(), good);
+    let run = Process::new(BIN).args(["recover", "--force"]).arg(&input).arg(&hard).output().unwrap();
+    assert_eq!(run.status.code(), Some(2), "{}", String::from_utf8_lossy(&run.stderr));
+    assert_eq!(std::fs::read(&input).unwrap(), good);
+}
+
+/// A tmpfs of `size` mounted on a fresh directory, unmounted (and removed) on drop.
+struct SmallDisk(std::path::PathBuf);
+
+impl SmallDisk {
+    /// `None` (with the reason printed) where mounting is not permitted.
+    fn mount(name: &str, size: &str) -> Option<Self> {
+        let dir = out_path(name).with_extension("d");
+        let _ = Process::new("umount").arg(&dir).status();
+        let _ = std::fs::remove_dir_all(&dir);
+        std::fs::create_dir_all(&dir).unwrap();
+        let mounted = Process::new("mount")
+            .args(["-t", "tmpfs", "-o", &format!("size={size}"), "tmpfs"])
+            .arg(&dir)
+            .output();
+        match mounted {
+            Ok(out) if out.status.success() => Some(Self(dir)),
+            Ok(out) => {
+                eprintln!(
+                    "skipped: cannot mount a tmpfs (needs root): {}",
+                    String::from_utf8_lossy(&out.stderr)
+                );
+                None
+            }
+            Err(e) => {
+                eprintln!("skipped: no mount command: {e}");
+                None
+            }
+        }
+    }
+}
+
+impl Drop for SmallDisk {
+    fn drop(&mut self) {
+        let _ = Process::new("umount").arg(&self.0).status();
+        let _ = std::fs::remove_dir_all(&self.0);
+    }
+}
+
+#[test]
+fn recovering_onto_a_full_disk_names_the_cause_and_leaves_no_partial_file() {
+    let good = good_file("recover-enospc", 20_000);
+    let input = out_path("recover-enospc-in");
+    std::fs::write(&input, &good).unwrap();
+    let Some(disk) = SmallDisk::mount("recover-enospc-disk", "16k") else { return };
+    assert!(good.len() > 64 * 1024, "the recording ({} bytes) must not fit 16 kB", good.len());
+    let output = disk.0.join("out.mcap");
+    let err = recover(&input, &output, false).unwrap_err();
+    assert!(matches!(err, RecoverError::Write { .. }), "{err}");
+    let text = err.to_string();
+    assert!(text.contains(&output.display().to_string()), "{text}");
+    assert!(text.contains("No space left on device"), "the cause must be named: {text}");
+    let left: Vec<_> = std::fs::read_dir(&disk.0).unwrap().map(|e| e.unwrap().file_name()).collect();
+    assert!(left.is_empty(), "nothing may be left on the disk: {left:?}");
+}
