@@ -118,3 +118,32 @@ fn kill_9_of_the_launcher_leaves_no_node_running() {
     let last = assert_clean_end(&run);
     assert_ne!(last.flags & STATUS_FLAG_STOPPED, 0, "{last:?}");
 }
+
+/// The launcher's timeouts come from the environment; anything but whole seconds is refused
+/// before it is used (once, the value went into bash arithmetic and a `$(...)` in it ran), exit
+/// 2 naming the variable, with nothing started and no recording made.
+#[test]
+fn environment_timeouts_that_are_not_whole_seconds_are_refused_before_anything_runs() {
+    let run = GraphRun::new("env-timeouts", "half-car").unwrap();
+    let witness = std::env::temp_dir().join(format!("fracsim-env-injection-{}", std::process::id()));
+    let _ = std::fs::remove_file(&witness);
+    let injected = format!("waited[$(touch {})]", witness.display());
+    for (name, value) in [
+        ("FRACSIM_STOP_TIMEOUT_S", injected.as_str()),
+        ("FRACSIM_READY_TIMEOUT_S", injected.as_str()),
+        ("FRACSIM_STOP_TIMEOUT_S", "1.5"),
+        ("FRACSIM_STOP_TIMEOUT_S", "-3"),
+        ("FRACSIM_READY_TIMEOUT_S", "1e3"),
+    ] {
+        let out = run.command().env(name, value).output().unwrap();
+        let stderr = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(2), "{name}={value}: {stderr}");
+        assert!(
+            stderr.contains(name) && stderr.contains("whole number of seconds"),
+            "{name}={value}: {stderr}"
+        );
+        assert!(!stderr.contains("fracsim-sim ready"), "nothing may start: {stderr}");
+        assert!(!witness.exists(), "{name}={value}: the command in the value ran");
+        assert!(!run.recording.exists(), "{name}={value}: a recording was made");
+    }
+}
