@@ -52,9 +52,22 @@ if ! cargo nextest --version >/dev/null 2>&1; then
 fi
 echo "test.sh: cargo nextest run --workspace --profile ci $*" >&2
 cargo nextest run --workspace --profile ci "$@"
-# nextest does not run doc tests: the workspace has them in fracsim-transport only (the other
-# libraries set doctest = false). `--workspace`, not `-p`, for the same feature resolution as
-# the build above (a `-p` build would compile ~60 dependencies again).
+# The ten slowest tests of this run, from nextest's JUnit report (the README's table of them
+# comes from here).
+junit="target/nextest/ci/junit.xml"
+if [ -f "$junit" ]; then
+    echo "test.sh: slowest tests of this run ($junit):" >&2
+    python3 - "$junit" >&2 <<'PY'
+import sys
+import xml.etree.ElementTree as ET
+cases = [(float(c.get("time", "0")), f"{c.get('classname')} {c.get('name')}") for c in ET.parse(sys.argv[1]).iter("testcase")]
+for seconds, name in sorted(cases, reverse=True)[:10]:
+    print(f"  {seconds:7.2f} s  {name}")
+PY
+fi
+# nextest does not run doc tests. Only fracsim-transport has any; `--doc` still has rustdoc look
+# through every library (~2 s). `--workspace`, not `-p`: the same feature resolution as the
+# build above (a `-p fracsim-transport` build compiled 56 dependencies again).
 if [ $# -eq 0 ]; then
     echo "test.sh: cargo test --doc --workspace" >&2
     cargo test --doc --workspace
