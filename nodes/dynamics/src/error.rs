@@ -2,7 +2,7 @@
 
 /// A parameter that failed validation: which parameter set, which field, its value and why.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
-#[error("{owner}.{field} = {value}: {reason}")]
+#[error("{owner}.{field} = {}: {reason}", number_text(.value))]
 pub struct ParamError {
     /// The parameter set (model, operator or design) the field belongs to, e.g. `half_car`.
     pub owner: &'static str,
@@ -12,6 +12,17 @@ pub struct ParamError {
     pub value: f64,
     /// What the value must satisfy, e.g. `must be > 0`.
     pub reason: &'static str,
+}
+
+/// `value` as a person would write it: plain for everyday magnitudes, in exponent form for tiny
+/// or huge ones (`1e-310`, not three hundred digits).
+pub fn number_text(value: &f64) -> String {
+    let magnitude = value.abs();
+    if magnitude != 0.0 && magnitude.is_finite() && !(1e-4..1e15).contains(&magnitude) {
+        format!("{value:e}")
+    } else {
+        value.to_string()
+    }
 }
 
 impl ParamError {

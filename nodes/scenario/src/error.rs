@@ -3,6 +3,7 @@
 use std::fmt::Display;
 use std::path::PathBuf;
 
+use fracsim_dynamics::error::number_text;
 use fracsim_dynamics::ParamError;
 
 /// What can be wrong with a scenario.
@@ -70,6 +71,6 @@ impl ScenarioError {
 
     /// A dynamics parameter error, placed in `section` (e.g. `sim.half_car`).
     pub fn from_param(section: &str, e: ParamError) -> Self {
-        Self::invalid(section, e.field, e.value, e.reason)
+        Self::invalid(section, e.field, number_text(&e.value), e.reason)
     }
 }

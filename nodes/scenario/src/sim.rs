@@ -1,5 +1,6 @@
 //! The `[sim]` section: which model, how fast, in which mode, and the model parameters.
 
+use fracsim_dynamics::error::number_text;
 use fracsim_dynamics::fractional::soe::SoeConfig;
 use fracsim_dynamics::fractional::OperatorKind;
 use fracsim_dynamics::models::dac::DacParams;
@@ -199,7 +200,9 @@ impl SimSection {
     }
 
     pub fn validate(&self) -> Result<(), ScenarioError> {
-        let bad = |field: &str, value: f64, reason: &str| ScenarioError::invalid("sim", field, value, reason);
+        let bad = |field: &str, value: f64, reason: &str| {
+            ScenarioError::invalid("sim", field, number_text(&value), reason)
+        };
         if !(self.rate_hz.is_finite() && self.rate_hz > 0.0 && self.rate_hz <= MAX_RATE_HZ) {
             return Err(bad("rate_hz", self.rate_hz, "must be in (0, 100000]"));
         }
