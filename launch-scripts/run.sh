@@ -133,23 +133,22 @@ if [ -z "$out" ]; then
     out="$(plan_get out)"
     [ -n "$out" ] || out="$repo/recordings/$name-$(date -u +%Y%m%d-%H%M%S).mcap"
 fi
-mkdir -p "$(dirname "$out")" || die 1 "cannot create the directory of $out"
 node_args=(--scenario "$scenario" "${sets[@]}" "${dur_args[@]}" --out "$out")
 
 for n in "${nodes[@]}"; do
     [ -x "$bindir/fracsim-$n" ] || die 1 "$bindir/fracsim-$n missing (cargo build --$profile --bins)"
 done
-# Nodes that can check a scenario without opening ports do so now (their own section in depth,
-# e.g. the controller's gain design), before anything runs.
+# Every node checks the scenario as it would run it (`--check`: its own section in depth, e.g.
+# the controller's gain design or the road's synthesis limits, the transports' settings and
+# ROS_DOMAIN_ID, the output path), opening no port and creating no file, before any node runs.
 for n in "${nodes[@]}"; do
-    if "$bindir/fracsim-$n" --help 2>/dev/null | grep -q -- '--check'; then
-        if ! msg="$("$bindir/fracsim-$n" "${node_args[@]}" --check 2>&1 >/dev/null)"; then
-            echo "$me: node $n rejected the scenario: $msg" >&2
-            echo "$me: nothing started" >&2
-            exit 2
-        fi
+    if ! msg="$("$bindir/fracsim-$n" "${node_args[@]}" --check 2>&1 >/dev/null)"; then
+        echo "$me: node $n rejected the scenario: $msg" >&2
+        echo "$me: nothing started" >&2
+        exit 2
     fi
 done
+mkdir -p "$(dirname "$out")" || die 1 "cannot create the directory of $out"
 
 for n in "${!external[@]}"; do
     printf '%s\n' "${nodes[@]}" | grep -qx "$n" || die 2 "--external $n: scenario $name has no $n node"
@@ -199,7 +198,13 @@ stop_all() { # in the order sim, road, controller, recorder: the recorder sees e
     for n in sim road controller recorder; do stop "$n"; done
 }
 
-show_log() { # show_log NODE
+show_log() { # show_log NODE: the node's own error line first (`fracsim-NODE: ...`, what it
+    # prints as it fails), then the last lines of its log, which may be DDS noise
+    local said
+    said="$(grep -a "^fracsim-$1: " "$logdir/$1.err" | tail -n 3)"
+    if [ -n "$said" ]; then
+        while IFS= read -r line; do echo "$me: $1 error: $line" >&2; done <<<"$said"
+    fi
     echo "---- $1 stderr (last lines; all in $logdir/$1.err) ----" >&2
     tail -n 15 "$logdir/$1.err" >&2
 }

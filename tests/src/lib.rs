@@ -9,3 +9,6 @@ pub mod graph;
 
 /// A second subscriber on a graph run's iceoryx2 topics (what the nodes published).
 pub mod iox_tap;
+
+/// A tmpfs mounted for one test: a full disk, a read-only filesystem.
+pub mod tmpfs;

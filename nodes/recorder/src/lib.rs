@@ -131,8 +131,18 @@ impl Recorder {
             Ok(stop) => *stop,
             Err(_) => StopReason::Error,
         };
-        let summary = self.sink.finish(stop, &missed)?;
-        outcome.map(|_| summary)
+        let finished = self.sink.finish(stop, &missed);
+        match (outcome, finished) {
+            (Ok(_), finished) => finished,
+            // The first error is the cause (e.g. "No space left on device"); finalising after
+            // it usually fails too, with the writer's "attempted another write after a write
+            // method failed", which must not hide it.
+            (Err(cause), Ok(_)) => Err(cause),
+            (Err(cause), Err(also)) => {
+                tracing::warn!("the recording could not be finalised after the error: {also}");
+                Err(cause)
+            }
+        }
     }
 
     fn pass(&mut self, stop: &mut Option<StopReason>) -> Result<usize, NodeError> {
@@ -195,6 +205,20 @@ impl Recorder {
 /// STOPPED status, the last ~50 states missing too.
 /// Only a sim that died without one makes the recorder wait this long.
 pub const SHUTDOWN_DRAIN_MS: u64 = 1000;
+
+/// What `fracsim-recorder --check` does: the `[recorder]` section and the topics it would
+/// record, the output file ([`sink::check_output`]: refused if it exists without
+/// `recorder.overwrite`, its directory probed for a new file) and the transports' settings and
+/// environment. Opens no port and creates no file or directory.
+pub fn check(scenario: &Scenario, unix_time_s: u64) -> Result<(), NodeError> {
+    scenario.recorder.validate()?;
+    recorded_topics(scenario)?;
+    let base = scenario.recording_path(unix_time_s);
+    let first = RotationPolicy::from_section(&scenario.recorder).file_path(&base, 0);
+    sink::check_output(&first, scenario.recorder.overwrite)?;
+    fracsim_transport::preflight::check_transports(&scenario.transport)?;
+    Ok(())
+}
 
 /// Opens the recorder ([`Recorder::open`], file named after the current UNIX time), calls
 /// `on_ready` once every port is open, records until the run ends and returns the summary.
