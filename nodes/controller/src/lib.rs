@@ -78,7 +78,7 @@ impl NodeError {
     /// Process exit code: 2 for configuration and design errors, 1 for runtime failures.
     pub fn exit_code(&self) -> u8 {
         match self {
-            Self::Config(_) => 2,
+            Self::Config(_) | Self::Transport(TransportError::InvalidConfig { .. }) => 2,
             Self::Law { .. } | Self::Transport(_) => 1,
         }
     }
@@ -104,6 +104,14 @@ fn summary_of(scenario: &Scenario, law: &ControlLaw) -> ControllerSummary {
         stale_states: 0,
         stop: StopReason::Completed,
     }
+}
+
+/// What `fracsim-controller --check` does: the gain design ([`design()`]) and the transports'
+/// settings and environment, opening nothing.
+pub fn check(scenario: &Scenario) -> Result<(), NodeError> {
+    design(scenario)?;
+    fracsim_transport::preflight::check_transports(&scenario.transport)?;
+    Ok(())
 }
 
 /// Runs the controller node until it stops (see the crate docs). The gains are designed before

@@ -8,7 +8,9 @@ use std::process::ExitCode;
 
 use clap::Parser;
 use fracsim_scenario::ScenarioArgs;
-use fracsim_transport::cli::{fail, follow_supervisor, init_tracing, print_ready, EXIT_BAD_INPUT};
+use fracsim_transport::cli::{
+    check_outcome, fail, follow_supervisor, init_tracing, print_ready, EXIT_BAD_INPUT,
+};
 use fracsim_transport::ports::Transports;
 use fracsim_transport::shutdown::Shutdown;
 
@@ -33,6 +35,9 @@ fn main() -> ExitCode {
         Ok(s) => s,
         Err(e) => return fail(PROGRAM, EXIT_BAD_INPUT, &e),
     };
+    if cli.scenario.check {
+        return check_outcome(PROGRAM, fracsim_controller::check(&scenario));
+    }
     // Design once before opening any port, so a bad design exits 2 without touching a transport.
     if let Err(e) = fracsim_controller::design(&scenario) {
         return fail(PROGRAM, e.exit_code(), &e);

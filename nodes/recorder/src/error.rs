@@ -67,7 +67,7 @@ impl NodeError {
     /// [`EXIT_RUNTIME`] otherwise.
     pub fn exit_code(&self) -> u8 {
         match self {
-            Self::Config(_) => EXIT_CONFIG,
+            Self::Config(_) | Self::Transport(TransportError::InvalidConfig { .. }) => EXIT_CONFIG,
             _ => EXIT_RUNTIME,
         }
     }

@@ -9,9 +9,11 @@ use std::process::ExitCode;
 use clap::{CommandFactory, Parser, Subcommand};
 use fracsim_recorder::{EXIT_CONFIG, EXIT_RUNTIME};
 use fracsim_scenario::{NodeKind, ScenarioArgs};
+use fracsim_transport::cli::{check_outcome, init_tracing};
 use fracsim_transport::ports::Transports;
 use fracsim_transport::shutdown::Shutdown;
-use tracing_subscriber::EnvFilter;
+
+const PROGRAM: &str = "fracsim-recorder";
 
 /// Records every topic of a scenario's graph to MCAP (ROS 2 profile): `fracsim-recorder
 /// --scenario FILE ...`; or rewrites a truncated recording: `fracsim-recorder recover IN OUT`.
@@ -51,8 +53,7 @@ fn recover(input: &std::path::Path, output: &std::path::Path, force: bool) -> Ex
 }
 
 fn fail(code: u8, e: &dyn std::fmt::Display) -> ExitCode {
-    eprintln!("fracsim-recorder: {e}");
-    ExitCode::from(code)
+    fracsim_transport::cli::fail(PROGRAM, code, e)
 }
 
 fn main() -> ExitCode {
@@ -70,10 +71,7 @@ fn main() -> ExitCode {
             e.exit()
         }
     };
-    tracing_subscriber::fmt()
-        .with_writer(std::io::stderr)
-        .with_env_filter(EnvFilter::try_from_default_env().unwrap_or_else(|_| EnvFilter::new("info")))
-        .init();
+    init_tracing();
     if let Err(e) = fracsim_transport::cli::follow_supervisor() {
         return fail(e.exit_code(), &e);
     }
@@ -81,13 +79,20 @@ fn main() -> ExitCode {
         Ok(s) => s,
         Err(e) => return fail(EXIT_CONFIG, &e),
     };
+    if args.check {
+        let unix_s = fracsim_recorder::topics::unix_now_ns() / 1_000_000_000;
+        return check_outcome(PROGRAM, fracsim_recorder::check(&scenario, unix_s));
+    }
     let shutdown = match Shutdown::install() {
         Ok(s) => s,
         Err(e) => return fail(EXIT_RUNTIME, &e),
     };
     let transports = match Transports::open_node(NodeKind::Recorder.name(), &scenario.transport) {
         Ok(t) => t,
-        Err(e) => return fail(EXIT_RUNTIME, &e),
+        Err(e) => {
+            let e = fracsim_recorder::NodeError::from(e);
+            return fail(e.exit_code(), &e);
+        }
     };
     let ready = |recorder: &fracsim_recorder::Recorder| {
         tracing::info!(path = %recorder.path().display(), topics = ?recorder.topics(), "recording");

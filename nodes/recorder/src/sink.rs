@@ -10,6 +10,8 @@ use std::io::BufWriter;
 use std::path::{Path, PathBuf};
 use std::time::{Duration, Instant};
 
+use fracsim_transport::preflight::probe_writable;
+
 use byteorder::LittleEndian;
 use fracsim_msgs::{ros2msg_schema, Message, RosMessage, SimStatus};
 use fracsim_scenario::{Compression, RecorderSection, ScenarioError};
@@ -109,8 +111,8 @@ pub fn offered_qos_yaml(qos: TopicQos) -> String {
     )
 }
 
-/// Refuses an existing `path` unless `overwrite`; creates its parent directory.
-pub fn prepare_output(path: &Path, overwrite: bool) -> Result<(), NodeError> {
+/// Refuses an existing `path` unless `overwrite`.
+fn refuse_existing(path: &Path, overwrite: bool) -> Result<(), NodeError> {
     if path.exists() && !overwrite {
         return Err(ScenarioError::invalid(
             "recorder",
@@ -120,6 +122,33 @@ pub fn prepare_output(path: &Path, overwrite: bool) -> Result<(), NodeError> {
         )
         .into());
     }
+    Ok(())
+}
+
+/// What [`prepare_output`] and creating the file would refuse, found without creating
+/// anything: an existing `path` unless `overwrite`, and a directory that cannot take a new file
+/// (its nearest existing ancestor is probed, so a read-only filesystem or a missing permission
+/// is named before the run, with the OS's words).
+pub fn check_output(path: &Path, overwrite: bool) -> Result<(), NodeError> {
+    refuse_existing(path, overwrite)?;
+    let dir = path.parent().unwrap_or(Path::new(""));
+    let existing = dir
+        .ancestors()
+        .map(|d| if d.as_os_str().is_empty() { Path::new(".") } else { d })
+        .find(|d| d.exists())
+        .unwrap_or(Path::new("/"));
+    let refuse = |reason: String| ScenarioError::invalid("recorder", "out", path.display(), reason);
+    if !existing.is_dir() {
+        return Err(refuse(format!("{} is not a directory", existing.display())).into());
+    }
+    probe_writable(existing)
+        .map_err(|e| refuse(format!("directory {} cannot take a new file: {e}", existing.display())))?;
+    Ok(())
+}
+
+/// Refuses an existing `path` unless `overwrite`; creates its parent directory.
+pub fn prepare_output(path: &Path, overwrite: bool) -> Result<(), NodeError> {
+    refuse_existing(path, overwrite)?;
     if let Some(dir) = path.parent().filter(|d| !d.as_os_str().is_empty()) {
         std::fs::create_dir_all(dir).map_err(|source| NodeError::Io { path: dir.to_path_buf(), source })?;
     }

@@ -214,3 +214,26 @@ fn clock_channel_has_its_schema_qos_hash_and_derived_ticks() {
     }
     let _ = std::fs::remove_file(&path);
 }
+
+#[test]
+fn check_output_refuses_an_existing_file_and_creates_nothing_for_a_new_directory() {
+    let existing = temp_path("check-existing");
+    std::fs::write(&existing, b"x").unwrap();
+    let e = check_output(&existing, false).unwrap_err().to_string();
+    assert!(e.contains("[recorder] out") && e.contains("file exists"), "{e}");
+    check_output(&existing, true).unwrap();
+    std::fs::remove_file(&existing).unwrap();
+
+    let root = std::env::temp_dir().join(format!("fracsim-sink-check-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&root);
+    std::fs::create_dir_all(&root).unwrap();
+    check_output(&root.join("a/b/run.mcap"), false).unwrap();
+    let left: Vec<_> = std::fs::read_dir(&root).unwrap().collect();
+    assert!(left.is_empty(), "the check created {left:?}");
+
+    let file_as_dir = root.join("plain-file");
+    std::fs::write(&file_as_dir, b"x").unwrap();
+    let e = check_output(&file_as_dir.join("run.mcap"), false).unwrap_err().to_string();
+    assert!(e.contains("is not a directory"), "{e}");
+    std::fs::remove_dir_all(&root).unwrap();
+}

@@ -80,10 +80,21 @@ impl NodeError {
     /// Process exit code: 2 for configuration errors, 1 for runtime failures.
     pub fn exit_code(&self) -> u8 {
         match self {
-            Self::Config(_) | Self::NotAVehicle { .. } => 2,
+            Self::Config(_)
+            | Self::NotAVehicle { .. }
+            | Self::Transport(TransportError::InvalidConfig { .. }) => 2,
             Self::Transport(_) => 1,
         }
     }
+}
+
+/// What `fracsim-road --check` does: the road built from `[road]` for the scenario's model
+/// ([`RoadSource::from_scenario`]: every profile limit) and the transports' settings and
+/// environment, opening nothing.
+pub fn check(scenario: &Scenario) -> Result<(), NodeError> {
+    RoadSource::from_scenario(scenario)?;
+    fracsim_transport::preflight::check_transports(&scenario.transport)?;
+    Ok(())
 }
 
 /// Runs the road node until it stops (see the crate docs). `on_ready` is called once every port

@@ -21,6 +21,11 @@ pub struct ScenarioArgs {
     /// Recording file; shorthand for `--set recorder.out=FILE`.
     #[arg(long, value_name = "FILE.mcap")]
     pub out: Option<PathBuf>,
+    /// Only check: validate the scenario as this node would run it (its own section in depth,
+    /// the transports' settings and environment, the output path), print "scenario ok" and exit
+    /// 0, or name what is wrong and exit 2. Opens no port and leaves no file.
+    #[arg(long)]
+    pub check: bool,
 }
 
 impl ScenarioArgs {

@@ -31,7 +31,9 @@ use std::time::Duration;
 use fracsim_dynamics::ParamError;
 use fracsim_scenario::{Mode, Scenario, ScenarioError};
 use fracsim_transport::clock::{LatenessSummary, SystemClock};
+use fracsim_transport::config::{TransportConfig, TransportKind};
 use fracsim_transport::ports::{PortOpener, Transports};
+use fracsim_transport::preflight;
 use fracsim_transport::realtime_knobs::{self, KnobError, RealtimeKnobs};
 use fracsim_transport::ros2::ClockOpener;
 use fracsim_transport::shutdown::Shutdown;
@@ -90,7 +92,7 @@ impl NodeError {
     /// Process exit code: 2 for a bad scenario, 1 for runtime failures.
     pub fn exit_code(&self) -> u8 {
         match self {
-            Self::Scenario(_) | Self::Knob(_) => 2,
+            Self::Scenario(_) | Self::Knob(_) | Self::Transport(TransportError::InvalidConfig { .. }) => 2,
             _ => 1,
         }
     }
@@ -201,6 +203,19 @@ pub fn knobs_of(scenario: &Scenario) -> RealtimeKnobs {
         priority: scenario.sim.priority,
         lock_memory: scenario.sim.lock_memory,
     }
+}
+
+/// What `fracsim-sim --check` does: everything [`run`] checks before its first tick — the
+/// real-time knobs against this machine, the transports' settings and environment, the model
+/// and operator built, the inputs and the clock set up — on in-process ports, so nothing is
+/// opened outside this process.
+pub fn check(scenario: &Scenario) -> Result<(), NodeError> {
+    realtime_knobs::check(&knobs_of(scenario))?;
+    preflight::check_transports(&scenario.transport)?;
+    let in_process =
+        TransportConfig { transports: vec![TransportKind::Crossbeam], ..scenario.transport.clone() };
+    let transports = Transports::open(NODE_NAME, &in_process, None)?;
+    SimLoop::open(scenario, &transports, SystemClock::new()).map(drop)
 }
 
 /// Runs the sim node until tick N, a signal (`shutdown`), divergence or a failure. `on_ready`

@@ -9,7 +9,9 @@ use std::process::ExitCode;
 
 use clap::Parser;
 use fracsim_scenario::ScenarioArgs;
-use fracsim_transport::cli::{fail, follow_supervisor, init_tracing, print_ready, EXIT_BAD_INPUT};
+use fracsim_transport::cli::{
+    check_outcome, fail, follow_supervisor, init_tracing, print_ready, EXIT_BAD_INPUT,
+};
 use fracsim_transport::ports::Transports;
 use fracsim_transport::ros2::Ros2Node;
 use fracsim_transport::shutdown::Shutdown;
@@ -34,6 +36,9 @@ fn main() -> ExitCode {
         Ok(s) => s,
         Err(e) => return fail(PROGRAM, EXIT_BAD_INPUT, &e),
     };
+    if cli.scenario.check {
+        return check_outcome(PROGRAM, fracsim_sim::check(&scenario));
+    }
     let result = Shutdown::install().map_err(fracsim_sim::NodeError::from).and_then(|shutdown| {
         let transports = Transports::<Ros2Node>::open_node(fracsim_sim::NODE_NAME, &scenario.transport)?;
         fracsim_sim::run(

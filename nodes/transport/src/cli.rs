@@ -49,6 +49,19 @@ pub fn fail(program: &str, code: u8, error: &dyn Display) -> ExitCode {
     ExitCode::from(code)
 }
 
+/// The end of a node's `--check`: `program: scenario ok` on stdout and exit 0, or the error on
+/// stderr and [`EXIT_BAD_INPUT`] (whatever it would have cost at run time, found now it is bad
+/// input: nothing was started).
+pub fn check_outcome<E: Display>(program: &str, result: Result<(), E>) -> ExitCode {
+    match result {
+        Ok(()) => {
+            print_ready(&format!("{program}: scenario ok"));
+            ExitCode::SUCCESS
+        }
+        Err(e) => fail(program, EXIT_BAD_INPUT, &e),
+    }
+}
+
 /// Environment variable the launcher (`launch-scripts/run.sh`) sets to its own pid for the nodes
 /// it starts: see [`follow_supervisor`].
 pub const SUPERVISOR_PID_ENV: &str = "FRACSIM_SUPERVISOR_PID";

@@ -16,6 +16,7 @@ pub mod local;
 pub mod lockstep;
 pub mod port_message;
 pub mod ports;
+pub mod preflight;
 pub mod realtime_knobs;
 pub mod ros2;
 mod seq_gap;

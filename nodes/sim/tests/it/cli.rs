@@ -1,7 +1,8 @@
 //! The `fracsim-sim` binary: exit code 2 with the section and field named for a bad scenario
 //! (and the range, for values beyond a bound);
 //! a free-running model on crossbeam prints the ready line and its final status, and exits 0;
-//! a real-time knob naming a CPU this machine lacks exits 2 before the ready line.
+//! a real-time knob naming a CPU this machine lacks exits 2 before the ready line; `--check`
+//! says "scenario ok" (exit 0) or names the problem (exit 2), and runs nothing.
 
 use std::path::PathBuf;
 use std::process::Command;
@@ -163,4 +164,18 @@ fn realtime_knobs_refused_for_lack_of_privilege_warn_and_the_run_goes_on() {
         "{stderr}"
     );
     assert!(String::from_utf8_lossy(&out.stdout).contains("fracsim-sim final: finished"));
+}
+
+#[test]
+fn check_reports_ok_or_the_problem_and_runs_nothing() {
+    let path = scenario_file("check", VDP);
+    let (code, stdout, stderr) = sim(&["--scenario", path.to_str().unwrap(), "--check"]);
+    assert_eq!(code, Some(0), "{stderr}");
+    assert_eq!(stdout.trim(), "fracsim-sim: scenario ok", "{stderr}");
+    // Beyond what loading the scenario checks: a CPU this machine lacks.
+    let (code, stdout, stderr) =
+        sim(&["--scenario", path.to_str().unwrap(), "--set", "sim.cpu_affinity=[1000]", "--check"]);
+    assert_eq!(code, Some(2), "{stderr}");
+    assert!(stderr.contains("cpu_affinity") && stderr.contains("not available to this process"), "{stderr}");
+    assert!(!stdout.contains("ready") && !stdout.contains("final"), "{stdout}");
 }

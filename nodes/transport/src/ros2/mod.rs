@@ -54,14 +54,14 @@ pub fn domain_id_from_env() -> Result<u16, TransportError> {
 
 /// Parses a domain id, `0..=MAX_DOMAIN_ID`.
 pub fn parse_domain_id(text: &str) -> Result<u16, TransportError> {
-    let bad = |reason: &str| TransportError::Open {
-        topic: DOMAIN_ID_ENV.to_string(),
-        what: "ROS 2 context",
-        detail: format!("{DOMAIN_ID_ENV}={text:?}: {reason}"),
+    let bad = || TransportError::InvalidConfig {
+        field: "environment ROS_DOMAIN_ID",
+        value: format!("{text:?}"),
+        reason: format!("must be an integer in 0..={MAX_DOMAIN_ID} (unset or empty: 0)"),
     };
-    let id: u16 = text.trim().parse().map_err(|_| bad("not an integer"))?;
+    let id: u16 = text.trim().parse().map_err(|_| bad())?;
     if id > MAX_DOMAIN_ID {
-        return Err(bad("must be at most 232"));
+        return Err(bad());
     }
     Ok(id)
 }
