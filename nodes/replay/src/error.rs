@@ -59,6 +59,17 @@ pub enum ReplayError {
         /// The decoder's message.
         detail: String,
     },
+    /// No message on any selected channel: nothing would be played (a damaged file reads as
+    /// cut short before its first message).
+    #[error("{path}: nothing to play: no message on {selection}{}", .truncated.as_ref().map(|r| format!(" (reading stopped early: {r})")).unwrap_or_default())]
+    NothingToPlay {
+        /// The recording.
+        path: PathBuf,
+        /// The topics selected ("any channel" without `--topics`).
+        selection: String,
+        /// Why reading stopped early, if it did.
+        truncated: Option<String>,
+    },
     /// A `--topics` entry is malformed or names no channel of the recording.
     #[error("--topics {value}: {reason}")]
     Topics {

@@ -197,6 +197,17 @@ impl Replay {
                 ));
             }
         }
+        if selected.iter().all(|c| c.messages == 0) {
+            return Err(ReplayError::NothingToPlay {
+                path: recording.path().to_path_buf(),
+                selection: if options.topics.is_empty() {
+                    "any channel".to_string()
+                } else {
+                    options.topics.join(", ")
+                },
+                truncated: recording.truncated.clone(),
+            });
+        }
         let mut outlets = BTreeMap::new();
         for c in selected {
             match open_outlet(transports, &c.schema_name, &c.topic)? {
