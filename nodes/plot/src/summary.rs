@@ -32,6 +32,41 @@ pub struct TopicStats {
     pub seq_range: Option<(u32, u32)>,
     /// Sequence numbers missing inside the range (for per-tick topics: lost samples).
     pub missing: u64,
+    /// Messages beyond the first of their sequence number (identical or not).
+    pub duplicates: u64,
+    /// Sequence numbers recorded more than once with different contents.
+    pub conflicting: u64,
+}
+
+/// Identical repeats a topic may hold in one run: a road restarted within its lookahead sends
+/// again at most `road.lookahead_ticks` (≤ 63) samples the sim had already been sent. More, or
+/// any repeat with different contents, means the streams of more than one run are mixed (two
+/// graphs on one iceoryx2 namespace or ROS 2 domain: two controllers answering one sim).
+pub const REPEATS_IN_ONE_RUN: u64 = 63;
+
+impl TopicStats {
+    /// Whether this topic holds the streams of more than one run.
+    pub fn mixed(&self) -> bool {
+        self.conflicting > 0 || self.duplicates > REPEATS_IN_ONE_RUN
+    }
+}
+
+/// Sequence numbers that `messages` hold more than once with different payloads.
+pub fn conflicting_seqs(messages: &[crate::recording::RecordedMessage]) -> u64 {
+    let mut first = std::collections::BTreeMap::<u32, &[u8]>::new();
+    let mut conflicting = std::collections::BTreeSet::new();
+    for m in messages {
+        match first.get(&m.sequence) {
+            None => {
+                first.insert(m.sequence, &m.data);
+            }
+            Some(data) if *data != m.data.as_slice() => {
+                conflicting.insert(m.sequence);
+            }
+            Some(_) => {}
+        }
+    }
+    conflicting.len() as u64
 }
 
 /// The model's headline numbers.
@@ -129,6 +164,8 @@ fn topic_stats(rec: &Recording) -> Vec<TopicStats> {
                 count: t.messages.len(),
                 seq_range,
                 missing,
+                duplicates: (t.messages.len() - seqs.len()) as u64,
+                conflicting: conflicting_seqs(&t.messages),
             }
         })
         .collect()
@@ -229,7 +266,20 @@ pub fn summarize(rec: &Recording, scenario: Option<&Scenario>) -> Result<Summary
     let last_status = by_tick::<SimStatus>(rec)?.last().copied();
     // A file closed by rotation holds part of a run: its end is in a later file.
     let part = rec.recorder_stop.as_deref() == Some("rotated");
-    let incomplete = if part { None } else { incomplete_reason(last_status.as_ref()) };
+    let topics = topic_stats(rec);
+    // Two runs in one file make every number meaningless, whatever the last status says.
+    let mixed = topics.iter().find(|t| t.mixed()).map(|t| {
+        format!(
+            "streams of more than one run are mixed: {} holds {} repeated ticks, {} of them with \
+             different contents (two graphs on one iceoryx2 namespace or ROS 2 domain?)",
+            t.topic, t.duplicates, t.conflicting
+        )
+    });
+    let incomplete = match mixed {
+        Some(why) => Some(why),
+        None if part => None,
+        None => incomplete_reason(last_status.as_ref()),
+    };
     let input_topics = [RoadInput::TOPIC, Command::TOPIC, Reference::TOPIC]
         .into_iter()
         .filter(|t| rec.topics.contains_key(*t))
@@ -241,7 +291,7 @@ pub fn summarize(rec: &Recording, scenario: Option<&Scenario>) -> Result<Summary
         size_bytes: rec.size_bytes,
         finalised: rec.finalised,
         truncated: rec.truncated.clone(),
-        topics: topic_stats(rec),
+        topics,
         model,
         metrics,
         last_status,
@@ -349,9 +399,14 @@ impl fmt::Display for Summary {
         }
         for t in &self.topics {
             let range = t.seq_range.map_or("-".to_string(), |(a, b)| format!("seq {a}..={b}"));
+            let conflicting = if t.duplicates > 0 {
+                format!(" repeated {} (different contents {})", t.duplicates, t.conflicting)
+            } else {
+                String::new()
+            };
             writeln!(
                 f,
-                "  {:<28} {:>7} msgs  {:<18} missing {:<5} {}",
+                "  {:<28} {:>7} msgs  {:<18} missing {:<5} {}{conflicting}",
                 t.topic, t.count, range, t.missing, t.schema_name
             )?;
         }
@@ -435,7 +490,8 @@ pub fn input_line(topic: &str, s: &SimStatus) -> String {
 
 #[cfg(test)]
 mod tests {
-    use super::{incomplete_reason, missing_seqs};
+    use super::{conflicting_seqs, incomplete_reason, missing_seqs};
+    use crate::recording::RecordedMessage;
     use fracsim_msgs::{SimStatus, STATUS_FLAG_FINISHED, STATUS_FLAG_INPUT_LOST, STATUS_FLAG_STOPPED};
 
     #[test]
@@ -471,5 +527,20 @@ mod tests {
         assert_eq!(missing_seqs(&seqs), 1);
         let whole: Vec<u32> = (0..=12).map(|k| k * 100).chain([1234]).collect();
         assert_eq!(missing_seqs(&whole), 0);
+    }
+
+    #[test]
+    fn only_repeats_with_different_contents_conflict() {
+        let m = |sequence, byte| RecordedMessage {
+            log_time_ns: 0,
+            publish_time_ns: 0,
+            sequence,
+            data: vec![byte],
+        };
+        // seq 1 repeated identically (a restarted road), seq 2 twice with other contents, then
+        // a third time: one conflicting tick.
+        let messages = [m(0, 0), m(1, 1), m(1, 1), m(2, 2), m(2, 9), m(2, 7), m(3, 3)];
+        assert_eq!(conflicting_seqs(&messages), 1);
+        assert_eq!(conflicting_seqs(&messages[..3]), 0);
     }
 }

@@ -70,7 +70,12 @@ fn assert_no_panic(tool: &str, out: &Output) {
 /// Messages of a finalised MCAP file, counted with the mcap crate.
 fn messages_in(path: &Path) -> usize {
     let bytes = std::fs::read(path).unwrap();
-    mcap::MessageStream::new(&bytes).unwrap().map(|m| m.unwrap()).count()
+    let mut count = 0;
+    for message in mcap::MessageStream::new(&bytes).unwrap() {
+        message.unwrap();
+        count += 1;
+    }
+    count
 }
 
 struct Damaged {

@@ -6,6 +6,7 @@ mod graph_determinism;
 mod graph_divergence;
 mod graph_guard;
 mod graph_half_car;
+mod graph_mixed_runs;
 mod graph_msd;
 mod graph_preflight;
 mod graph_realtime_ros2;
