@@ -22,10 +22,13 @@ pub(crate) fn from_str(text: &str, path: &Path, overrides: &[String]) -> Result<
         path: path.to_path_buf(),
         message: e.to_string(),
     })?;
+    // Whether the file or an override pins the VdP step (before overrides seed sections).
+    let vdp_step_given = table.get("sim").and_then(|s| s.get("vdp")).and_then(|v| v.get("h")).is_some()
+        || overrides.iter().any(|o| o.split_once('=').is_some_and(|(k, _)| k.trim() == "sim.vdp.h"));
+    let defaults = section_defaults();
     for spec in overrides {
-        apply_override(&mut table, spec).map_err(in_file)?;
+        apply_override(&mut table, &defaults, spec).map_err(in_file)?;
     }
-    let vdp_step_given = table.get("sim").and_then(|s| s.get("vdp")).and_then(|v| v.get("h")).is_some();
     let mut scenario = Scenario::deserialize(Value::Table(table)).map_err(|e| ScenarioError::Parse {
         path: path.to_path_buf(),
         message: e.to_string().trim_end().to_string(),
@@ -46,9 +49,28 @@ pub(crate) fn from_str(text: &str, path: &Path, overrides: &[String]) -> Result<
     Ok(scenario)
 }
 
+/// The sections' defaults as TOML, where an override finds the rest of a section the file does
+/// not have (`--set sim.dac.x.divisor=2` needs `sim.dac.x.offset_v` too).
+fn section_defaults() -> Table {
+    let mut t = Table::new();
+    let mut put = |name: &str, value: Result<Value, toml::ser::Error>| {
+        if let Ok(v) = value {
+            t.insert(name.to_string(), v);
+        }
+    };
+    put("sim", Value::try_from(crate::SimSection::default()));
+    put("road", Value::try_from(crate::RoadSection::default()));
+    put("controller", Value::try_from(crate::ControllerSection::default()));
+    put("recorder", Value::try_from(crate::RecorderSection::default()));
+    put("transport", Value::try_from(fracsim_transport::config::TransportConfig::default()));
+    t
+}
+
 /// Applies `section.key=value` to the table, creating intermediate tables. The value is read as
 /// a TOML value (`60`, `"wall"`, `[1, 2]`, `true`); anything that does not parse is a string.
-fn apply_override(table: &mut Table, spec: &str) -> Result<(), ScenarioError> {
+/// A table the file lacks is started from its default in `defaults` (sections, and tables inside
+/// them such as `sim.dac.x`, whose fields have no default of their own).
+fn apply_override(table: &mut Table, defaults: &Table, spec: &str) -> Result<(), ScenarioError> {
     let bad = |reason: &str| ScenarioError::Override { spec: spec.to_string(), reason: reason.to_string() };
     let (path, raw) = spec.split_once('=').ok_or_else(|| bad("expected section.key=value"))?;
     let keys: Vec<&str> = path.trim().split('.').collect();
@@ -62,9 +84,13 @@ fn apply_override(table: &mut Table, spec: &str) -> Result<(), ScenarioError> {
     };
     let (last, parents) = keys.split_last().ok_or_else(|| bad("expected section.key=value"))?;
     let mut node = table;
+    let mut default = Some(defaults);
     for key in parents {
-        let entry = node.entry(key.to_string()).or_insert_with(|| Value::Table(Table::new()));
+        let default_here = default.and_then(|d| d.get(*key)).and_then(Value::as_table);
+        let seed = || Value::Table(default_here.cloned().unwrap_or_default());
+        let entry = node.entry(key.to_string()).or_insert_with(seed);
         node = entry.as_table_mut().ok_or_else(|| bad(&format!("`{key}` is a value, not a section")))?;
+        default = default_here;
     }
     node.insert(last.to_string(), value);
     Ok(())
@@ -77,14 +103,29 @@ mod tests {
     #[test]
     fn overrides_parse_toml_values_and_fall_back_to_strings() {
         let mut t: Table = "[road]\nspeed_kmh = 25.0\n".parse().unwrap();
-        apply_override(&mut t, "road.speed_kmh=60").unwrap();
-        apply_override(&mut t, "sim.mode=realtime").unwrap();
-        apply_override(&mut t, "sim.half_car.alpha = 0.7").unwrap();
+        let none = Table::new();
+        apply_override(&mut t, &none, "road.speed_kmh=60").unwrap();
+        apply_override(&mut t, &none, "sim.mode=realtime").unwrap();
+        apply_override(&mut t, &none, "sim.half_car.alpha = 0.7").unwrap();
         assert_eq!(t["road"]["speed_kmh"].as_integer(), Some(60));
         assert_eq!(t["sim"]["mode"].as_str(), Some("realtime"));
         assert_eq!(t["sim"]["half_car"]["alpha"].as_float(), Some(0.7));
-        assert!(apply_override(&mut t, "no_equals").is_err());
-        assert!(apply_override(&mut t, "road..x=1").is_err());
-        assert!(apply_override(&mut t, "road.speed_kmh.x=1").is_err());
+        assert!(apply_override(&mut t, &none, "no_equals").is_err());
+        assert!(apply_override(&mut t, &none, "road..x=1").is_err());
+        assert!(apply_override(&mut t, &none, "road.speed_kmh.x=1").is_err());
+    }
+
+    #[test]
+    fn an_override_into_a_section_the_file_lacks_keeps_the_rest_of_its_defaults() {
+        let text = "[scenario]\nname = \"t\"\nduration_s = 1.0\n[sim]\nmodel = \"vdp\"\n";
+        let s = from_str(text, Path::new("t.toml"), &["sim.dac.y.divisor=12".into()]).unwrap();
+        let defaults = fracsim_dynamics::models::dac::DacParams::default();
+        assert_eq!(s.sim.dac.y.divisor, 12.0);
+        assert_eq!(s.sim.dac.y.offset_v, defaults.y.offset_v);
+        assert_eq!(s.sim.dac.x, defaults.x);
+        // A seeded section does not pin the VdP step: it stays the tick.
+        let s =
+            from_str(text, Path::new("t.toml"), &["sim.vdp.mu=2".into(), "sim.rate_hz=500".into()]).unwrap();
+        assert_eq!(s.sim.vdp.h, 1.0 / 500.0);
     }
 }

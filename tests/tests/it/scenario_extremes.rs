@@ -1,0 +1,166 @@
+//! Every numeric field of every model's scenario, set to the values a user (or a typo) will
+//! one day give — NaN, ±∞, ±1e308, the smallest subnormal, 0, −1, i64::MAX — through `--set`
+//! as run.sh passes it: loading either refuses it with the field named, or the scenario is
+//! valid and every node's `--check` (run here in process, as the binaries run it) either accepts
+//! or refuses it. Nothing panics, and NaN or ±∞ is never accepted in a field the run uses.
+
+use std::panic::{catch_unwind, AssertUnwindSafe};
+use std::path::PathBuf;
+
+use fracsim_scenario::{NodeKind, Scenario};
+use fracsim_tests::graph::repo_root;
+use toml::Value;
+
+/// One scenario per model (and per controller law), so every section is present somewhere.
+const SCENARIOS: [&str; 6] =
+    ["half-car", "quarter-car-active", "msd-state-feedback", "msd-pid", "vdp", "third-order"];
+/// The float values tried in every float field (TOML syntax).
+const FLOATS: [&str; 8] = ["nan", "inf", "-inf", "1e308", "-1e308", "5e-324", "0.0", "-1.0"];
+/// The integer values tried in every integer field.
+const INTEGERS: [&str; 3] = ["0", "-1", "9223372036854775807"];
+
+/// `(path, literal)` for every override to try: each numeric leaf with each extreme; inside an
+/// array, the array with one element replaced.
+fn overrides(prefix: &str, value: &Value, out: &mut Vec<(String, String)>) {
+    let extremes = |v: &Value| -> &'static [&'static str] {
+        match v {
+            Value::Float(_) => &FLOATS,
+            Value::Integer(_) => &INTEGERS,
+            _ => &[],
+        }
+    };
+    match value {
+        Value::Table(t) => {
+            for (k, v) in t {
+                let path = if prefix.is_empty() { k.clone() } else { format!("{prefix}.{k}") };
+                overrides(&path, v, out);
+            }
+        }
+        Value::Array(items) => {
+            for (i, item) in items.iter().enumerate() {
+                for x in extremes(item) {
+                    let parts: Vec<String> = items
+                        .iter()
+                        .enumerate()
+                        .map(|(j, v)| if j == i { x.to_string() } else { v.to_string() })
+                        .collect();
+                    out.push((prefix.to_string(), format!("[{}]", parts.join(", "))));
+                }
+            }
+        }
+        v => out.extend(extremes(v).iter().map(|x| (prefix.to_string(), x.to_string()))),
+    }
+}
+
+/// Model sections of `[sim]`, with the fields beside them that belong to one model.
+const MODEL_SECTIONS: [(&str, &str); 6] = [
+    ("half_car", "half_car"),
+    ("quarter_car", "quarter_car"),
+    ("msd", "msd"),
+    ("vdp", "vdp"),
+    ("dac", "vdp"),
+    ("third_order", "third_order"),
+];
+
+/// Whether the run of the scenario `tree` uses `field` (sections of other models, road
+/// profiles, controller laws or reference kinds are carried with their defaults but unused,
+/// and so not validated).
+fn in_use(tree: &Value, field: &str) -> bool {
+    let at = |path: &[&str]| {
+        path.iter().try_fold(tree, |v, k| v.get(*k)).and_then(Value::as_str).unwrap_or("").to_string()
+    };
+    let parts: Vec<&str> = field.split('.').collect();
+    match parts.as_slice() {
+        ["sim", section, _, ..] | ["sim", section] => {
+            let owner = MODEL_SECTIONS.iter().find(|(s, _)| section.starts_with(s)).map(|(_, m)| *m);
+            owner.is_none_or(|m| m == at(&["sim", "model"]))
+        }
+        ["road", rest @ ..] => {
+            let vehicle = ["half_car", "quarter_car"].contains(&at(&["sim", "model"]).as_str());
+            let profile = at(&["road", "profile"]);
+            vehicle && (rest.len() < 2 || rest[0] == profile)
+        }
+        ["controller", "pid", ..] => at(&["controller", "mode"]) == "pid",
+        ["controller", "reference", "period_s"] => at(&["controller", "reference", "kind"]) == "square",
+        _ => true,
+    }
+}
+
+/// Every node's `--check` of `scenario`, or the first refusal.
+fn check_every_node(scenario: &Scenario) -> Result<(), String> {
+    for node in scenario.nodes() {
+        let refused = match node {
+            NodeKind::Sim => fracsim_sim::check(scenario).err().map(|e| e.to_string()),
+            NodeKind::Road => fracsim_road::check(scenario).err().map(|e| e.to_string()),
+            NodeKind::Controller => fracsim_controller::check(scenario).err().map(|e| e.to_string()),
+            NodeKind::Recorder => fracsim_recorder::check(scenario, 0).err().map(|e| e.to_string()),
+        };
+        if let Some(why) = refused {
+            return Err(format!("{}: {why}", node.name()));
+        }
+    }
+    Ok(())
+}
+
+#[test]
+fn extreme_values_in_every_numeric_field_are_refused_or_run_and_never_panic() {
+    let out_dir = std::env::temp_dir().join(format!("fracsim-extremes-{}", std::process::id()));
+    let out = format!("recorder.out={:?}", out_dir.join("x.mcap").display().to_string());
+    let (mut tried, mut refused_at_load, mut refused_by_a_node, mut accepted) = (0, 0, 0, 0);
+    let mut panics = Vec::new();
+    let mut non_finite_accepted = Vec::new();
+    let mut non_finite_in_use = 0;
+    for name in SCENARIOS {
+        let path: PathBuf = repo_root().join("launch-scripts/scenarios").join(format!("{name}.toml"));
+        let base = Scenario::load(&path, std::slice::from_ref(&out)).unwrap();
+        let tree = Value::try_from(&base).unwrap();
+        let mut cases = Vec::new();
+        overrides("", &tree, &mut cases);
+        assert!(cases.len() > 100, "{name}: only {} overrides", cases.len());
+        for (field, literal) in cases {
+            tried += 1;
+            let non_finite = ["nan", "inf"].iter().any(|x| literal.contains(x));
+            if non_finite && in_use(&tree, &field) {
+                non_finite_in_use += 1;
+            }
+            let set = format!("{field}={literal}");
+            let outcome = catch_unwind(AssertUnwindSafe(|| {
+                Scenario::load(&path, &[out.clone(), set.clone()]).map(|s| check_every_node(&s))
+            }));
+            match outcome {
+                Err(_) => panics.push(format!("{name}: --set {set}")),
+                Ok(Err(e)) => {
+                    refused_at_load += 1;
+                    let text = e.to_string();
+                    let leaf = field.rsplit('.').next().unwrap_or(&field);
+                    assert!(
+                        text.contains(leaf),
+                        "{name}: --set {set}: the error does not name {leaf}: {text}"
+                    );
+                }
+                Ok(Ok(Err(_))) => refused_by_a_node += 1,
+                Ok(Ok(Ok(()))) => {
+                    accepted += 1;
+                    if non_finite && in_use(&tree, &field) {
+                        non_finite_accepted.push(format!("{name}: --set {set}"));
+                    }
+                }
+            }
+        }
+    }
+    let _ = std::fs::remove_dir_all(&out_dir);
+    eprintln!(
+        "{tried} overrides: {refused_at_load} refused at load, {refused_by_a_node} by a node's check, {accepted} \
+         accepted; {non_finite_in_use} NaN/±inf in fields the run uses"
+    );
+    // The fields in use are found (the model, road profile and law names are read right).
+    assert!(non_finite_in_use > 300, "only {non_finite_in_use} NaN/±inf overrides in fields in use");
+    assert!(panics.is_empty(), "panicked on {} of {tried}:\n{}", panics.len(), panics.join("\n"));
+    assert!(
+        non_finite_accepted.is_empty(),
+        "NaN or ±inf accepted in a field the run uses:\n{}",
+        non_finite_accepted.join("\n")
+    );
+    // Each scenario carries every model's section; most fields are another model's.
+    assert!(refused_at_load > tried / 5, "too few refused: {refused_at_load} of {tried}");
+}
