@@ -53,17 +53,20 @@ fi
 echo "test.sh: cargo nextest run --workspace --profile ci $*" >&2
 started="$(mktemp "${TMPDIR:-/tmp}/fracsim-test-start.XXXXXX")"
 cargo nextest run --workspace --profile ci "$@"
-# No test may leave anything behind: node processes of this checkout, or iceoryx2 files in
+# No test may leave anything behind: node processes of this checkout, iceoryx2 files in
 # /dev/shm made during the run (tests use their own file prefixes; iox2_ is the default one a
 # demo running beside the tests would use).
 sleep 1
 left_procs="$(pgrep -af -- "$repo/target/debug/fracsim-" || true)"
 left_shm="$(find /dev/shm -maxdepth 1 -type f -newer "$started" ! -name 'iox2_*' 2>/dev/null || true)"
+# ... or a half-written recovery (recover writes `.<name>.partial-<pid>` and renames it).
+left_partial="$(find "${TMPDIR:-/tmp}" -maxdepth 3 -name '.*.partial-*' -newer "$started" 2>/dev/null || true)"
 rm -f "$started"
-if [ -n "$left_procs" ] || [ -n "$left_shm" ]; then
+if [ -n "$left_procs" ] || [ -n "$left_shm" ] || [ -n "$left_partial" ]; then
     echo "test.sh: the tests left things behind:" >&2
     [ -z "$left_procs" ] || echo "  processes: $left_procs" >&2
     [ -z "$left_shm" ] || echo "  /dev/shm: $left_shm" >&2
+    [ -z "$left_partial" ] || echo "  partial files: $left_partial" >&2
     exit 1
 fi
 # The ten slowest tests of this run, from nextest's JUnit report (the README's table of them
