@@ -66,10 +66,13 @@ def parse_msg(path):
     return out
 
 
-def make_type(msg_dir, ros_type):
-    """An IDL dataclass for ``pkg/msg/Name`` from ``msg_dir/Name.msg``; (class, field types)."""
+def make_type(msg_dir, ros_type, keep_fields=None):
+    """An IDL dataclass for ``pkg/msg/Name`` from ``msg_dir/Name.msg``; (class, field types).
+
+    With ``keep_fields`` only the first that many fields: a type of the same name whose samples
+    are too short for the real one (malformed CDR for its subscribers)."""
     pkg, kind, name = ros_type.split("/")
-    spec = parse_msg(os.path.join(msg_dir, name + ".msg"))
+    spec = parse_msg(os.path.join(msg_dir, name + ".msg"))[:keep_fields]
 
     def body(ns):
         ns["__annotations__"] = {n: PRIMITIVES[ty] for ty, n in spec}

@@ -2,6 +2,7 @@
 
 Usage: ros2_cyclone_publish.py --domain D --msg-dir msgs/msg --type ROS_TYPE --topic TOPIC
            [--qos reliable|best_effort] [--depth N] [--rate-hz R] [--count N] [--match-timeout-s S]
+           [--keep-fields N]  (only the first N fields: samples too short for the real type)
 Waits until a subscription is matched, publishes seq = 1..=count on absolute deadlines, waits a
 little for acknowledgements, and prints ``SENT count=N late=N``. Exit code 2 if nothing matched.
 """
@@ -33,9 +34,10 @@ def main():
     ap.add_argument("--rate-hz", type=float, default=1000.0)
     ap.add_argument("--count", type=int, default=2000)
     ap.add_argument("--match-timeout-s", type=float, default=10.0)
+    ap.add_argument("--keep-fields", type=int, default=None)
     a = ap.parse_args()
 
-    cls, spec = fd.make_type(a.msg_dir, a.type)
+    cls, spec = fd.make_type(a.msg_dir, a.type, a.keep_fields)
     reliability = (
         Policy.Reliability.Reliable(duration(seconds=1))
         if a.qos == "reliable"

@@ -228,6 +228,63 @@ fn cyclone_receives_and_decodes_every_type_and_clock() {
     }
 }
 
+/// Arguments of ros2_cyclone_publish.py for `count` reliable Commands on their topic, plus `extra`.
+fn command_publisher_args(domain: u16, count: u64, extra: &[&str]) -> Vec<String> {
+    let fixed = [
+        "--domain".to_string(),
+        domain.to_string(),
+        "--msg-dir".to_string(),
+        repo_root().join("msgs/msg").display().to_string(),
+        "--type".to_string(),
+        Command::ROS_TYPE.to_string(),
+        "--topic".to_string(),
+        Command::TOPIC.to_string(),
+        "--qos".to_string(),
+        "reliable".to_string(),
+        "--depth".to_string(),
+        "10".to_string(),
+        "--count".to_string(),
+        count.to_string(),
+    ];
+    fixed.into_iter().chain(extra.iter().map(|s| s.to_string())).collect()
+}
+
+/// Malformed CDR: Cyclone publishes `fracsim_msgs/msg/Command` samples holding only stamp and
+/// seq (a type of the same name but an older layout). Our subscriber neither panics nor
+/// delivers them: each is counted (decode error or wrong type) — and it goes on to deliver the
+/// well-formed samples of the next publisher.
+#[test]
+fn our_subscriber_counts_malformed_samples_and_goes_on() {
+    const MALFORMED: u64 = 200;
+    let domain = test_domain(2);
+    let node = Ros2Node::with_domain("interop_bad", domain).expect("ROS 2 node");
+    let sub = node
+        .create_subscriber::<Command>(Command::TOPIC, TopicQos::for_type::<Command>(), 2000)
+        .expect("subscriber");
+    let mut short = spawn_python(
+        "ros2_cyclone_publish.py",
+        &command_publisher_args(domain, MALFORMED, &["--keep-fields", "2"]),
+    );
+    let status = wait_exit(&mut short, "malformed publisher", Duration::from_secs(CHILD_TIMEOUT_S));
+    assert!(status.success(), "Cyclone publisher failed: {status}");
+    let got = sub.recv_timeout(Duration::from_millis(500)).expect("subscriber alive");
+    assert!(got.is_none(), "a malformed sample was delivered: {got:?}");
+    let refused = sub.counts().decode_errors + sub.counts().wrong_type;
+    println!("malformed: {:?}", sub.counts());
+    assert!(refused > 0 && refused <= MALFORMED, "refused {refused} of {MALFORMED}: {:?}", sub.counts());
+    assert_eq!(sub.counts().received, 0);
+
+    let mut good = spawn_python("ros2_cyclone_publish.py", &command_publisher_args(domain, MALFORMED, &[]));
+    let status = wait_exit(&mut good, "well-formed publisher", Duration::from_secs(CHILD_TIMEOUT_S));
+    assert!(status.success(), "Cyclone publisher failed: {status}");
+    let mut received = 0;
+    while let Some(cmd) = sub.recv_timeout(Duration::from_millis(500)).expect("subscriber alive") {
+        assert_eq!(cmd, Command::pattern(cmd.seq));
+        received += 1;
+    }
+    assert!(received > MALFORMED / 2, "after the malformed ones, received {received} of {MALFORMED}");
+}
+
 #[test]
 fn our_subscriber_receives_commands_from_cyclone() {
     let domain = test_domain(1);
@@ -236,26 +293,7 @@ fn our_subscriber_receives_commands_from_cyclone() {
     let sub = node
         .create_subscriber::<Command>(Command::TOPIC, TopicQos::for_type::<Command>(), 2000)
         .expect("subscriber");
-    let args: Vec<String> = [
-        "--domain",
-        &domain.to_string(),
-        "--msg-dir",
-        &repo_root().join("msgs/msg").display().to_string(),
-        "--type",
-        Command::ROS_TYPE,
-        "--topic",
-        Command::TOPIC,
-        "--qos",
-        "reliable",
-        "--depth",
-        "10",
-        "--count",
-        &COUNT.to_string(),
-    ]
-    .iter()
-    .map(|s| s.to_string())
-    .collect();
-    let mut cyclone = spawn_python("ros2_cyclone_publish.py", &args);
+    let mut cyclone = spawn_python("ros2_cyclone_publish.py", &command_publisher_args(domain, COUNT, &[]));
     let lines = lines_of(&mut cyclone);
 
     let mut seqs = BTreeSet::new();
