@@ -87,7 +87,7 @@ fn in_use(tree: &Value, field: &str) -> bool {
 }
 
 /// Every node's `--check` of `scenario`, or the first refusal.
-fn check_every_node(scenario: &Scenario) -> Result<(), String> {
+pub(crate) fn check_every_node(scenario: &Scenario) -> Result<(), String> {
     for node in scenario.nodes() {
         let refused = match node {
             NodeKind::Sim => fracsim_sim::check(scenario).err().map(|e| e.to_string()),
