@@ -210,10 +210,10 @@ pub const SHUTDOWN_DRAIN_MS: u64 = 1000;
 /// record, the output file ([`sink::check_output`]: refused if it exists without
 /// `recorder.overwrite`, its directory probed for a new file) and the transports' settings and
 /// environment. Opens no port and creates no file or directory.
-pub fn check(scenario: &Scenario, unix_time_s: u64) -> Result<(), NodeError> {
+pub fn check(scenario: &Scenario) -> Result<(), NodeError> {
     scenario.recorder.validate()?;
     recorded_topics(scenario)?;
-    let base = scenario.recording_path(unix_time_s);
+    let base = scenario.recording_path(topics::unix_now_ns() / 1_000_000_000);
     let first = RotationPolicy::from_section(&scenario.recorder).file_path(&base, 0);
     sink::check_output(&first, scenario.recorder.overwrite)?;
     fracsim_transport::preflight::check_transports(&scenario.transport)?;

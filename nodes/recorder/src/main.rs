@@ -80,8 +80,7 @@ fn main() -> ExitCode {
         Err(e) => return fail(EXIT_CONFIG, &e),
     };
     if args.check {
-        let unix_s = fracsim_recorder::topics::unix_now_ns() / 1_000_000_000;
-        return check_outcome(PROGRAM, fracsim_recorder::check(&scenario, unix_s));
+        return check_outcome(PROGRAM, fracsim_recorder::check(&scenario));
     }
     let shutdown = match Shutdown::install() {
         Ok(s) => s,

@@ -6,7 +6,7 @@ use std::io;
 use std::path::Path;
 
 use crate::config::{TransportConfig, TransportKind};
-use crate::ros2::domain_id_from_env;
+use crate::ros2::domain_id_of;
 use crate::TransportError;
 
 /// Where iceoryx2 keeps its shared memory on Linux.
@@ -18,8 +18,8 @@ pub const IOX_SHM_DIR: &str = "/dev/shm";
 /// [`IOX_SHM_DIR`] when iceoryx2 is selected.
 pub fn check_transports(config: &TransportConfig) -> Result<(), TransportError> {
     config.validate()?;
-    if config.uses(TransportKind::Ros2) && config.ros2.domain_id.is_none() {
-        domain_id_from_env()?;
+    if config.uses(TransportKind::Ros2) {
+        domain_id_of(&config.ros2)?;
     }
     if config.uses(TransportKind::Iceoryx2) {
         probe_writable(Path::new(IOX_SHM_DIR)).map_err(|e| TransportError::Open {

@@ -52,6 +52,14 @@ pub fn domain_id_from_env() -> Result<u16, TransportError> {
     }
 }
 
+/// The domain `config` selects: its `domain_id`, else `ROS_DOMAIN_ID`.
+pub fn domain_id_of(config: &Ros2Config) -> Result<u16, TransportError> {
+    match config.domain_id {
+        Some(d) => Ok(d),
+        None => domain_id_from_env(),
+    }
+}
+
 /// Parses a domain id, `0..=MAX_DOMAIN_ID`.
 pub fn parse_domain_id(text: &str) -> Result<u16, TransportError> {
     let bad = || TransportError::InvalidConfig {
@@ -140,10 +148,7 @@ impl Ros2Node {
     /// `ROS_DOMAIN_ID`), the queue depth of the ports opened through [`PortOpener`] and the
     /// least DDS history depth of every port. The values are validated.
     pub fn from_config(node: &str, config: &Ros2Config) -> Result<Self, TransportError> {
-        let domain = match config.domain_id {
-            Some(d) => d,
-            None => domain_id_from_env()?,
-        };
+        let domain = domain_id_of(config)?;
         if config.history_depth == 0 {
             return Err(TransportError::InvalidConfig {
                 field: "transport.ros2.history_depth",
