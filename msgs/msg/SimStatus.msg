@@ -1,5 +1,6 @@
 # Health of the sim node's fixed-rate loop, published at 10 Hz (sim.status_rate_hz) and once more
-# as the final status of a run.
+# as the final status of a run. One status per seq, except that a run stopped right after a
+# periodic status sends its final status with that same seq (the later one is the final).
 # overruns: ticks that started after their deadline; lateness_*: start lateness statistics (us);
 # step_cost_us: mean cost of one model step over the last window; rtf: real-time factor;
 # stale_inputs: ticks at which some input's own sample had not arrived (it was held);

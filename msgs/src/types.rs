@@ -379,7 +379,8 @@ impl Message for Reference {
     }
 }
 
-/// Health of the sim node's fixed-rate loop, published at 10 Hz.
+/// Health of the sim node's fixed-rate loop, published at 10 Hz; one per seq, except that the
+/// final status of a run stopped right after a periodic status repeats that status's seq.
 #[derive(Debug, Clone, Copy, Default, PartialEq, Serialize, Deserialize, ZeroCopySend)]
 #[type_name("fracsim_msgs::SimStatus")]
 #[repr(C)]

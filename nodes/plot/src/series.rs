@@ -56,9 +56,13 @@ pub struct Panel {
     pub signals: Vec<Signal>,
 }
 
-/// Messages of `M::TOPIC` sorted by tick, one per tick (a duplicate tick keeps the first).
+/// Messages of `M::TOPIC` sorted by tick, one per tick: a repeated tick keeps the one received
+/// last (a sim stopped right after a periodic status sends its final status with the same tick;
+/// the other repeats of one run are identical).
 pub fn by_tick<M: Message>(rec: &Recording) -> Result<Vec<M>, RecordingError> {
     let mut msgs = rec.decode::<M>()?;
+    msgs.reverse();
+    // Stable: within a tick the last received comes first, and dedup keeps it.
     msgs.sort_by_key(|m| m.seq());
     msgs.dedup_by_key(|m| m.seq());
     Ok(msgs)

@@ -16,7 +16,7 @@ use crate::metrics::{
     quarter_car_steady_state, tail_amplitude, HalfCarSteadyState, OscillationGrowth, QuarterCarSteadyState,
     RoadExcitation, StepResponse,
 };
-use crate::recording::{Recording, RecordingError};
+use crate::recording::{decode_cdr, RecordedMessage, Recording, RecordingError};
 use crate::series::{by_tick, msd_reference, RecordedModel, Signal};
 
 /// Message count and tick coverage of one topic.
@@ -149,10 +149,29 @@ pub fn missing_seqs(seqs: &[u32]) -> u64 {
     steps.iter().map(|s| u64::from(s / stride).saturating_sub(1)).sum()
 }
 
+/// The messages of one run's topic that must be alone at their seq: all of them, except a final
+/// status that repeats the seq of the status before it (a sim stopped right after a periodic
+/// status sends its final status with that tick).
+fn own_messages<'a>(topic: &str, messages: &'a [RecordedMessage]) -> &'a [RecordedMessage] {
+    let final_repeat = match messages {
+        [.., before, last] if topic == SimStatus::TOPIC && before.sequence == last.sequence => {
+            decode_cdr::<SimStatus>(&last.data).is_ok_and(|s| s.flags & STATUS_FLAGS_FINAL != 0)
+                && decode_cdr::<SimStatus>(&before.data).is_ok_and(|s| s.flags & STATUS_FLAGS_FINAL == 0)
+        }
+        _ => false,
+    };
+    if final_repeat {
+        &messages[..messages.len() - 1]
+    } else {
+        messages
+    }
+}
+
 fn topic_stats(rec: &Recording) -> Vec<TopicStats> {
     rec.topics
         .iter()
         .map(|(name, t)| {
+            let own = own_messages(name, &t.messages);
             let mut seqs: Vec<u32> = t.messages.iter().map(|m| m.sequence).collect();
             seqs.sort_unstable();
             seqs.dedup();
@@ -164,8 +183,8 @@ fn topic_stats(rec: &Recording) -> Vec<TopicStats> {
                 count: t.messages.len(),
                 seq_range,
                 missing,
-                duplicates: (t.messages.len() - seqs.len()) as u64,
-                conflicting: conflicting_seqs(&t.messages),
+                duplicates: (own.len() - seqs.len()) as u64,
+                conflicting: conflicting_seqs(own),
             }
         })
         .collect()
@@ -490,9 +509,13 @@ pub fn input_line(topic: &str, s: &SimStatus) -> String {
 
 #[cfg(test)]
 mod tests {
-    use super::{conflicting_seqs, incomplete_reason, missing_seqs};
-    use crate::recording::RecordedMessage;
-    use fracsim_msgs::{SimStatus, STATUS_FLAG_FINISHED, STATUS_FLAG_INPUT_LOST, STATUS_FLAG_STOPPED};
+    use super::{conflicting_seqs, incomplete_reason, missing_seqs, own_messages};
+    use crate::recording::{RecordedMessage, Recording, TopicRecording, CDR_LE_HEADER};
+    use crate::series::by_tick;
+    use byteorder::LittleEndian;
+    use fracsim_msgs::{
+        Message, RoadInput, SimStatus, STATUS_FLAG_FINISHED, STATUS_FLAG_INPUT_LOST, STATUS_FLAG_STOPPED,
+    };
 
     #[test]
     fn only_a_finished_final_status_is_a_complete_run() {
@@ -542,5 +565,44 @@ mod tests {
         let messages = [m(0, 0), m(1, 1), m(1, 1), m(2, 2), m(2, 9), m(2, 7), m(3, 3)];
         assert_eq!(conflicting_seqs(&messages), 1);
         assert_eq!(conflicting_seqs(&messages[..3]), 0);
+    }
+
+    fn status_message(seq: u64, flags: u32) -> RecordedMessage {
+        let mut data = CDR_LE_HEADER.to_vec();
+        cdr_encoding::to_writer::<_, LittleEndian, _>(
+            &mut data,
+            &SimStatus { seq, flags, ..SimStatus::default() },
+        )
+        .unwrap();
+        RecordedMessage { log_time_ns: 0, publish_time_ns: 0, sequence: seq as u32, data }
+    }
+
+    #[test]
+    fn a_final_status_repeating_the_last_periodic_tick_belongs_to_the_run() {
+        // Stopped right after the periodic status of tick 1000: the final status has tick 1000 too.
+        let run =
+            [status_message(900, 0), status_message(1000, 0), status_message(1000, STATUS_FLAG_STOPPED)];
+        let own = own_messages(SimStatus::TOPIC, &run);
+        assert_eq!((own.len(), conflicting_seqs(own)), (2, 0));
+        // Anywhere else, or two finals, or on another topic, the repeat counts.
+        let mixed =
+            [status_message(1000, 0), status_message(1000, STATUS_FLAG_STOPPED), status_message(1100, 0)];
+        assert_eq!(conflicting_seqs(own_messages(SimStatus::TOPIC, &mixed)), 1);
+        let finals = [status_message(1000, STATUS_FLAG_FINISHED), status_message(1000, STATUS_FLAG_STOPPED)];
+        assert_eq!(conflicting_seqs(own_messages(SimStatus::TOPIC, &finals)), 1);
+        assert_eq!(conflicting_seqs(own_messages(RoadInput::TOPIC, &run)), 1);
+        // And the run's last status is the final one, not the periodic one of the same tick.
+        let topic = TopicRecording { messages: run.to_vec(), ..TopicRecording::default() };
+        let rec = Recording {
+            path: "stopped.mcap".into(),
+            size_bytes: 0,
+            profile: "ros2".into(),
+            topics: [(SimStatus::TOPIC.to_string(), topic)].into(),
+            finalised: true,
+            truncated: None,
+            recorder_stop: None,
+        };
+        let last = *by_tick::<SimStatus>(&rec).unwrap().last().unwrap();
+        assert_eq!((last.seq, last.flags), (1000, STATUS_FLAG_STOPPED));
     }
 }

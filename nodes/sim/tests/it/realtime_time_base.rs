@@ -268,6 +268,25 @@ fn the_start_waits_for_tick_0s_inputs_and_a_signal_ends_with_stopped() {
 }
 
 #[test]
+fn a_stop_right_after_a_periodic_status_sends_the_final_one_with_the_same_tick() {
+    // 1 kHz, status at 10 Hz: tick 100's periodic status is out when the signal comes.
+    let sc = scenario(1.0, &["sim.input_timeout_ms=200"]);
+    let mut rig = Rig::new(&sc);
+    rig.sim.start(&rig.shutdown).unwrap();
+    for _ in 0..100 {
+        rig.sim.tick(&rig.shutdown).unwrap();
+    }
+    rig.shutdown.request();
+    let Rig { sim, mut status, .. } = rig;
+    sim.finish(Ok(()), Some(15), Duration::ZERO, |_| {}).unwrap();
+    let sent: Vec<(u64, u32)> = std::iter::from_fn(|| status.try_recv().ok().flatten())
+        .map(|s| (s.seq, s.flags & (STATUS_FLAG_STOPPED | STATUS_FLAG_FINISHED)))
+        .collect();
+    // The one repeat of a seq the contract allows (msgs/msg/SimStatus.msg): the final last.
+    assert_eq!(sent, [(100, 0), (100, STATUS_FLAG_STOPPED)]);
+}
+
+#[test]
 fn the_start_takes_inputs_that_arrive_while_it_waits() {
     let sc = scenario(0.1, &[]);
     let mut rig = Rig::new(&sc);
