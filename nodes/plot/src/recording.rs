@@ -1,15 +1,16 @@
 //! Reading a fracsim MCAP recording: every message grouped by topic, with its CDR payload, and
-//! whether the file was finalised (footer and summary present).
+//! whether the file was finalised (footer and closing magic reached). The file is streamed
+//! ([`fracsim_recording::McapStream`]), never read whole: memory is the messages kept.
 
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 
-use byteorder::LittleEndian;
 use fracsim_msgs::Message;
+use fracsim_recording::{McapItem, McapStream, StreamEnd, StreamError};
 use serde::de::DeserializeOwned;
 
-/// The 4-byte CDR encapsulation header of plain little-endian CDR (RTPS CDR_LE, options 0).
-pub const CDR_LE_HEADER: [u8; 4] = [0x00, 0x01, 0x00, 0x00];
+pub use fracsim_recording::{decode_cdr, CDR_LE_HEADER};
+
 /// Name of the recorder's summary metadata record (`fracsim_recorder::sink::SUMMARY_METADATA_NAME`).
 pub const RECORDER_METADATA_NAME: &str = "fracsim_recorder";
 
@@ -96,57 +97,53 @@ impl Recording {
     /// Reads every message of `path`. A file cut short keeps the messages before the cut and
     /// says so in [`Recording::truncated`].
     pub fn open(path: &Path) -> Result<Self, RecordingError> {
-        let bytes = std::fs::read(path)
-            .map_err(|source| RecordingError::Read { path: path.to_path_buf(), source })?;
-        let mcap_err =
-            |e: mcap::McapError| RecordingError::Mcap { path: path.to_path_buf(), message: e.to_string() };
-        let profile = match mcap::read::LinearReader::new(&bytes).map_err(mcap_err)?.next() {
-            Some(Ok(mcap::records::Record::Header(h))) => h.profile,
-            Some(Err(e)) => return Err(mcap_err(e)),
-            _ => String::new(),
+        let stream_err = |e: StreamError| match e {
+            StreamError::Read { path, source } => RecordingError::Read { path, source },
+            e @ StreamError::NotMcap { .. } => {
+                RecordingError::Mcap { path: path.to_path_buf(), message: e.to_string() }
+            }
         };
-        let summary = match mcap::read::footer(&bytes) {
-            Ok(_) => mcap::read::Summary::read(&bytes).ok().flatten(),
-            Err(_) => None,
-        };
-        let finalised = summary.is_some();
-        // The recorder's own record says why it closed the file (`rotated`: the run goes on).
-        let recorder_stop = summary.as_ref().and_then(|s| {
-            let index = s.metadata_indexes.iter().find(|i| i.name == RECORDER_METADATA_NAME)?;
-            let record = mcap::read::metadata(&bytes, index).ok()?;
-            record.metadata.get("stop_reason").cloned()
-        });
+        let mut stream = McapStream::open(path).map_err(stream_err)?;
+        let mut profile = String::new();
+        let mut recorder_stop = None;
         let mut topics: BTreeMap<String, TopicRecording> = BTreeMap::new();
-        let mut truncated = None;
-        for item in mcap::MessageStream::new(&bytes).map_err(mcap_err)? {
+        while let Some(item) = stream.next_item().map_err(stream_err)? {
             match item {
-                Ok(m) => {
-                    let topic = topics.entry(m.channel.topic.clone()).or_insert_with(|| TopicRecording {
-                        schema_name: m.channel.schema.as_ref().map(|s| s.name.clone()).unwrap_or_default(),
-                        message_encoding: m.channel.message_encoding.clone(),
+                McapItem::Header { profile: p } => profile = p,
+                McapItem::Message(m) => {
+                    let Some(channel) = stream.channel(m.channel_id) else { continue };
+                    let topic = topics.entry(channel.topic.clone()).or_insert_with(|| TopicRecording {
+                        schema_name: channel.schema_name.clone(),
+                        message_encoding: channel.message_encoding.clone(),
                         messages: Vec::new(),
                     });
                     topic.messages.push(RecordedMessage {
-                        log_time_ns: m.log_time,
-                        publish_time_ns: m.publish_time,
+                        log_time_ns: m.log_time_ns,
+                        publish_time_ns: m.publish_time_ns,
                         sequence: m.sequence,
-                        data: m.data.into_owned(),
+                        data: m.data,
                     });
                 }
-                Err(e) => {
-                    truncated = Some(e.to_string());
-                    break;
+                McapItem::Metadata { name, mut metadata } if name == RECORDER_METADATA_NAME => {
+                    recorder_stop = metadata.remove("stop_reason");
                 }
+                McapItem::Channel(_) | McapItem::Metadata { .. } => {}
             }
         }
+        let (finalised, truncated) = match stream.end() {
+            Some(StreamEnd::Finalised) => (true, None),
+            Some(StreamEnd::Unfinished(why)) => (false, Some(why.clone())),
+            None => (false, None),
+        };
         Ok(Self {
             path: path.to_path_buf(),
-            size_bytes: bytes.len() as u64,
+            size_bytes: stream.size_bytes(),
             profile,
             topics,
             finalised,
             truncated,
-            recorder_stop,
+            // The recorder's own record says why it closed the file (`rotated`: the run goes on).
+            recorder_stop: if finalised { recorder_stop } else { None },
         })
     }
 
@@ -178,13 +175,4 @@ impl Recording {
             .map(|t| t.messages.iter().map(|m| m.data.get(CDR_LE_HEADER.len()..).unwrap_or(&[])).collect())
             .unwrap_or_default()
     }
-}
-
-/// Decodes one message's data: checks the little-endian CDR header, then decodes the rest.
-pub fn decode_cdr<M: DeserializeOwned>(data: &[u8]) -> Result<M, String> {
-    let (header, body) = data.split_at_checked(CDR_LE_HEADER.len()).ok_or("shorter than the CDR header")?;
-    if header[..2] != CDR_LE_HEADER[..2] {
-        return Err(format!("encapsulation {header:02x?} is not little-endian CDR"));
-    }
-    cdr_encoding::from_bytes::<M, LittleEndian>(body).map(|(m, _)| m).map_err(|e| e.to_string())
 }

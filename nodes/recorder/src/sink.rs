@@ -23,7 +23,7 @@ use crate::type_hash::type_hash_of;
 use crate::NodeError;
 
 /// CDR encapsulation header for little-endian plain CDR, before every message payload.
-pub const CDR_LE_HEADER: [u8; 4] = [0x00, 0x01, 0x00, 0x00];
+pub use fracsim_recording::CDR_LE_HEADER;
 /// MCAP header profile.
 pub const PROFILE: &str = "ros2";
 /// Schema encoding of every schema.

@@ -70,6 +70,15 @@ pub enum ReplayError {
         /// Why reading stopped early, if it did.
         truncated: Option<String>,
     },
+    /// The recording no longer reads as it did when it was scanned (replaced, cut or deleted
+    /// while it was played).
+    #[error("{path}: the recording changed while it was played: {detail}")]
+    Changed {
+        /// The recording.
+        path: PathBuf,
+        /// What was found instead.
+        detail: String,
+    },
     /// A `--topics` entry is malformed or names no channel of the recording.
     #[error("--topics {value}: {reason}")]
     Topics {
@@ -94,7 +103,7 @@ impl ReplayError {
     pub fn exit_code(&self) -> u8 {
         match self {
             Self::Transport(TransportError::InvalidConfig { .. }) => EXIT_INPUT,
-            Self::Transport(_) => EXIT_RUNTIME,
+            Self::Transport(_) | Self::Changed { .. } => EXIT_RUNTIME,
             _ => EXIT_INPUT,
         }
     }

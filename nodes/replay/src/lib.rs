@@ -272,7 +272,8 @@ impl Replay {
             }
             let schedule = Schedule::new(clock.now(), recording.first_log_ns, options.rate);
             let mut counts: BTreeMap<u16, u64> = BTreeMap::new();
-            for (channel, log_ns, data) in recording.messages() {
+            for message in recording.messages() {
+                let (channel, log_ns, data) = message?;
                 let Some(outlet) = outlets.get_mut(&channel) else { continue };
                 if shutdown.requested() {
                     break 'passes StopReason::Shutdown;

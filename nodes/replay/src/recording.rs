@@ -1,20 +1,16 @@
-//! Reading a recording: the whole file in memory, a first pass that learns its channels, message
-//! counts and log-time span (and where a file cut by a crash ends), then any number of plays.
+//! Reading a recording: a first streaming pass that learns its channels, message counts and
+//! log-time span (and where a file cut by a crash ends), then any number of plays, each
+//! streaming the file again ([`fracsim_recording::McapStream`]): memory is one chunk, never the
+//! whole file.
 
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 
-use byteorder::{BigEndian, LittleEndian};
-use serde::de::DeserializeOwned;
+use fracsim_recording::{McapMessage, McapStream, StreamEnd, StreamError};
 
 use crate::ReplayError;
 
-/// The CDR encapsulation header's first two bytes for little-endian plain CDR.
-pub const CDR_LE_KIND: [u8; 2] = [0x00, 0x01];
-/// The CDR encapsulation header's first two bytes for big-endian plain CDR.
-pub const CDR_BE_KIND: [u8; 2] = [0x00, 0x00];
-/// Length of the CDR encapsulation header before every payload (bytes).
-pub const CDR_HEADER_BYTES: usize = 4;
+pub use fracsim_recording::{decode_cdr, CDR_HEADER_BYTES, CDR_LE_HEADER};
 
 /// One channel of the recording that holds messages.
 #[derive(Debug, Clone, PartialEq, Eq)]
@@ -31,11 +27,10 @@ pub struct ChannelInfo {
     pub messages: u64,
 }
 
-/// A recording read into memory.
+/// A recording scanned once; its messages are streamed from the file on each play.
 #[derive(Debug, Clone)]
 pub struct Recording {
     path: PathBuf,
-    bytes: Vec<u8>,
     /// Channels with at least one message, by id.
     pub channels: BTreeMap<u16, ChannelInfo>,
     /// Messages in the file (up to a truncation point).
@@ -48,50 +43,47 @@ pub struct Recording {
     pub truncated: Option<String>,
 }
 
-impl Recording {
-    /// Reads `path` and scans it once. A missing or unreadable file and a file that is not MCAP
-    /// are errors; a file cut short keeps the messages before the cut ([`Recording::truncated`]).
-    pub fn open(path: &Path) -> Result<Self, ReplayError> {
-        let bytes =
-            std::fs::read(path).map_err(|source| ReplayError::Read { path: path.to_path_buf(), source })?;
-        let not_mcap = |detail: String| ReplayError::NotMcap { path: path.to_path_buf(), detail };
-        if !bytes.starts_with(mcap::MAGIC) {
-            return Err(not_mcap("the file does not start with the MCAP magic bytes".into()));
+fn stream_error(e: StreamError) -> ReplayError {
+    match e {
+        StreamError::Read { path, source } => ReplayError::Read { path, source },
+        StreamError::NotMcap { path } => {
+            ReplayError::NotMcap { path, detail: "the file does not start with the MCAP magic bytes".into() }
         }
+    }
+}
+
+impl Recording {
+    /// Scans `path` once. A missing or unreadable file and a file that is not MCAP are errors;
+    /// a file cut short keeps the messages before the cut ([`Recording::truncated`]).
+    pub fn open(path: &Path) -> Result<Self, ReplayError> {
+        let mut stream = McapStream::open(path).map_err(stream_error)?;
         let mut recording = Self {
             path: path.to_path_buf(),
-            bytes: Vec::new(),
             channels: BTreeMap::new(),
             messages: 0,
             first_log_ns: 0,
             last_log_ns: 0,
             truncated: None,
         };
-        let stream = mcap::MessageStream::new(&bytes).map_err(|e| not_mcap(e.to_string()))?;
-        for item in stream {
-            let message = match item {
-                Ok(m) => m,
-                Err(e) => {
-                    recording.truncated = Some(e.to_string());
-                    break;
-                }
-            };
-            let channel = &message.channel;
+        while let Some(message) = stream.next_message().map_err(stream_error)? {
+            let Some(channel) = stream.channel(message.channel_id) else { continue };
             let info = recording.channels.entry(channel.id).or_insert_with(|| ChannelInfo {
                 id: channel.id,
                 topic: channel.topic.clone(),
-                schema_name: channel.schema.as_ref().map(|s| s.name.clone()).unwrap_or_default(),
+                schema_name: channel.schema_name.clone(),
                 message_encoding: channel.message_encoding.clone(),
                 messages: 0,
             });
             info.messages += 1;
             if recording.messages == 0 {
-                recording.first_log_ns = message.log_time;
+                recording.first_log_ns = message.log_time_ns;
             }
             recording.messages += 1;
-            recording.last_log_ns = recording.last_log_ns.max(message.log_time);
+            recording.last_log_ns = recording.last_log_ns.max(message.log_time_ns);
         }
-        recording.bytes = bytes;
+        if let Some(StreamEnd::Unfinished(why)) = stream.end() {
+            recording.truncated = Some(why.clone());
+        }
         Ok(recording)
     }
 
@@ -117,29 +109,31 @@ impl Recording {
     }
 
     /// Every message in file order as (channel id, log time ns, payload), up to the truncation
-    /// point found by [`Recording::open`].
-    pub fn messages(&self) -> impl Iterator<Item = (u16, u64, std::borrow::Cow<'_, [u8]>)> + '_ {
-        let stream = mcap::MessageStream::new(&self.bytes).ok();
-        stream
-            .into_iter()
-            .flatten()
-            .map_while(Result::ok)
-            .take(usize::try_from(self.messages).unwrap_or(usize::MAX))
-            .map(|m| (m.channel.id, m.log_time, m.data))
+    /// point found by [`Recording::open`], streamed from the file again. A file that no longer
+    /// reads that far is an error ([`ReplayError::Changed`]), never a silently shorter play.
+    pub fn messages(&self) -> impl Iterator<Item = Result<(u16, u64, Vec<u8>), ReplayError>> + '_ {
+        let mut stream = Some(McapStream::open(&self.path).map_err(stream_error));
+        let mut left = self.messages;
+        std::iter::from_fn(move || {
+            if left == 0 {
+                return None;
+            }
+            let next = match stream.take()? {
+                Ok(mut s) => match s.next_message() {
+                    Ok(Some(m)) => {
+                        stream = Some(Ok(s));
+                        Ok(m)
+                    }
+                    Ok(None) => Err(ReplayError::Changed {
+                        path: self.path.clone(),
+                        detail: format!("{left} messages fewer than when it was scanned"),
+                    }),
+                    Err(e) => Err(stream_error(e)),
+                },
+                Err(e) => Err(e),
+            };
+            left -= 1;
+            Some(next.map(|m: McapMessage| (m.channel_id, m.log_time_ns, m.data)))
+        })
     }
-}
-
-/// Decodes one payload: the 4-byte CDR encapsulation header (little- or big-endian plain CDR),
-/// then the message.
-pub fn decode_cdr<M: DeserializeOwned>(data: &[u8]) -> Result<M, String> {
-    let (header, body) =
-        data.split_at_checked(CDR_HEADER_BYTES).ok_or("shorter than the 4-byte CDR encapsulation header")?;
-    let decoded = if header[..2] == CDR_LE_KIND {
-        cdr_encoding::from_bytes::<M, LittleEndian>(body)
-    } else if header[..2] == CDR_BE_KIND {
-        cdr_encoding::from_bytes::<M, BigEndian>(body)
-    } else {
-        return Err(format!("encapsulation {header:02x?} is not plain CDR"));
-    };
-    decoded.map(|(m, _)| m).map_err(|e| e.to_string())
 }

@@ -203,7 +203,7 @@ fn every_type_is_decoded_and_published_typed_on_its_topic() {
     // The clock payload in the file decodes to what was written (ROS 2 would publish it).
     let rec = Recording::open(&path).unwrap();
     let clock_channel = rec.channels.values().find(|c| c.topic == CLOCK_TOPIC).unwrap().id;
-    let (_, _, data) = rec.messages().find(|(c, _, _)| *c == clock_channel).unwrap();
+    let (_, _, data) = rec.messages().map(Result::unwrap).find(|(c, _, _)| *c == clock_channel).unwrap();
     assert_eq!(decode_cdr::<Clock>(&data).unwrap(), clock);
     std::fs::remove_file(&path).unwrap();
 }

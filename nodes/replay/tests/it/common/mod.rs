@@ -10,8 +10,7 @@ use byteorder::LittleEndian;
 use fracsim_msgs::{ros2msg_schema, RosMessage};
 use serde::Serialize;
 
-/// Little-endian plain CDR encapsulation header.
-pub const CDR_LE_HEADER: [u8; 4] = [0x00, 0x01, 0x00, 0x00];
+pub use fracsim_replay::recording::CDR_LE_HEADER;
 
 static FILES: AtomicU32 = AtomicU32::new(0);
 
