@@ -1,6 +1,6 @@
 use std::borrow::Cow;
 use std::collections::BTreeMap;
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 use std::sync::Arc;
 
 use super::{McapItem, McapStream, StreamEnd, StreamError};
@@ -46,7 +46,7 @@ fn two_channel_file(n: u32, chunk: u64) -> Vec<u8> {
     out.into_inner()
 }
 
-fn read_all(path: &PathBuf) -> (Vec<McapItem>, StreamEnd) {
+fn read_all(path: &Path) -> (Vec<McapItem>, StreamEnd) {
     let mut s = McapStream::open(path).unwrap();
     let mut items = Vec::new();
     while let Some(item) = s.next_item().unwrap() {
