@@ -20,6 +20,7 @@ use std::io::{BufReader, BufWriter, Read};
 use std::os::unix::fs::MetadataExt;
 use std::path::{Path, PathBuf};
 
+use fracsim_recording::stream::MAX_RECORD_BYTES;
 use mcap::records::{op, Record};
 use mcap::sans_io::{LinearReadEvent, LinearReader, LinearReaderOptions};
 
@@ -392,7 +393,7 @@ impl Source {
         let options = LinearReaderOptions::default()
             .with_emit_chunks(true)
             .with_skip_end_magic(true)
-            .with_record_length_limit(usize::try_from(len).unwrap_or(usize::MAX));
+            .with_record_length_limit(usize::try_from(len).unwrap_or(usize::MAX).min(MAX_RECORD_BYTES));
         Self {
             file: BufReader::with_capacity(READ_BYTES, file),
             reader: LinearReader::new_with_options(options),
@@ -418,6 +419,38 @@ impl Source {
         }
         Ok(None)
     }
+}
+
+/// The records of one chunk (its record body), decompressed and checked against the chunk's
+/// CRC before any is given out, each at most [`MAX_RECORD_BYTES`] (so a damaged size field
+/// cannot make the decompressor allocate it).
+fn chunk_records(body: &[u8]) -> Result<Vec<Record<'static>>, mcap::McapError> {
+    let options = LinearReaderOptions::default()
+        .with_skip_start_magic(true)
+        .with_skip_end_magic(true)
+        .with_prevalidate_chunk_crcs(true)
+        .with_record_length_limit(MAX_RECORD_BYTES);
+    let mut reader = LinearReader::new_with_options(options);
+    let prefix = [&[op::CHUNK][..], &(body.len() as u64).to_le_bytes()].concat();
+    let mut input = prefix.iter().chain(body).copied();
+    let mut records = Vec::new();
+    while let Some(event) = reader.next_event() {
+        match event? {
+            LinearReadEvent::ReadRequest(need) => {
+                let buf = reader.insert(need.clamp(1, READ_BYTES));
+                let mut n = 0;
+                for (slot, byte) in buf.iter_mut().zip(&mut input) {
+                    *slot = byte;
+                    n += 1;
+                }
+                reader.notify_read(n);
+            }
+            LinearReadEvent::Record { opcode, data } => {
+                records.push(mcap::parse_record(opcode, data)?.into_owned())
+            }
+        }
+    }
+    Ok(records)
 }
 
 /// Copies every record of IN's data section into `out` until its data end record, a clean end
@@ -448,11 +481,9 @@ fn copy_data_section(input: &Path, src: &mut Source, out: &mut Copier) -> Result
                 return Ok(end);
             }
         };
-        if let Record::Chunk { header, data } = record {
+        if let Record::Chunk { .. } = record {
             // Decode the whole chunk before copying any of it: a damaged chunk is dropped whole.
-            let records = mcap::read::ChunkReader::new(header, &data)
-                .and_then(|reader| reader.collect::<Result<Vec<_>, _>>());
-            match records {
+            match chunk_records(&body) {
                 Ok(records) => {
                     for r in records {
                         out.copy(r)?;

@@ -36,21 +36,22 @@ const TOKENS: [&str; 16] = [
 ];
 
 /// xorshift64*: a small deterministic generator, so a failure names a reproducible seed.
-struct Rng(u64);
+pub(crate) struct Rng(pub(crate) u64);
 
 impl Rng {
-    fn next(&mut self) -> u64 {
+    pub(crate) fn next(&mut self) -> u64 {
         self.0 ^= self.0 >> 12;
         self.0 ^= self.0 << 25;
         self.0 ^= self.0 >> 27;
         self.0.wrapping_mul(0x2545_F491_4F6C_DD1D)
     }
-    fn below(&mut self, n: usize) -> usize {
+    pub(crate) fn below(&mut self, n: usize) -> usize {
         (self.next() % n.max(1) as u64) as usize
     }
 }
 
-fn cases() -> u64 {
+/// Cases per target: `FRACSIM_FUZZ_CASES`, else [`SMOKE_CASES`].
+pub(crate) fn cases() -> u64 {
     std::env::var("FRACSIM_FUZZ_CASES").ok().and_then(|v| v.parse().ok()).unwrap_or(SMOKE_CASES)
 }
 
