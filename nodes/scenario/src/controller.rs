@@ -1,9 +1,10 @@
 //! The `[controller]` section: feedback law, gain design and the reference generator.
 
 use fracsim_dynamics::control::PidParams;
+use fracsim_dynamics::error::number_text;
 use serde::{Deserialize, Serialize};
 
-use crate::{ModelKind, ScenarioError};
+use crate::{ModelKind, ScenarioError, MAX_TIME_S};
 
 /// What the controller node does.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
@@ -133,13 +134,28 @@ impl ControllerSection {
         }
         let r = &self.reference;
         let section = "controller.reference";
-        for (field, v) in [("amplitude", r.amplitude), ("offset", r.offset), ("start_s", r.start_s)] {
+        for (field, v) in [("amplitude", r.amplitude), ("offset", r.offset)] {
             if !v.is_finite() {
-                return Err(ScenarioError::invalid(section, field, v, "must be finite"));
+                return Err(ScenarioError::invalid(section, field, number_text(&v), "must be finite"));
             }
         }
-        if r.kind == ReferenceKind::Square && !(r.period_s.is_finite() && r.period_s > 0.0) {
-            return Err(ScenarioError::invalid(section, "period_s", r.period_s, "must be finite and > 0"));
+        if !(r.start_s.is_finite() && r.start_s.abs() <= MAX_TIME_S) {
+            return Err(ScenarioError::invalid(
+                section,
+                "start_s",
+                number_text(&r.start_s),
+                format!("must be in [-{MAX_TIME_S}, {MAX_TIME_S}] s"),
+            ));
+        }
+        if r.kind == ReferenceKind::Square
+            && !(r.period_s.is_finite() && r.period_s > 0.0 && r.period_s <= MAX_TIME_S)
+        {
+            return Err(ScenarioError::invalid(
+                section,
+                "period_s",
+                number_text(&r.period_s),
+                format!("must be in (0, {MAX_TIME_S}] s"),
+            ));
         }
         Ok(())
     }

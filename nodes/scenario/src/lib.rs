@@ -45,6 +45,12 @@ use std::path::{Path, PathBuf};
 use fracsim_transport::config::TransportConfig;
 use serde::{Deserialize, Serialize};
 
+/// Longest time any field may give (s): 365 days, for durations, periods, start times and
+/// horizons (a typo's 1e300 s would otherwise overflow tick counts).
+pub const MAX_TIME_S: f64 = 31_536_000.0;
+/// Longest timeout or interval in milliseconds a field may give: one hour.
+pub const MAX_TIMEOUT_MS: u64 = 3_600_000;
+
 /// The `[scenario]` section: what this run is.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -120,12 +126,13 @@ impl Scenario {
 
     /// Checks every section; the error names section, field and value.
     pub fn validate(&self) -> Result<(), ScenarioError> {
-        if !(self.scenario.duration_s.is_finite() && self.scenario.duration_s > 0.0) {
+        let d = self.scenario.duration_s;
+        if !(d.is_finite() && d > 0.0 && d <= MAX_TIME_S) {
             return Err(ScenarioError::invalid(
                 "scenario",
                 "duration_s",
-                self.scenario.duration_s,
-                "must be finite and > 0",
+                fracsim_dynamics::error::number_text(&d),
+                format!("must be in (0, {MAX_TIME_S}] s (365 days)"),
             ));
         }
         if self.scenario.name.is_empty()

@@ -17,6 +17,8 @@
 //! it may exceed it by about one flush interval of data plus its summary), or once it has been
 //! open `rotate_duration_s`.
 
+use crate::MAX_TIMEOUT_MS;
+use fracsim_dynamics::error::number_text;
 use std::path::PathBuf;
 
 use serde::{Deserialize, Serialize};
@@ -27,6 +29,10 @@ use crate::ScenarioError;
 
 /// Smallest non-zero `rotate_size_bytes` (bytes): one file holds at least a small chunk.
 pub const MIN_ROTATE_SIZE_BYTES: u64 = 1024;
+/// Largest accepted `chunk_size_bytes`: 64 MiB (the readers take chunks up to 256 MiB).
+pub const MAX_CHUNK_SIZE_BYTES: u64 = 64 * 1024 * 1024;
+/// Largest accepted `rotate_size_bytes`: 1 TiB.
+pub const MAX_ROTATE_SIZE_BYTES: u64 = 1 << 40;
 /// Largest accepted `rotate_duration_s` (s): 365 days. (1e20 s once panicked converting it to a
 /// `Duration`.)
 pub const MAX_ROTATE_DURATION_S: f64 = 365.0 * 86_400.0;
@@ -94,16 +100,29 @@ impl RecorderSection {
 
     /// Checks sizes, rotation limits and the output path's extension.
     pub fn validate(&self) -> Result<(), ScenarioError> {
-        if self.chunk_size_bytes < 1024 {
+        if !(1024..=MAX_CHUNK_SIZE_BYTES).contains(&self.chunk_size_bytes) {
             return Err(ScenarioError::invalid(
                 "recorder",
                 "chunk_size_bytes",
                 self.chunk_size_bytes,
-                "must be >= 1024",
+                format!("must be in 1024..={MAX_CHUNK_SIZE_BYTES} (readers refuse chunks beyond 256 MiB)"),
             ));
         }
-        if self.flush_interval_ms == 0 {
-            return Err(ScenarioError::invalid("recorder", "flush_interval_ms", 0, "must be at least 1"));
+        if !(1..=MAX_TIMEOUT_MS).contains(&self.flush_interval_ms) {
+            return Err(ScenarioError::invalid(
+                "recorder",
+                "flush_interval_ms",
+                self.flush_interval_ms,
+                format!("must be in 1..={MAX_TIMEOUT_MS}"),
+            ));
+        }
+        if self.rotate_size_bytes > MAX_ROTATE_SIZE_BYTES {
+            return Err(ScenarioError::invalid(
+                "recorder",
+                "rotate_size_bytes",
+                self.rotate_size_bytes,
+                format!("must be 0 (off) or in {MIN_ROTATE_SIZE_BYTES}..={MAX_ROTATE_SIZE_BYTES} (1 TiB)"),
+            ));
         }
         if self.rotate_size_bytes != 0 && self.rotate_size_bytes < MIN_ROTATE_SIZE_BYTES {
             return Err(ScenarioError::invalid(
@@ -119,7 +138,7 @@ impl RecorderSection {
             return Err(ScenarioError::invalid(
                 "recorder",
                 "rotate_duration_s",
-                self.rotate_duration_s,
+                number_text(&self.rotate_duration_s),
                 format!("must be 0 (off) or at most {MAX_ROTATE_DURATION_S} s (365 days)"),
             ));
         }

@@ -1,9 +1,10 @@
 //! The `[road]` section: the road profile under the wheels and the vehicle speed.
 
+use fracsim_dynamics::error::number_text;
 use fracsim_dynamics::road::RoadClass;
 use serde::{Deserialize, Serialize};
 
-use crate::ScenarioError;
+use crate::{ScenarioError, MAX_TIME_S};
 
 /// Default [`RoadSection::lookahead_ticks`]: 32 ms at 1 kHz, more than this VM's usual stalls of
 /// 12–28 ms (DESIGN §8), and a start-up burst of 33 samples fits the default 64-deep queues.
@@ -164,14 +165,14 @@ impl RoadSection {
             if v.is_finite() && v > 0.0 {
                 Ok(())
             } else {
-                Err(ScenarioError::invalid(section, field, v, "must be finite and > 0"))
+                Err(ScenarioError::invalid(section, field, number_text(&v), "must be finite and > 0"))
             }
         };
         let finite = |section: &str, field: &str, v: f64| {
             if v.is_finite() {
                 Ok(())
             } else {
-                Err(ScenarioError::invalid(section, field, v, "must be finite"))
+                Err(ScenarioError::invalid(section, field, number_text(&v), "must be finite"))
             }
         };
         match self.profile {
@@ -191,13 +192,21 @@ impl RoadSection {
             }
             RoadProfileKind::Step => {
                 finite("road.step", "height_m", self.step.height_m)?;
-                finite("road.step", "start_s", self.step.start_s)?;
-                if !(self.step.rise_s.is_finite() && self.step.rise_s >= 0.0) {
+                let (start, rise) = (self.step.start_s, self.step.rise_s);
+                if !(start.is_finite() && start.abs() <= MAX_TIME_S) {
+                    return Err(ScenarioError::invalid(
+                        "road.step",
+                        "start_s",
+                        number_text(&start),
+                        format!("must be in [-{MAX_TIME_S}, {MAX_TIME_S}] s"),
+                    ));
+                }
+                if !(rise.is_finite() && (0.0..=MAX_TIME_S).contains(&rise)) {
                     return Err(ScenarioError::invalid(
                         "road.step",
                         "rise_s",
-                        self.step.rise_s,
-                        "must be >= 0",
+                        number_text(&rise),
+                        format!("must be in [0, {MAX_TIME_S}] s"),
                     ));
                 }
             }

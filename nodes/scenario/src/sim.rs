@@ -9,7 +9,7 @@ use fracsim_dynamics::models::{HalfCarParams, MsdParams, QuarterCarParams, Third
 use fracsim_transport::clock::{OverrunPolicy, DEFAULT_SPIN_MARGIN_US};
 use serde::{Deserialize, Serialize};
 
-use crate::ScenarioError;
+use crate::{ScenarioError, MAX_TIMEOUT_MS};
 
 /// Highest tick rate accepted (Hz): DESIGN asks for 10 kHz; 100 kHz leaves headroom for
 /// benchmarks without letting a typo ask for a 10 ns tick.
@@ -90,6 +90,8 @@ pub const MAX_LINGER_MS: u64 = 10_000;
 /// Default [`SimSection::input_lost_ms`] (ms): a hundred 1 kHz ticks, well above this VM's
 /// stalls of up to ~28 ms (DESIGN §8), so only a publisher that really stopped counts as lost.
 pub const DEFAULT_INPUT_LOST_MS: u64 = 100;
+/// Largest accepted [`SimSection::spin_margin_us`] (µs): one second.
+pub const MAX_SPIN_MARGIN_US: u64 = 1_000_000;
 /// Highest accepted [`SimSection::priority`] (SCHED_FIFO's range is 1..=99).
 pub const MAX_PRIORITY: u8 = 99;
 /// Highest CPU index accepted in [`SimSection::cpu_affinity`] (the kernel's CPU set size).
@@ -218,14 +220,28 @@ impl SimSection {
         if self.linger_ms > MAX_LINGER_MS {
             return Err(bad("linger_ms", self.linger_ms as f64, "must be at most 10000"));
         }
-        if self.input_timeout_ms == 0 {
-            return Err(bad("input_timeout_ms", 0.0, "must be at least 1"));
+        let timeouts = [
+            ("input_timeout_ms", self.input_timeout_ms),
+            ("command_timeout_ms", self.command_timeout_ms),
+            ("input_lost_ms", self.input_lost_ms),
+        ];
+        for (field, ms) in timeouts {
+            if !(1..=MAX_TIMEOUT_MS).contains(&ms) {
+                return Err(ScenarioError::invalid(
+                    "sim",
+                    field,
+                    ms,
+                    format!("must be in 1..={MAX_TIMEOUT_MS} (1 h)"),
+                ));
+            }
         }
-        if self.command_timeout_ms == 0 {
-            return Err(bad("command_timeout_ms", 0.0, "must be at least 1"));
-        }
-        if self.input_lost_ms == 0 {
-            return Err(bad("input_lost_ms", 0.0, "must be at least 1"));
+        if self.spin_margin_us > MAX_SPIN_MARGIN_US {
+            return Err(ScenarioError::invalid(
+                "sim",
+                "spin_margin_us",
+                self.spin_margin_us,
+                format!("must be at most {MAX_SPIN_MARGIN_US} (1 s)"),
+            ));
         }
         if self.priority > MAX_PRIORITY {
             return Err(bad(

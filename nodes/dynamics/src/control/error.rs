@@ -44,7 +44,7 @@ pub enum ControlError {
         got: usize,
     },
     /// A complex desired pole has no conjugate partner, so no real gain can place the set.
-    #[error("desired pole {re}{im:+}i has no complex-conjugate partner in the set")]
+    #[error("desired pole {} has no complex-conjugate partner in the set", complex_text(*.re, *.im))]
     PolesNotConjugateClosed {
         /// Real part of the unmatched pole.
         re: f64,
@@ -60,7 +60,7 @@ pub enum ControlError {
         states: usize,
     },
     /// A mode with Re λ ≥ 0 cannot be moved by the input: no stabilising feedback exists.
-    #[error("(A, B) is not stabilisable: mode λ = {re}{im:+}i is unstable and uncontrollable")]
+    #[error("(A, B) is not stabilisable: mode λ = {} is unstable and uncontrollable", complex_text(*.re, *.im))]
     NotStabilisable {
         /// Real part of the uncontrollable unstable eigenvalue.
         re: f64,
@@ -89,7 +89,7 @@ pub enum ControlError {
     },
     /// The Riccati solution does not stabilise the closed loop (typically (Q, A) not detectable
     /// with a mode on the imaginary axis).
-    #[error("no stabilising Riccati solution: closed-loop eigenvalue {re}{im:+}i has Re >= 0")]
+    #[error("no stabilising Riccati solution: closed-loop eigenvalue {} has Re >= 0", complex_text(*.re, *.im))]
     NoStabilisingSolution {
         /// Real part of the offending closed-loop eigenvalue.
         re: f64,
@@ -114,4 +114,11 @@ pub enum ControlError {
         /// The rejected step (s).
         dt_s: f64,
     },
+}
+
+/// `re+imi` with each part as [`crate::error::number_text`] writes it (exponent form when tiny
+/// or huge), e.g. `-2+1i`, `2.808e286+0i`.
+fn complex_text(re: f64, im: f64) -> String {
+    let sign = if im.is_sign_negative() { "-" } else { "+" };
+    format!("{}{sign}{}i", crate::error::number_text(&re), crate::error::number_text(&im.abs()))
 }

@@ -28,6 +28,8 @@ use std::f64::consts::PI;
 pub const DEFAULT_EPSILON: f64 = 1e-8;
 /// Default longest time span the kernel must cover, T_max (s): 24 h.
 pub const DEFAULT_T_MAX_S: f64 = 86_400.0;
+/// Longest horizon T_max (s): 365 days, the longest run a scenario may ask for.
+pub const MAX_T_MAX_S: f64 = 31_536_000.0;
 /// Largest admissible ε (exclusive): coarser approximations are not worth the name.
 pub const MAX_EPSILON: f64 = 0.1;
 /// Smallest admissible ε: about ten times the f64 rounding of a sum of a few hundred terms, so
@@ -52,15 +54,20 @@ impl Default for SoeConfig {
 }
 
 impl SoeConfig {
-    /// Validates ε ∈ [[`MIN_EPSILON`], [`MAX_EPSILON`]) and T_max > h > 0 (all finite); `owner`
+    /// Validates ε ∈ [[`MIN_EPSILON`], [`MAX_EPSILON`]) and [`MAX_T_MAX_S`] ≥ T_max > h > 0 (all finite); `owner`
     /// names the config section.
     pub fn validate(&self, owner: &'static str, h: f64) -> Result<(), ParamError> {
         let h = require_positive(owner, "h", h)?;
         if !(self.epsilon.is_finite() && self.epsilon >= MIN_EPSILON && self.epsilon < MAX_EPSILON) {
             return Err(ParamError::new(owner, "epsilon", self.epsilon, "must be in [1e-15, 0.1)"));
         }
-        if !(self.t_max_s.is_finite() && self.t_max_s > h) {
-            return Err(ParamError::new(owner, "t_max_s", self.t_max_s, "must be finite and > h"));
+        if !(self.t_max_s.is_finite() && self.t_max_s > h && self.t_max_s <= MAX_T_MAX_S) {
+            return Err(ParamError::new(
+                owner,
+                "t_max_s",
+                self.t_max_s,
+                "must be > h and at most 31536000 s (365 days)",
+            ));
         }
         Ok(())
     }
