@@ -21,6 +21,9 @@ const EXTREME_U64: [u64; 7] = [u64::MAX, u64::MAX - 8, 1 << 63, 1 << 32, 0, 1, 9
 fn mutate_bytes(rng: &mut Rng, seed: &[u8]) -> Vec<u8> {
     let mut b = seed.to_vec();
     for _ in 0..=rng.below(4) {
+        if b.is_empty() {
+            break;
+        }
         let at = rng.below(b.len());
         match rng.below(6) {
             0 => b[at] = rng.next() as u8,

@@ -26,3 +26,4 @@ mod recorder_full_disk;
 mod ros2_cyclone_interop;
 mod ros2_rust_ports;
 mod scenario_extremes;
+mod scenario_reference;

@@ -12,7 +12,7 @@ use fracsim_tests::graph::repo_root;
 use toml::Value;
 
 /// One scenario per model (and per controller law), so every section is present somewhere.
-const SCENARIOS: [&str; 6] =
+pub(crate) const SCENARIOS: [&str; 6] =
     ["half-car", "quarter-car-active", "msd-state-feedback", "msd-pid", "vdp", "third-order"];
 /// The float values tried in every float field (TOML syntax).
 const FLOATS: [&str; 8] = ["nan", "inf", "-inf", "1e308", "-1e308", "5e-324", "0.0", "-1.0"];
@@ -65,7 +65,7 @@ const MODEL_SECTIONS: [(&str, &str); 6] = [
 /// Whether the run of the scenario `tree` uses `field` (sections of other models, road
 /// profiles, controller laws or reference kinds are carried with their defaults but unused,
 /// and so not validated).
-fn in_use(tree: &Value, field: &str) -> bool {
+pub(crate) fn in_use(tree: &Value, field: &str) -> bool {
     let at = |path: &[&str]| {
         path.iter().try_fold(tree, |v, k| v.get(*k)).and_then(Value::as_str).unwrap_or("").to_string()
     };
