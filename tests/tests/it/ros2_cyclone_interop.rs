@@ -230,15 +230,20 @@ fn cyclone_receives_and_decodes_every_type_and_clock() {
 
 /// Arguments of ros2_cyclone_publish.py for `count` reliable Commands on their topic, plus `extra`.
 fn command_publisher_args(domain: u16, count: u64, extra: &[&str]) -> Vec<String> {
+    publisher_args::<Command>(domain, count, extra)
+}
+
+/// Arguments of ros2_cyclone_publish.py for `count` samples of `M` on its topic.
+fn publisher_args<M: Message>(domain: u16, count: u64, extra: &[&str]) -> Vec<String> {
     let fixed = [
         "--domain".to_string(),
         domain.to_string(),
         "--msg-dir".to_string(),
         repo_root().join("msgs/msg").display().to_string(),
         "--type".to_string(),
-        Command::ROS_TYPE.to_string(),
+        M::ROS_TYPE.to_string(),
         "--topic".to_string(),
-        Command::TOPIC.to_string(),
+        M::TOPIC.to_string(),
         "--qos".to_string(),
         "reliable".to_string(),
         "--depth".to_string(),
@@ -249,40 +254,75 @@ fn command_publisher_args(domain: u16, count: u64, extra: &[&str]) -> Vec<String
     fixed.into_iter().chain(extra.iter().map(|s| s.to_string())).collect()
 }
 
-/// Malformed CDR: Cyclone publishes `fracsim_msgs/msg/Command` samples holding only stamp and
-/// seq (a type of the same name but an older layout). Our subscriber neither panics nor
+/// Malformed CDR on `M`'s topic: Cyclone publishes samples of `M`'s type name holding only
+/// stamp and seq (an older layout of the same name). Our subscriber neither panics nor
 /// delivers them: each is counted (decode error or wrong type) — and it goes on to deliver the
 /// well-formed samples of the next publisher.
-#[test]
-fn our_subscriber_counts_malformed_samples_and_goes_on() {
+fn malformed_samples_are_counted_and_the_next_good_ones_delivered<M>(tag: &str)
+where
+    M: RosMessage + Pattern + PartialEq + std::fmt::Debug,
+{
     const MALFORMED: u64 = 200;
     let domain = test_domain(2);
-    let node = Ros2Node::with_domain("interop_bad", domain).expect("ROS 2 node");
-    let sub = node
-        .create_subscriber::<Command>(Command::TOPIC, TopicQos::for_type::<Command>(), 2000)
-        .expect("subscriber");
+    let node = Ros2Node::with_domain(&format!("interop_bad_{tag}"), domain).expect("ROS 2 node");
+    let sub = node.create_subscriber::<M>(M::TOPIC, TopicQos::for_type::<M>(), 2000).expect("subscriber");
     let mut short = spawn_python(
         "ros2_cyclone_publish.py",
-        &command_publisher_args(domain, MALFORMED, &["--keep-fields", "2"]),
+        &publisher_args::<M>(domain, MALFORMED, &["--keep-fields", "2"]),
     );
     let status = wait_exit(&mut short, "malformed publisher", Duration::from_secs(CHILD_TIMEOUT_S));
     assert!(status.success(), "Cyclone publisher failed: {status}");
     let got = sub.recv_timeout(Duration::from_millis(500)).expect("subscriber alive");
-    assert!(got.is_none(), "a malformed sample was delivered: {got:?}");
+    assert!(got.is_none(), "{}: a malformed sample was delivered: {got:?}", M::TOPIC);
     let refused = sub.counts().decode_errors + sub.counts().wrong_type;
-    println!("malformed: {:?}", sub.counts());
-    assert!(refused > 0 && refused <= MALFORMED, "refused {refused} of {MALFORMED}: {:?}", sub.counts());
+    println!("{} malformed: {:?}", M::TOPIC, sub.counts());
+    assert!(
+        refused > 0 && refused <= MALFORMED,
+        "{}: refused {refused} of {MALFORMED}: {:?}",
+        M::TOPIC,
+        sub.counts()
+    );
     assert_eq!(sub.counts().received, 0);
 
-    let mut good = spawn_python("ros2_cyclone_publish.py", &command_publisher_args(domain, MALFORMED, &[]));
+    let mut good = spawn_python("ros2_cyclone_publish.py", &publisher_args::<M>(domain, MALFORMED, &[]));
     let status = wait_exit(&mut good, "well-formed publisher", Duration::from_secs(CHILD_TIMEOUT_S));
     assert!(status.success(), "Cyclone publisher failed: {status}");
     let mut received = 0;
-    while let Some(cmd) = sub.recv_timeout(Duration::from_millis(500)).expect("subscriber alive") {
-        assert_eq!(cmd, Command::pattern(cmd.seq));
+    while let Some(msg) = sub.recv_timeout(Duration::from_millis(500)).expect("subscriber alive") {
+        assert_eq!(msg, M::pattern(msg.seq()));
         received += 1;
     }
-    assert!(received > MALFORMED / 2, "after the malformed ones, received {received} of {MALFORMED}");
+    assert!(
+        received > MALFORMED / 2,
+        "{}: after the malformed ones, received {received} of {MALFORMED}",
+        M::TOPIC
+    );
+}
+
+/// Every topic a node subscribes to: the sim's inputs, the status the others stop on, a state.
+#[test]
+fn our_subscriber_counts_malformed_commands_and_goes_on() {
+    malformed_samples_are_counted_and_the_next_good_ones_delivered::<Command>("command");
+}
+
+#[test]
+fn our_subscriber_counts_malformed_road_inputs_and_goes_on() {
+    malformed_samples_are_counted_and_the_next_good_ones_delivered::<RoadInput>("road");
+}
+
+#[test]
+fn our_subscriber_counts_malformed_references_and_goes_on() {
+    malformed_samples_are_counted_and_the_next_good_ones_delivered::<Reference>("reference");
+}
+
+#[test]
+fn our_subscriber_counts_malformed_statuses_and_goes_on() {
+    malformed_samples_are_counted_and_the_next_good_ones_delivered::<SimStatus>("status");
+}
+
+#[test]
+fn our_subscriber_counts_malformed_states_and_goes_on() {
+    malformed_samples_are_counted_and_the_next_good_ones_delivered::<MsdState>("state");
 }
 
 #[test]
