@@ -413,5 +413,18 @@ fn a_file_cut_short_plays_its_complete_chunks() {
         n += 1;
     }
     assert_eq!(n, rec.messages);
+    // Cut again after the scan (a file replaced or truncated under a running replay): the play
+    // stops with an error naming the file, not a silently shorter run.
+    std::fs::write(&path, &full[..full.len() / 4]).unwrap();
+    let replay = Replay::from_recording(
+        rec.clone(),
+        ReplayOptions { rate: Rate::Max, ..Default::default() },
+        &bus_transports(&bus),
+    )
+    .unwrap();
+    let err = replay.run_with_clock(&MockClock::new(), &Shutdown::manual()).unwrap_err();
+    assert!(matches!(err, ReplayError::Changed { .. }), "{err}");
+    assert!(err.to_string().contains(&path.display().to_string()), "{err}");
+    assert_eq!(err.exit_code(), fracsim_replay::EXIT_RUNTIME);
     std::fs::remove_file(&path).unwrap();
 }
