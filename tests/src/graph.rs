@@ -493,3 +493,23 @@ pub fn bisect(f: impl Fn(f64) -> f64, level: f64, mut lo: f64, mut hi: f64) -> f
     }
     0.5 * (lo + hi)
 }
+
+/// Start lateness p99 (µs) below which a real-time run counts as having kept time: one 1 kHz
+/// tick. Above it the VM stalled the sim (measured 2026-12-19: p99 13–18 ms, max 33 ms at 40 %
+/// CPU steal), and quality figures — own samples applied, /clock samples kept — are for the
+/// benchmark (`bench.sh realtime`), not for a test: the tests then check only what holds under
+/// any stall (nothing from the future, every late or lost sample counted).
+pub const KEPT_TIME_P99_US: f64 = 1000.0;
+
+/// Whether a real-time run kept time, by its sim's last status; says so on stderr when not.
+pub fn kept_time(last: &fracsim_msgs::SimStatus) -> bool {
+    let kept = last.lateness_p99_us < KEPT_TIME_P99_US;
+    if !kept {
+        eprintln!(
+            "the VM stalled this run (sim lateness p99 {:.0} µs, max {:.0} µs, {} overruns): quality \
+             figures not asserted, accounting still checked",
+            last.lateness_p99_us, last.lateness_max_us, last.overruns
+        );
+    }
+    kept
+}

@@ -4,16 +4,19 @@
 //! Clock schema and hash; its ticks come from the stamps, and its gap count accounts for every
 //! tick between the first and last sample received.
 
+use fracsim_msgs::SimStatus;
 use fracsim_msgs::{Clock, RosMessage, Time, CLOCK_TOPIC};
 use fracsim_plot::recording::{decode_cdr, Recording};
+use fracsim_plot::series::by_tick;
 use fracsim_recorder::sink::{SUMMARY_METADATA_NAME, TYPE_HASH_METADATA_KEY};
 use fracsim_recorder::type_hash::type_hash_of;
-use fracsim_tests::graph::GraphRun;
+use fracsim_tests::graph::{kept_time, GraphRun};
 
 const STEP_NS: u64 = 1_000_000;
 /// Fraction of the stream (first to last tick received) the recorder must get. The sim's /clock
 /// writer keeps 64 samples (`[transport.ros2] history_depth`), the recorder's reader 256, so
-/// only a DDS thread stalled for > 64 ms loses samples; VM stalls are ≤ ~28 ms (DESIGN §8).
+/// only a DDS thread stalled for > 64 ms loses samples; VM stalls are ≤ ~28 ms (DESIGN §8) when
+/// the run keeps time (asserted only then: see `kept_time`).
 const MIN_FRACTION: f64 = 0.95;
 
 #[test]
@@ -57,7 +60,10 @@ fn realtime_graph_over_ros2_records_the_sims_clock() {
         ticks.len(),
         100.0 * ticks.len() as f64 / span
     );
-    assert!(ticks.len() as f64 >= MIN_FRACTION * span, "{} of {span}", ticks.len());
+    let last_status = *by_tick::<SimStatus>(&rec).unwrap().last().expect("a sim status");
+    if kept_time(&last_status) {
+        assert!(ticks.len() as f64 >= MIN_FRACTION * span, "{} of {span}", ticks.len());
+    }
     // 1 s at 1 kHz: the stream reaches the end of the run.
     assert!(last >= 990, "last tick {last}");
 }

@@ -9,7 +9,7 @@ use fracsim_msgs::{HalfCarState, RoadInput, SimStatus, STATUS_FLAGS_FINAL, STATU
 use fracsim_plot::recording::Recording;
 use fracsim_plot::series::by_tick;
 use fracsim_scenario::SimSection;
-use fracsim_tests::graph::{node_binary, GraphRun};
+use fracsim_tests::graph::{kept_time, node_binary, GraphRun};
 
 const STEP_S: f64 = 1e-3;
 const SPEED_M_S: f64 = 60.0 / 3.6;
@@ -117,15 +117,22 @@ fn a_bump_reaches_the_recorded_states_at_its_designed_tick() {
     let states = by_tick::<HalfCarState>(&rec).unwrap();
     let designed = (5.0 / SPEED_M_S / STEP_S).round() as i64;
     let arrival = states.iter().find(|s| s.u1 > 0.0).expect("the bump never arrived").seq as i64;
+    let last = *by_tick::<SimStatus>(&rec).unwrap().last().unwrap();
+    // At its designed tick, or later by no more than the road age the sim reported (a late
+    // road sample is held, never one from the future).
+    let late_by = last.road_age_max as i64;
     assert!(
-        (arrival - designed).abs() <= 1,
-        "bump under the front wheel at tick {arrival}, designed {designed}"
+        arrival >= designed - 1 && arrival <= designed + 1 + late_by,
+        "bump under the front wheel at tick {arrival}, designed {designed}, road age max {late_by}"
     );
     // The car answers it, not before: the front wheel is at rest until the bump is under it.
     let moved = states.iter().find(|s| s.y1 != 0.0).expect("the wheel never moved").seq as i64;
     assert!(moved >= arrival && moved <= arrival + 1, "wheel moved at tick {moved}, bump at {arrival}");
-    let last = *by_tick::<SimStatus>(&rec).unwrap().last().unwrap();
-    assert_eq!((last.road_age_max, last.road_held), (0, 0), "{last:?}");
+    if kept_time(&last) {
+        assert_eq!((last.road_age_max, last.road_held), (0, 0), "{last:?}");
+    } else if last.road_held > 0 {
+        assert_ne!(last.flags & fracsim_msgs::STATUS_FLAG_INPUT_HELD, 0, "held but not flagged: {last:?}");
+    }
     eprintln!("bump: designed tick {designed}, in the states at {arrival}, wheel moving at {moved}");
 }
 

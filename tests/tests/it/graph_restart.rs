@@ -15,7 +15,7 @@ use fracsim_msgs::{
 use fracsim_plot::recording::Recording;
 use fracsim_plot::series::by_tick;
 use fracsim_scenario::SimSection;
-use fracsim_tests::graph::{send_signal, wait_until, GraphProcess, GraphRun};
+use fracsim_tests::graph::{kept_time, send_signal, wait_until, GraphProcess, GraphRun};
 
 const STEP_S: f64 = 1e-3;
 /// A restarted node must be applied within this long of its start (the bound).
@@ -45,8 +45,13 @@ fn wait_sim_running(graph: &GraphProcess, after: Duration) {
 }
 
 /// The first gap in sorted `seqs`: (last seq before it, first after it).
+/// The longest gap in a stream's seqs (a node away), not a few ticks a stalled node skipped.
 fn gap(seqs: &[u64]) -> (u64, u64) {
-    let w = seqs.windows(2).find(|w| w[1] > w[0] + 1).expect("no gap in the stream");
+    let w = seqs
+        .windows(2)
+        .filter(|w| w[1] > w[0] + 1)
+        .max_by_key(|w| w[1] - w[0])
+        .expect("no gap in the stream");
     (w[0], w[1])
 }
 
@@ -95,20 +100,29 @@ fn a_road_killed_and_started_again_is_held_flagged_and_picked_up_at_the_right_ti
     assert!(pickup < PICKUP_LIMIT, "new road's first sample {pickup:?} after its start");
     let held = roads.iter().find(|r| r.seq == last_old).unwrap().u1;
     let states = by_tick::<HalfCarState>(&rec).unwrap();
+    let last = *by_tick::<SimStatus>(&rec).unwrap().last().unwrap();
+    let on_time = kept_time(&last);
+    let mut late_outside_gap = 0;
     for s in &states {
         let want = if s.seq > last_old && s.seq < first_new { held } else { harmonic_u1(s.seq) };
+        if (s.u1 - want).abs() < 1e-12 {
+            continue;
+        }
+        // A stalled road's sample came late: the newest earlier one was held (counted), never
+        // one from the future.
+        let earlier = (s.seq.saturating_sub(64)..s.seq).any(|j| (s.u1 - harmonic_u1(j)).abs() < 1e-12);
         assert!(
-            (s.u1 - want).abs() < 1e-12,
+            !on_time && earlier,
             "tick {}: applied {}, want {want} (gap {last_old}..{first_new})",
             s.seq,
             s.u1
         );
+        late_outside_gap += 1;
     }
-    let last = *by_tick::<SimStatus>(&rec).unwrap().last().unwrap();
     assert_eq!((last.seq, last.flags & STATUS_FLAGS_FINAL), (n, STATUS_FLAG_FINISHED), "{last:?}");
     assert_ne!(last.flags & STATUS_FLAG_INPUT_LOST, 0, "{last:?}");
     assert_eq!((last.road_lost, last.road_resumed), (1, 1), "{last:?}");
-    assert_eq!(last.road_held, first_new - last_old - 1, "{last:?}");
+    assert_eq!(last.road_held, first_new - last_old - 1 + late_outside_gap, "{last:?}");
     assert!(stdout.contains("lost 1, resumed 1") && stdout.contains("INPUT LOST"), "{stdout}");
     eprintln!(
         "road restart: recorded gap {last_old}..{first_new}, picked up {pickup:?} after the restart, held {} ticks",
@@ -166,8 +180,12 @@ fn a_controller_stopped_and_started_again_zeroes_the_force_then_is_picked_up() {
         }
     }
     // The command of tick k−1 drives step k−1 → k unless it was late (held one tick).
-    assert!(exact * 100 >= outside_gap * 95, "{exact} of {outside_gap} ticks applied their own command");
     let last = *by_tick::<SimStatus>(&rec).unwrap().last().unwrap();
+    if kept_time(&last) {
+        assert!(exact * 100 >= outside_gap * 95, "{exact} of {outside_gap} ticks applied their own command");
+    }
+    // Every tick that did not apply its own command was counted held.
+    assert!((outside_gap - exact) as u64 <= last.command_held, "{exact} of {outside_gap} own, {last:?}");
     assert_ne!(last.flags & STATUS_FLAG_INPUT_LOST, 0, "{last:?}");
     assert_eq!((last.command_lost, last.command_resumed), (1, 1), "{last:?}");
     assert_eq!((last.reference_lost, last.reference_resumed), (1, 1), "{last:?}");
