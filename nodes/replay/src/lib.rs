@@ -197,7 +197,8 @@ impl Replay {
                 ));
             }
         }
-        if selected.iter().all(|c| c.messages == 0) {
+        // Only channels holding a message are listed: none selected, nothing to play.
+        if selected.is_empty() {
             return Err(ReplayError::NothingToPlay {
                 path: recording.path().to_path_buf(),
                 selection: if options.topics.is_empty() {

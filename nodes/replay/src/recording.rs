@@ -6,26 +6,12 @@
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 
+pub use fracsim_recording::ChannelInfo;
 use fracsim_recording::{McapMessage, McapStream, StreamEnd, StreamError};
 
 use crate::ReplayError;
 
 pub use fracsim_recording::{decode_cdr, CDR_HEADER_BYTES, CDR_LE_HEADER};
-
-/// One channel of the recording that holds messages.
-#[derive(Debug, Clone, PartialEq, Eq)]
-pub struct ChannelInfo {
-    /// MCAP channel id.
-    pub id: u16,
-    /// Topic name.
-    pub topic: String,
-    /// Schema name (`pkg/msg/Type`); empty when the channel has no schema.
-    pub schema_name: String,
-    /// Message encoding (`cdr` for ROS 2 recordings).
-    pub message_encoding: String,
-    /// Messages on this channel (up to a truncation point).
-    pub messages: u64,
-}
 
 /// A recording scanned once; its messages are streamed from the file on each play.
 #[derive(Debug, Clone)]
@@ -67,14 +53,7 @@ impl Recording {
         };
         while let Some(message) = stream.next_message().map_err(stream_error)? {
             let Some(channel) = stream.channel(message.channel_id) else { continue };
-            let info = recording.channels.entry(channel.id).or_insert_with(|| ChannelInfo {
-                id: channel.id,
-                topic: channel.topic.clone(),
-                schema_name: channel.schema_name.clone(),
-                message_encoding: channel.message_encoding.clone(),
-                messages: 0,
-            });
-            info.messages += 1;
+            recording.channels.entry(channel.id).or_insert_with(|| channel.clone());
             if recording.messages == 0 {
                 recording.first_log_ns = message.log_time_ns;
             }
