@@ -8,6 +8,8 @@ pub mod cli;
 pub mod metrics;
 pub mod png;
 pub mod recording;
+pub mod scan;
+pub mod seq_runs;
 pub mod series;
 pub mod summary;
 
@@ -16,8 +18,7 @@ use std::io::Write;
 use fracsim_scenario::{NodeKind, Scenario, ScenarioError};
 
 use crate::cli::{Cli, Command, OptionalScenario};
-use crate::recording::{Recording, RecordingError};
-use crate::series::RecordedModel;
+use crate::recording::RecordingError;
 
 /// Exit code for a bad scenario or bad arguments.
 pub const EXIT_BAD_SCENARIO: u8 = 2;
@@ -138,18 +139,16 @@ pub fn run(cli: &Cli, out: &mut impl Write) -> Result<(), PlotError> {
         }
         Command::Summary { recording, scenario } => {
             let sc = optional_scenario(scenario)?;
-            let rec = Recording::open(recording)?;
-            let summary = summary::summarize(&rec, sc.as_ref())?;
+            let summary = summary::summarize(recording, sc.as_ref())?;
             write!(out, "{summary}")?;
             if let Some(why) = summary.incomplete {
                 return Err(PlotError::Incomplete { path: recording.display().to_string(), why });
             }
         }
         Command::Png { recording, out: png_path } => {
-            let rec = Recording::open(recording)?;
-            let model = RecordedModel::detect(&rec)
-                .ok_or_else(|| PlotError::NoModel(recording.display().to_string()))?;
-            let panels = series::panels(&rec, model)?;
+            let (_, scan) = scan::scan(recording)?;
+            let model = scan.model.ok_or_else(|| PlotError::NoModel(recording.display().to_string()))?;
+            let panels = series::panels(model, &scan.states, &scan.references);
             let title = recording.file_name().map(|n| n.to_string_lossy().to_string()).unwrap_or_default();
             png::write_png(&panels, &title, png_path)?;
             writeln!(out, "wrote {}", png_path.display())?;

@@ -1,12 +1,13 @@
-//! Reading a fracsim MCAP recording: every message grouped by topic, with its CDR payload, and
-//! whether the file was finalised (footer and closing magic reached). The file is streamed
-//! ([`fracsim_recording::McapStream`]), never read whole: memory is the messages kept.
+//! Reading a fracsim MCAP recording: [`stream_messages`] hands each message to a visitor while
+//! the file streams ([`fracsim_recording::McapStream`], one record or chunk in memory), and says
+//! whether the file was finalised (footer and closing magic reached); the summary and the plots
+//! read this way. [`Recording`] keeps every message grouped by topic, for tests and small files.
 
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 
 use fracsim_msgs::Message;
-use fracsim_recording::{McapItem, McapStream, StreamEnd, StreamError};
+use fracsim_recording::{ChannelInfo, McapItem, McapMessage, McapStream, StreamEnd, StreamError};
 use serde::de::DeserializeOwned;
 
 pub use fracsim_recording::{decode_cdr, CDR_LE_HEADER};
@@ -93,57 +94,97 @@ pub struct Recording {
     pub recorder_stop: Option<String>,
 }
 
-impl Recording {
-    /// Reads every message of `path`. A file cut short keeps the messages before the cut and
-    /// says so in [`Recording::truncated`].
-    pub fn open(path: &Path) -> Result<Self, RecordingError> {
-        let stream_err = |e: StreamError| match e {
-            StreamError::Read { path, source } => RecordingError::Read { path, source },
-            e @ StreamError::NotMcap { .. } => {
-                RecordingError::Mcap { path: path.to_path_buf(), message: e.to_string() }
-            }
-        };
-        let mut stream = McapStream::open(path).map_err(stream_err)?;
-        let mut profile = String::new();
-        let mut recorder_stop = None;
-        let mut topics: BTreeMap<String, TopicRecording> = BTreeMap::new();
-        while let Some(item) = stream.next_item().map_err(stream_err)? {
-            match item {
-                McapItem::Header { profile: p } => profile = p,
-                McapItem::Message(m) => {
-                    let Some(channel) = stream.channel(m.channel_id) else { continue };
-                    let topic = topics.entry(channel.topic.clone()).or_insert_with(|| TopicRecording {
-                        schema_name: channel.schema_name.clone(),
-                        message_encoding: channel.message_encoding.clone(),
-                        messages: Vec::new(),
-                    });
-                    topic.messages.push(RecordedMessage {
-                        log_time_ns: m.log_time_ns,
-                        publish_time_ns: m.publish_time_ns,
-                        sequence: m.sequence,
-                        data: m.data,
-                    });
-                }
-                McapItem::Metadata { name, mut metadata } if name == RECORDER_METADATA_NAME => {
-                    recorder_stop = metadata.remove("stop_reason");
-                }
-                McapItem::Channel(_) | McapItem::Metadata { .. } => {}
-            }
+/// What a recording says about itself, apart from its messages.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct RecordingInfo {
+    /// The file.
+    pub path: PathBuf,
+    /// File size (bytes).
+    pub size_bytes: u64,
+    /// Header profile (`ros2`).
+    pub profile: String,
+    /// The footer and summary section were read: the recorder finished the file.
+    pub finalised: bool,
+    /// Why reading stopped early (a file cut by a crash), if it did.
+    pub truncated: Option<String>,
+    /// Why the recorder closed the file (its `fracsim_recorder` record's `stop_reason`), when the
+    /// file is finalised.
+    pub recorder_stop: Option<String>,
+}
+
+/// Streams every message of `path`, in file order, to `visit` with its channel (messages of an
+/// undeclared channel are skipped). A file cut short gives the messages before the cut and says
+/// so in [`RecordingInfo::truncated`]; an error from `visit` stops the read and is returned.
+pub fn stream_messages<E: From<RecordingError>>(
+    path: &Path,
+    mut visit: impl FnMut(&ChannelInfo, McapMessage) -> Result<(), E>,
+) -> Result<RecordingInfo, E> {
+    let stream_err = |e: StreamError| match e {
+        StreamError::Read { path, source } => RecordingError::Read { path, source },
+        e @ StreamError::NotMcap { .. } => {
+            RecordingError::Mcap { path: path.to_path_buf(), message: e.to_string() }
         }
-        let (finalised, truncated) = match stream.end() {
-            Some(StreamEnd::Finalised) => (true, None),
-            Some(StreamEnd::Unfinished(why)) => (false, Some(why.clone())),
-            None => (false, None),
-        };
+    };
+    let mut stream = McapStream::open(path).map_err(stream_err)?;
+    let mut profile = String::new();
+    let mut recorder_stop = None;
+    while let Some(item) = stream.next_item().map_err(stream_err)? {
+        match item {
+            McapItem::Header { profile: p } => profile = p,
+            McapItem::Message(m) => {
+                if let Some(channel) = stream.channel(m.channel_id) {
+                    visit(channel, m)?;
+                }
+            }
+            McapItem::Metadata { name, mut metadata } if name == RECORDER_METADATA_NAME => {
+                recorder_stop = metadata.remove("stop_reason");
+            }
+            McapItem::Channel(_) | McapItem::Metadata { .. } => {}
+        }
+    }
+    let (finalised, truncated) = match stream.end() {
+        Some(StreamEnd::Finalised) => (true, None),
+        Some(StreamEnd::Unfinished(why)) => (false, Some(why.clone())),
+        None => (false, None),
+    };
+    Ok(RecordingInfo {
+        path: path.to_path_buf(),
+        size_bytes: stream.size_bytes(),
+        profile,
+        finalised,
+        truncated,
+        // The recorder's own record says why it closed the file (`rotated`: the run goes on).
+        recorder_stop: if finalised { recorder_stop } else { None },
+    })
+}
+
+impl Recording {
+    /// Reads every message of `path` into memory. A file cut short keeps the messages before
+    /// the cut and says so in [`Recording::truncated`].
+    pub fn open(path: &Path) -> Result<Self, RecordingError> {
+        let mut topics: BTreeMap<String, TopicRecording> = BTreeMap::new();
+        let info = stream_messages(path, |channel, m| {
+            let topic = topics.entry(channel.topic.clone()).or_insert_with(|| TopicRecording {
+                schema_name: channel.schema_name.clone(),
+                message_encoding: channel.message_encoding.clone(),
+                messages: Vec::new(),
+            });
+            topic.messages.push(RecordedMessage {
+                log_time_ns: m.log_time_ns,
+                publish_time_ns: m.publish_time_ns,
+                sequence: m.sequence,
+                data: m.data,
+            });
+            Ok::<_, RecordingError>(())
+        })?;
         Ok(Self {
-            path: path.to_path_buf(),
-            size_bytes: stream.size_bytes(),
-            profile,
+            path: info.path,
+            size_bytes: info.size_bytes,
+            profile: info.profile,
             topics,
-            finalised,
-            truncated,
-            // The recorder's own record says why it closed the file (`rotated`: the run goes on).
-            recorder_stop: if finalised { recorder_stop } else { None },
+            finalised: info.finalised,
+            truncated: info.truncated,
+            recorder_stop: info.recorder_stop,
         })
     }
 

@@ -1,9 +1,15 @@
-//! Time series of a recording's model state: which model was recorded, and its signals against
-//! simulation time (from the messages' stamps, sorted by tick).
+//! Time series of a recording's model state: which model was recorded, the few fields of its
+//! state the summary and the plots use, by tick, and the panels the papers plot.
 
-use fracsim_msgs::{HalfCarState, Message, MsdState, QuarterCarState, Reference, ThirdOrderState, VdpState};
+use fracsim_msgs::{
+    HalfCarState, Message, MsdState, QuarterCarState, Reference, RosMessage, ThirdOrderState, VdpState,
+};
+use serde::de::DeserializeOwned;
 
-use crate::recording::{Recording, RecordingError};
+use crate::recording::{decode_cdr, Recording, RecordingError};
+
+/// Fields kept per tick of a tracked topic (see [`RecordedModel::row`]).
+pub const SERIES_COLUMNS: usize = 4;
 
 /// The model a recording holds, found from its state topic.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -20,20 +26,129 @@ pub enum RecordedModel {
     ThirdOrder,
 }
 
+/// One tick of a tracked topic: its tick, simulation time and the fields kept.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Row {
+    /// Tick index.
+    pub seq: u64,
+    /// Simulation time (s).
+    pub t_s: f64,
+    /// The fields, in the order [`RecordedModel::row`] gives for the topic.
+    pub values: [f64; SERIES_COLUMNS],
+}
+
+fn row<M: Message + DeserializeOwned>(
+    data: &[u8],
+    f: impl Fn(&M) -> [f64; SERIES_COLUMNS],
+) -> Result<Row, String> {
+    let m = decode_cdr::<M>(data)?;
+    Ok(Row { seq: m.seq(), t_s: m.stamp().as_secs_f64(), values: f(&m) })
+}
+
 impl RecordedModel {
-    /// The first model whose state topic is in the recording.
-    pub fn detect(rec: &Recording) -> Option<Self> {
-        [
-            (HalfCarState::TOPIC, Self::HalfCar),
-            (QuarterCarState::TOPIC, Self::QuarterCar),
-            (MsdState::TOPIC, Self::Msd),
-            (VdpState::TOPIC, Self::Vdp),
-            (ThirdOrderState::TOPIC, Self::ThirdOrder),
-        ]
-        .into_iter()
-        .find(|(topic, _)| rec.topics.get(*topic).is_some_and(|t| !t.messages.is_empty()))
-        .map(|(_, m)| m)
+    /// Every model, in the order [`RecordedModel::detect`] tries them.
+    pub const ALL: [Self; 5] = [Self::HalfCar, Self::QuarterCar, Self::Msd, Self::Vdp, Self::ThirdOrder];
+
+    /// The model's state topic.
+    pub fn state_topic(self) -> &'static str {
+        match self {
+            Self::HalfCar => HalfCarState::TOPIC,
+            Self::QuarterCar => QuarterCarState::TOPIC,
+            Self::Msd => MsdState::TOPIC,
+            Self::Vdp => VdpState::TOPIC,
+            Self::ThirdOrder => ThirdOrderState::TOPIC,
+        }
     }
+
+    /// The model's state message type (`pkg/msg/Type`).
+    pub fn ros_type(self) -> &'static str {
+        match self {
+            Self::HalfCar => HalfCarState::ROS_TYPE,
+            Self::QuarterCar => QuarterCarState::ROS_TYPE,
+            Self::Msd => MsdState::ROS_TYPE,
+            Self::Vdp => VdpState::ROS_TYPE,
+            Self::ThirdOrder => ThirdOrderState::ROS_TYPE,
+        }
+    }
+
+    /// The first model (in [`RecordedModel::ALL`] order) whose state topic `has_state` says the
+    /// recording holds.
+    pub fn detect(has_state: impl Fn(&str) -> bool) -> Option<Self> {
+        Self::ALL.into_iter().find(|m| has_state(m.state_topic()))
+    }
+
+    /// Decodes one state message and keeps the fields used: half-car (y_C, φ, u₁),
+    /// quarter-car (z_s, z_u, u, f), MSD (y, r, u), VdP (x, y), third order (x, x').
+    pub fn row(self, data: &[u8]) -> Result<Row, String> {
+        match self {
+            Self::HalfCar => row::<HalfCarState>(data, |m| [m.y_c, m.phi, m.u1, 0.0]),
+            Self::QuarterCar => row::<QuarterCarState>(data, |m| [m.z_s, m.z_u, m.u, m.f]),
+            Self::Msd => row::<MsdState>(data, |m| [m.y, m.r, m.u, 0.0]),
+            Self::Vdp => row::<VdpState>(data, |m| [m.x, m.y, 0.0, 0.0]),
+            Self::ThirdOrder => row::<ThirdOrderState>(data, |m| [m.x, m.dx, 0.0, 0.0]),
+        }
+    }
+}
+
+/// Decodes one reference message: (r).
+pub fn reference_row(data: &[u8]) -> Result<Row, String> {
+    row::<Reference>(data, |m| [m.r, 0.0, 0.0, 0.0])
+}
+
+/// The rows of one topic sorted by tick, one per tick: a repeated tick keeps the one received
+/// last (a sim stopped right after a periodic status sends its final status with the same tick;
+/// the other repeats of one run are identical).
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct TickSeries {
+    rows: Vec<Row>,
+}
+
+impl TickSeries {
+    /// Sorts `rows` (in file order) by tick, keeping the last received of each tick.
+    pub fn by_tick(rows: Vec<Row>) -> Self {
+        let mut rows = last_received_by_tick(rows, |r| r.seq);
+        rows.shrink_to_fit();
+        Self { rows }
+    }
+
+    /// The tick of each row, in order.
+    pub fn seqs(&self) -> impl Iterator<Item = u64> + '_ {
+        self.rows.iter().map(|r| r.seq)
+    }
+
+    /// Number of ticks.
+    pub fn len(&self) -> usize {
+        self.rows.len()
+    }
+
+    /// Whether there is no tick.
+    pub fn is_empty(&self) -> bool {
+        self.rows.is_empty()
+    }
+
+    /// Field `column` against simulation time, named `name`.
+    pub fn signal(&self, name: &str, column: usize) -> Signal {
+        Signal {
+            name: name.to_string(),
+            t_s: self.rows.iter().map(|r| r.t_s).collect(),
+            values: self.rows.iter().map(|r| r.values.get(column).copied().unwrap_or(f64::NAN)).collect(),
+        }
+    }
+}
+
+/// `items` (in file order) sorted by tick, one per tick: the last received of a repeated tick.
+fn last_received_by_tick<T>(mut items: Vec<T>, tick: impl Fn(&T) -> u64) -> Vec<T> {
+    items.reverse();
+    // Stable: within a tick the last received comes first, and dedup keeps it.
+    items.sort_by_key(&tick);
+    items.dedup_by(|a, b| tick(a) == tick(b));
+    items
+}
+
+/// Every message of `M::TOPIC` in an in-memory [`Recording`], decoded, sorted by tick, one per
+/// tick as [`TickSeries::by_tick`] keeps them.
+pub fn by_tick<M: Message + DeserializeOwned>(rec: &Recording) -> Result<Vec<M>, RecordingError> {
+    Ok(last_received_by_tick(rec.decode::<M>()?, M::seq))
 }
 
 /// One sampled signal.
@@ -56,78 +171,34 @@ pub struct Panel {
     pub signals: Vec<Signal>,
 }
 
-/// Messages of `M::TOPIC` sorted by tick, one per tick: a repeated tick keeps the one received
-/// last (a sim stopped right after a periodic status sends its final status with the same tick;
-/// the other repeats of one run are identical).
-pub fn by_tick<M: Message>(rec: &Recording) -> Result<Vec<M>, RecordingError> {
-    let mut msgs = rec.decode::<M>()?;
-    msgs.reverse();
-    // Stable: within a tick the last received comes first, and dedup keeps it.
-    msgs.sort_by_key(|m| m.seq());
-    msgs.dedup_by_key(|m| m.seq());
-    Ok(msgs)
-}
-
-fn signal<M: Message>(name: &str, msgs: &[M], f: impl Fn(&M) -> f64) -> Signal {
-    Signal {
-        name: name.to_string(),
-        t_s: msgs.iter().map(|m| m.stamp().as_secs_f64()).collect(),
-        values: msgs.iter().map(f).collect(),
-    }
-}
-
 /// The reference r by tick: the `/fracsim/reference` topic if recorded, else the MSD state's r.
-pub fn msd_reference(rec: &Recording, states: &[MsdState]) -> Result<Signal, RecordingError> {
-    let refs = by_tick::<Reference>(rec)?;
-    if refs.is_empty() {
-        return Ok(signal("r", states, |m| m.r));
+pub fn msd_reference(references: &TickSeries, states: &TickSeries) -> Signal {
+    if references.is_empty() {
+        states.signal("r", 1)
+    } else {
+        references.signal("r", 0)
     }
-    Ok(signal("r", &refs, |m| m.r))
 }
 
-/// The panels plotted for `model`: the quantities the papers plot.
-pub fn panels(rec: &Recording, model: RecordedModel) -> Result<Vec<Panel>, RecordingError> {
+/// The panels plotted for `model` from its `states` (and, for the MSD, the `references`): the
+/// quantities the papers plot.
+pub fn panels(model: RecordedModel, states: &TickSeries, references: &TickSeries) -> Vec<Panel> {
     let panel = |y_desc: &str, signals: Vec<Signal>| Panel { y_desc: y_desc.to_string(), signals };
-    Ok(match model {
-        RecordedModel::HalfCar => {
-            let s = by_tick::<HalfCarState>(rec)?;
-            vec![
-                panel(
-                    "y_C (m)",
-                    vec![signal("y_C", &s, |m| m.y_c), signal("u1 (road, front)", &s, |m| m.u1)],
-                ),
-                panel("φ (rad)", vec![signal("φ", &s, |m| m.phi)]),
-            ]
-        }
-        RecordedModel::QuarterCar => {
-            let s = by_tick::<QuarterCarState>(rec)?;
-            vec![
-                panel(
-                    "displacement (m)",
-                    vec![
-                        signal("z_s", &s, |m| m.z_s),
-                        signal("z_u", &s, |m| m.z_u),
-                        signal("u (road)", &s, |m| m.u),
-                    ],
-                ),
-                panel("actuator force f (N)", vec![signal("f", &s, |m| m.f)]),
-            ]
-        }
-        RecordedModel::Msd => {
-            let s = by_tick::<MsdState>(rec)?;
-            let r = msd_reference(rec, &s)?;
-            vec![
-                panel("position (m)", vec![signal("y", &s, |m| m.y), r]),
-                panel("force u (N)", vec![signal("u", &s, |m| m.u)]),
-            ]
-        }
-        RecordedModel::Vdp => {
-            let s = by_tick::<VdpState>(rec)?;
-            vec![panel("x", vec![signal("x", &s, |m| m.x)]), panel("y", vec![signal("y", &s, |m| m.y)])]
-        }
-        RecordedModel::ThirdOrder => {
-            let s = by_tick::<ThirdOrderState>(rec)?;
-            vec![panel("x", vec![signal("x", &s, |m| m.x)]), panel("x'", vec![signal("x'", &s, |m| m.dx)])]
-        }
-    })
+    let s = |name: &str, column: usize| states.signal(name, column);
+    match model {
+        RecordedModel::HalfCar => vec![
+            panel("y_C (m)", vec![s("y_C", 0), s("u1 (road, front)", 2)]),
+            panel("φ (rad)", vec![s("φ", 1)]),
+        ],
+        RecordedModel::QuarterCar => vec![
+            panel("displacement (m)", vec![s("z_s", 0), s("z_u", 1), s("u (road)", 2)]),
+            panel("actuator force f (N)", vec![s("f", 3)]),
+        ],
+        RecordedModel::Msd => vec![
+            panel("position (m)", vec![s("y", 0), msd_reference(references, states)]),
+            panel("force u (N)", vec![s("u", 2)]),
+        ],
+        RecordedModel::Vdp => vec![panel("x", vec![s("x", 0)]), panel("y", vec![s("y", 1)])],
+        RecordedModel::ThirdOrder => vec![panel("x", vec![s("x", 0)]), panel("x'", vec![s("x'", 1)])],
+    }
 }

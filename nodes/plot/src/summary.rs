@@ -1,13 +1,16 @@
 //! The run summary printed by the launcher: per-topic counts and tick gaps, the model's metrics
-//! beside the reference values, and the sim's last status.
+//! beside the reference values, and the sim's last status. The recording streams through a
+//! [`Scan`] (a second pass only when a topic repeats a tick), so memory grows with the model's
+//! ticks (a few fields each), not with the file.
 
+use std::collections::BTreeMap;
 use std::fmt;
+use std::path::Path;
 
 use fracsim_msgs::{
-    Command, HalfCarState, Message, MsdState, QuarterCarState, Reference, RoadInput, SimStatus,
-    ThirdOrderState, VdpState, STATUS_FLAGS_FINAL, STATUS_FLAG_COMMAND_TIMEOUT, STATUS_FLAG_DIVERGED,
-    STATUS_FLAG_FAILED, STATUS_FLAG_FINISHED, STATUS_FLAG_INPUT_HELD, STATUS_FLAG_INPUT_LOST,
-    STATUS_FLAG_STOPPED,
+    Command, Message, Reference, RoadInput, SimStatus, STATUS_FLAGS_FINAL, STATUS_FLAG_COMMAND_TIMEOUT,
+    STATUS_FLAG_DIVERGED, STATUS_FLAG_FAILED, STATUS_FLAG_FINISHED, STATUS_FLAG_INPUT_HELD,
+    STATUS_FLAG_INPUT_LOST, STATUS_FLAG_STOPPED,
 };
 use fracsim_scenario::{RoadProfileKind, Scenario};
 
@@ -16,8 +19,9 @@ use crate::metrics::{
     quarter_car_steady_state, tail_amplitude, HalfCarSteadyState, OscillationGrowth, QuarterCarSteadyState,
     RoadExcitation, StepResponse,
 };
-use crate::recording::{decode_cdr, RecordedMessage, Recording, RecordingError};
-use crate::series::{by_tick, msd_reference, RecordedModel, Signal};
+use crate::recording::RecordingError;
+use crate::scan::{self, ScanResult, TopicTally};
+use crate::series::{msd_reference, RecordedModel, Signal};
 
 /// Message count and tick coverage of one topic.
 #[derive(Debug, Clone, PartialEq, Eq)]
@@ -27,7 +31,7 @@ pub struct TopicStats {
     /// Its schema name.
     pub schema_name: String,
     /// Messages recorded.
-    pub count: usize,
+    pub count: u64,
     /// Smallest and largest record sequence number.
     pub seq_range: Option<(u32, u32)>,
     /// Sequence numbers missing inside the range (for per-tick topics: lost samples).
@@ -49,24 +53,6 @@ impl TopicStats {
     pub fn mixed(&self) -> bool {
         self.conflicting > 0 || self.duplicates > REPEATS_IN_ONE_RUN
     }
-}
-
-/// Sequence numbers that `messages` hold more than once with different payloads.
-pub fn conflicting_seqs(messages: &[crate::recording::RecordedMessage]) -> u64 {
-    let mut first = std::collections::BTreeMap::<u32, &[u8]>::new();
-    let mut conflicting = std::collections::BTreeSet::new();
-    for m in messages {
-        match first.get(&m.sequence) {
-            None => {
-                first.insert(m.sequence, &m.data);
-            }
-            Some(data) if *data != m.data.as_slice() => {
-                conflicting.insert(m.sequence);
-            }
-            Some(_) => {}
-        }
-    }
-    conflicting.len() as u64
 }
 
 /// The model's headline numbers.
@@ -133,69 +119,17 @@ pub fn incomplete_reason(last: Option<&SimStatus>) -> Option<String> {
     })
 }
 
-/// Sequence numbers missing from sorted, deduplicated `seqs`, on the topic's own stride: the most
-/// common step between neighbours (1 for per-tick topics, the status period for the sim status).
-/// A step shorter than the stride (the final status, off the period) misses nothing.
-pub fn missing_seqs(seqs: &[u32]) -> u64 {
-    let steps: Vec<u32> = seqs.windows(2).map(|w| w[1] - w[0]).collect();
-    let mut counts = std::collections::BTreeMap::<u32, usize>::new();
-    for s in &steps {
-        *counts.entry(*s).or_default() += 1;
-    }
-    // Most common step; among equally common ones the smallest.
-    let Some(stride) = counts.iter().max_by(|a, b| a.1.cmp(b.1).then(b.0.cmp(a.0))).map(|(s, _)| *s) else {
-        return 0;
+fn topic_stats(scan: &ScanResult, conflicting: &BTreeMap<String, u64>) -> Vec<TopicStats> {
+    let stats = |(name, t): (&String, &TopicTally)| TopicStats {
+        topic: name.clone(),
+        schema_name: t.schema_name.clone(),
+        count: t.count,
+        seq_range: t.seqs.range(),
+        missing: t.seqs.missing(),
+        duplicates: t.repeats,
+        conflicting: conflicting.get(name).copied().unwrap_or(0),
     };
-    steps.iter().map(|s| u64::from(s / stride).saturating_sub(1)).sum()
-}
-
-/// The messages of one run's topic that must be alone at their seq: all of them, except a final
-/// status that repeats the seq of the status before it (a sim stopped right after a periodic
-/// status sends its final status with that tick).
-fn own_messages<'a>(topic: &str, messages: &'a [RecordedMessage]) -> &'a [RecordedMessage] {
-    let final_repeat = match messages {
-        [.., before, last] if topic == SimStatus::TOPIC && before.sequence == last.sequence => {
-            decode_cdr::<SimStatus>(&last.data).is_ok_and(|s| s.flags & STATUS_FLAGS_FINAL != 0)
-                && decode_cdr::<SimStatus>(&before.data).is_ok_and(|s| s.flags & STATUS_FLAGS_FINAL == 0)
-        }
-        _ => false,
-    };
-    if final_repeat {
-        &messages[..messages.len() - 1]
-    } else {
-        messages
-    }
-}
-
-fn topic_stats(rec: &Recording) -> Vec<TopicStats> {
-    rec.topics
-        .iter()
-        .map(|(name, t)| {
-            let own = own_messages(name, &t.messages);
-            let mut seqs: Vec<u32> = t.messages.iter().map(|m| m.sequence).collect();
-            seqs.sort_unstable();
-            seqs.dedup();
-            let seq_range = seqs.first().zip(seqs.last()).map(|(a, b)| (*a, *b));
-            let missing = missing_seqs(&seqs);
-            TopicStats {
-                topic: name.clone(),
-                schema_name: t.schema_name.clone(),
-                count: t.messages.len(),
-                seq_range,
-                missing,
-                duplicates: (own.len() - seqs.len()) as u64,
-                conflicting: conflicting_seqs(own),
-            }
-        })
-        .collect()
-}
-
-fn signal<M: Message>(name: &str, msgs: &[M], f: impl Fn(&M) -> f64) -> Signal {
-    Signal {
-        name: name.to_string(),
-        t_s: msgs.iter().map(|m| m.stamp().as_secs_f64()).collect(),
-        values: msgs.iter().map(f).collect(),
-    }
+    scan.topics.iter().map(stats).collect()
 }
 
 /// The harmonic road of the scenario, or (without one) a road whose period is estimated from
@@ -221,44 +155,36 @@ fn whole_period_amplitude(what: &str, sig: &Signal, road_input: &Signal) -> Opti
 }
 
 fn model_metrics(
-    rec: &Recording,
-    model: RecordedModel,
+    scan: &ScanResult,
     scenario: Option<&Scenario>,
 ) -> Result<Option<ModelMetrics>, SummaryError> {
+    let Some(model) = scan.model else { return Ok(None) };
     let road = road_of(scenario);
+    let s = &scan.states;
     Ok(match model {
         RecordedModel::HalfCar => {
-            let s = by_tick::<HalfCarState>(rec)?;
-            let (y, phi) = (signal("y_C", &s, |m| m.y_c), signal("φ", &s, |m| m.phi));
+            let (y, phi) = (s.signal("y_C", 0), s.signal("φ", 1));
             match (road, scenario) {
                 (Some(road), Some(sc)) => {
                     half_car_steady_state(&y, &phi, &road, &sc.sim.half_car)?.map(ModelMetrics::HalfCar)
                 }
-                _ => whole_period_amplitude("y_C (m)", &y, &signal("u1", &s, |m| m.u1)),
+                _ => whole_period_amplitude("y_C (m)", &y, &s.signal("u1", 2)),
             }
         }
         RecordedModel::QuarterCar => {
-            let s = by_tick::<QuarterCarState>(rec)?;
-            let z = signal("z_s", &s, |m| m.z_s);
+            let z = s.signal("z_s", 0);
             match (road, scenario) {
                 (Some(road), Some(sc)) => {
                     quarter_car_steady_state(&z, &road, &sc.sim.quarter_car)?.map(ModelMetrics::QuarterCar)
                 }
-                _ => whole_period_amplitude("z_s (m)", &z, &signal("u", &s, |m| m.u)),
+                _ => whole_period_amplitude("z_s (m)", &z, &s.signal("u", 2)),
             }
         }
         RecordedModel::Msd => {
-            let s = by_tick::<MsdState>(rec)?;
-            let r = msd_reference(rec, &s)?;
-            first_step_response(&signal("y", &s, |m| m.y), &r).map(ModelMetrics::Msd)
+            first_step_response(&s.signal("y", 0), &msd_reference(&scan.references, s)).map(ModelMetrics::Msd)
         }
-        RecordedModel::Vdp => {
-            let s = by_tick::<VdpState>(rec)?;
-            oscillation_growth(&signal("x", &s, |m| m.x)).map(ModelMetrics::Oscillation)
-        }
-        RecordedModel::ThirdOrder => {
-            let s = by_tick::<ThirdOrderState>(rec)?;
-            oscillation_growth(&signal("x", &s, |m| m.x)).map(ModelMetrics::Oscillation)
+        RecordedModel::Vdp | RecordedModel::ThirdOrder => {
+            oscillation_growth(&s.signal("x", 0)).map(ModelMetrics::Oscillation)
         }
     })
 }
@@ -274,18 +200,17 @@ pub enum SummaryError {
     Param(#[from] fracsim_dynamics::ParamError),
 }
 
-/// Summarises `rec`; `scenario` (the one it was recorded from) adds the frequency response and
-/// the paper's values for the vehicle models.
-pub fn summarize(rec: &Recording, scenario: Option<&Scenario>) -> Result<Summary, SummaryError> {
-    let model = RecordedModel::detect(rec);
-    let metrics = match model {
-        Some(m) => model_metrics(rec, m, scenario)?,
-        None => None,
-    };
-    let last_status = by_tick::<SimStatus>(rec)?.last().copied();
+/// Streams the recording at `path` once (twice when a topic repeats a tick) and summarises it;
+/// `scenario` (the one it was recorded from) adds the frequency response and the paper's values
+/// for the vehicle models.
+pub fn summarize(path: &Path, scenario: Option<&Scenario>) -> Result<Summary, SummaryError> {
+    let (info, scan) = scan::scan(path)?;
+    let conflicting = scan::conflicting(path, &scan)?;
+    let metrics = model_metrics(&scan, scenario)?;
+    let last_status = scan.last_status;
     // A file closed by rotation holds part of a run: its end is in a later file.
-    let part = rec.recorder_stop.as_deref() == Some("rotated");
-    let topics = topic_stats(rec);
+    let part = info.recorder_stop.as_deref() == Some("rotated");
+    let topics = topic_stats(&scan, &conflicting);
     // Two runs in one file make every number meaningless, whatever the last status says.
     let mixed = topics.iter().find(|t| t.mixed()).map(|t| {
         format!(
@@ -301,17 +226,17 @@ pub fn summarize(rec: &Recording, scenario: Option<&Scenario>) -> Result<Summary
     };
     let input_topics = [RoadInput::TOPIC, Command::TOPIC, Reference::TOPIC]
         .into_iter()
-        .filter(|t| rec.topics.contains_key(*t))
+        .filter(|t| scan.topics.contains_key(*t))
         .collect();
     // Metrics of an incomplete run would be read as results: leave them out.
     let metrics = if incomplete.is_some() { None } else { metrics };
     Ok(Summary {
-        path: rec.path.display().to_string(),
-        size_bytes: rec.size_bytes,
-        finalised: rec.finalised,
-        truncated: rec.truncated.clone(),
+        path: info.path.display().to_string(),
+        size_bytes: info.size_bytes,
+        finalised: info.finalised,
+        truncated: info.truncated,
         topics,
-        model,
+        model: scan.model,
         metrics,
         last_status,
         input_topics,

@@ -51,13 +51,9 @@ fn mutate_bytes(rng: &mut Rng, seed: &[u8]) -> Vec<u8> {
 /// What one input did in each reader; `Err` names a broken promise.
 fn run_readers(input: &Path, output: &Path) -> Result<(bool, bool), String> {
     let _ = std::fs::remove_file(output);
-    let plot_ok = match fracsim_plot::recording::Recording::open(input) {
-        Ok(rec) => {
-            let _ = fracsim_plot::summary::summarize(&rec, None);
-            true
-        }
-        Err(_) => false,
-    };
+    let plot_ok = fracsim_plot::recording::Recording::open(input).is_ok();
+    let _ = fracsim_plot::summary::summarize(input, None);
+    let _ = fracsim_plot::scan::scan(input);
     if let Ok(rec) = fracsim_replay::recording::Recording::open(input) {
         let played = rec.messages().map(|m| m.map(|_| ())).collect::<Result<Vec<()>, _>>();
         match played {

@@ -10,7 +10,7 @@
 use fracsim_msgs::MsdState;
 use fracsim_plot::metrics::first_step_response;
 use fracsim_plot::recording::Recording;
-use fracsim_plot::series::{by_tick, msd_reference, Signal};
+use fracsim_plot::series::{by_tick, msd_reference};
 use fracsim_tests::graph::{bisect, GraphRun};
 
 fn step_response(tag: &str, scenario: &str, duration_s: f64) -> fracsim_plot::metrics::StepResponse {
@@ -23,12 +23,12 @@ fn step_response(tag: &str, scenario: &str, duration_s: f64) -> fracsim_plot::me
     let ticks = (duration_s * 1000.0).round() as u64;
     assert_eq!(states.len() as u64, ticks + 1, "state messages");
     assert_eq!(states.last().unwrap().seq, ticks);
-    let y = Signal {
-        name: "y".into(),
-        t_s: states.iter().map(|m| m.stamp.as_secs_f64()).collect(),
-        values: states.iter().map(|m| m.y).collect(),
-    };
-    let r = msd_reference(&rec, &states).unwrap();
+    // y and r as the summary reads them, streamed.
+    let (_, scan) = fracsim_plot::scan::scan(&rec.path).unwrap();
+    assert!(scan.states.seqs().eq(states.iter().map(|m| m.seq)), "the scan's ticks");
+    let y = scan.states.signal("y", 0);
+    assert!(y.values.iter().eq(states.iter().map(|m| &m.y)));
+    let r = msd_reference(&scan.references, &scan.states);
     first_step_response(&y, &r).expect("a step in the reference")
 }
 
