@@ -61,12 +61,17 @@ left_procs="$(pgrep -af -- "$repo/target/debug/fracsim-" || true)"
 left_shm="$(find /dev/shm -maxdepth 1 -type f -newer "$started" ! -name 'iox2_*' 2>/dev/null || true)"
 # ... or a half-written recovery (recover writes `.<name>.partial-<pid>` and renames it).
 left_partial="$(find "${TMPDIR:-/tmp}" -maxdepth 3 -name '.*.partial-*' -newer "$started" 2>/dev/null || true)"
+# ... or any file or directory of ours in the temp directory (the DDS domain locks stay: a
+# domain is claimed by locking its file, and the lock, not the file, is what a process holds).
+left_tmp="$(find "${TMPDIR:-/tmp}" -mindepth 1 -maxdepth 1 -name 'fracsim-*' -newer "$started" \
+    ! -name 'fracsim-ros-domain-*.lock' ! -name 'fracsim-test-start.*' 2>/dev/null || true)"
 rm -f "$started"
-if [ -n "$left_procs" ] || [ -n "$left_shm" ] || [ -n "$left_partial" ]; then
+if [ -n "$left_procs" ] || [ -n "$left_shm" ] || [ -n "$left_partial" ] || [ -n "$left_tmp" ]; then
     echo "test.sh: the tests left things behind:" >&2
     [ -z "$left_procs" ] || echo "  processes: $left_procs" >&2
     [ -z "$left_shm" ] || echo "  /dev/shm: $left_shm" >&2
     [ -z "$left_partial" ] || echo "  partial files: $left_partial" >&2
+    [ -z "$left_tmp" ] || echo "  temp files: $left_tmp" >&2
     exit 1
 fi
 # The ten slowest tests of this run, from nextest's JUnit report (the README's table of them

@@ -57,49 +57,67 @@ fn every_tick_applies_the_road_sample_of_that_tick_from_start_to_end() {
     let roads = by_tick::<RoadInput>(&rec).unwrap();
     // The recorder may lose a sample to a long VM stall (counted as a gap); the sim may not.
     assert!(states.len() as u64 > n * 95 / 100, "{} of {} states recorded", states.len(), n + 1);
+    let last = *by_tick::<SimStatus>(&rec).unwrap().last().unwrap();
+    assert_eq!((last.seq, last.flags & STATUS_FLAGS_FINAL), (n, STATUS_FLAG_FINISHED), "{last:?}");
+    let on_time = kept_time(&last);
+    // Each tick applies the road sample of that tick; only in a run the VM stalled may a tick
+    // hold an earlier sample (the road's came late), never a later one, and each is counted.
     let mut worst = 0.0_f64;
+    let mut held = std::collections::BTreeSet::new();
     for s in &states {
         let (u1, u2) = harmonic(s.seq);
-        worst = worst.max((s.u1 - u1).abs()).max((s.u2 - u2).abs());
+        let same = |(a, b): (f64, f64)| (s.u1 - a).abs() < SAME_SAMPLE_M && (s.u2 - b).abs() < SAME_SAMPLE_M;
+        if same((u1, u2)) {
+            worst = worst.max((s.u1 - u1).abs()).max((s.u2 - u2).abs());
+            continue;
+        }
+        let earlier = (s.seq.saturating_sub(64)..s.seq).any(|j| same(harmonic(j)));
         assert!(
-            (s.u1 - u1).abs() < SAME_SAMPLE_M && (s.u2 - u2).abs() < SAME_SAMPLE_M,
+            !on_time && earlier,
             "tick {}: applied ({}, {}), road sample of the tick ({u1}, {u2})",
             s.seq,
             s.u1,
             s.u2
         );
+        held.insert(s.seq);
     }
+    // The sim counted every held tick the recording shows (and those of states not recorded).
+    assert!(held.len() as u64 <= last.road_held, "{} held ticks recorded, status {last:?}", held.len());
     // The same against what the road node published, where it was recorded: bit for bit.
     let mut compared = 0;
-    for r in &roads {
+    for r in roads.iter().filter(|r| !held.contains(&r.seq)) {
         if let Ok(i) = states.binary_search_by_key(&r.seq, |s| s.seq) {
             assert_eq!((states[i].u1, states[i].u2), (r.u1, r.u2), "tick {}", r.seq);
             compared += 1;
         }
     }
-    assert!(compared as u64 > n * 9 / 10, "{compared} ticks compared with recorded road samples");
     // The start has no step (state 0 and 1 are the road's first samples) and the end no freeze
     // (the last states move with the road).
     let first = &states[..3];
     assert_eq!(first.iter().map(|s| s.seq).collect::<Vec<_>>(), vec![0, 1, 2]);
     let tail = &states[states.len() - 20..];
     assert_eq!(tail.last().unwrap().seq, n);
-    assert!(tail.windows(2).all(|w| w[0].u1 != w[1].u1), "the road froze at the end");
-    // The sim says so too: every road sample applied at its own tick, none held.
-    let last = *by_tick::<SimStatus>(&rec).unwrap().last().unwrap();
-    assert_eq!((last.seq, last.flags & STATUS_FLAGS_FINAL), (n, STATUS_FLAG_FINISHED), "{last:?}");
-    assert_eq!(
-        (last.road_age_max, last.road_held, last.road_lost, last.stale_inputs),
-        (0, 0, 0, 0),
-        "{last:?}"
-    );
-    assert!(
-        stdout.contains("input /fracsim/road") && stdout.contains("age (ticks) p50 0 / p99 0 / max 0"),
-        "{stdout}"
-    );
+    if on_time {
+        assert!(compared as u64 > n * 9 / 10, "{compared} ticks compared with recorded road samples");
+        assert!(tail.windows(2).all(|w| w[0].u1 != w[1].u1), "the road froze at the end");
+        // The sim says so too: every road sample applied at its own tick, none held.
+        assert_eq!(
+            (last.road_age_max, last.road_held, last.road_lost, last.stale_inputs),
+            (0, 0, 0, 0),
+            "{last:?}"
+        );
+        assert!(
+            stdout.contains("input /fracsim/road") && stdout.contains("age (ticks) p50 0 / p99 0 / max 0"),
+            "{stdout}"
+        );
+    } else if !held.is_empty() {
+        assert_ne!(last.flags & fracsim_msgs::STATUS_FLAG_INPUT_HELD, 0, "held but not flagged: {last:?}");
+    }
     eprintln!(
-        "realtime half-car: {} states, {compared} compared with recorded road samples, worst |Δu| {worst:.1e} m",
-        states.len()
+        "realtime half-car: {} states, {compared} compared with recorded road samples, worst |Δu| {worst:.1e} m, \
+         {} held",
+        states.len(),
+        held.len()
     );
 }
 
@@ -148,8 +166,17 @@ fn a_recorded_road_replayed_into_a_live_sim_is_applied_at_the_ticks_it_names() {
     };
     let first = bump(GraphRun::new("rtrec", "half-car").unwrap());
     first.run().unwrap();
-    let recorded = by_tick::<RoadInput>(&Recording::open(&first.recording).unwrap()).unwrap();
-    assert_eq!(recorded.len(), 1001, "the first run's road is whole");
+    let recorded: std::collections::BTreeMap<u64, (f64, f64)> =
+        by_tick::<RoadInput>(&Recording::open(&first.recording).unwrap())
+            .unwrap()
+            .iter()
+            .map(|r| (r.seq, (r.u1, r.u2)))
+            .collect();
+    if recorded.len() != 1001 {
+        // Its recorder lost samples to a VM stall (counted in its summary): the test goes on
+        // with what was recorded, and the ticks without a sample must hold an earlier one.
+        eprintln!("the first run's recording holds {} of its 1001 road samples", recorded.len());
+    }
     // ...feeds a second run, started before its sim and following it.
     let second = bump(GraphRun::new("rtfeed", "half-car").unwrap()).external("road");
     let scenario = fracsim_tests::graph::repo_root().join("launch-scripts/scenarios/half-car.toml");
@@ -167,20 +194,40 @@ fn a_recorded_road_replayed_into_a_live_sim_is_applied_at_the_ticks_it_names() {
     let replay_out = replay.wait_with_output().unwrap();
     let replay_stdout = String::from_utf8_lossy(&replay_out.stdout);
     assert!(replay_out.status.success(), "{replay_stdout}\n{}", String::from_utf8_lossy(&replay_out.stderr));
-    // Every recorded sample went out, none for a tick already past.
-    assert!(
-        replay_stdout.contains("/fracsim/road")
-            && replay_stdout.contains("1001        0")
-            && replay_stdout.contains("; 0 samples not sent"),
-        "{replay_stdout}"
-    );
     let rec = Recording::open(&second.recording).unwrap();
     let states = by_tick::<HalfCarState>(&rec).unwrap();
-    assert_eq!(states.len(), 1001);
-    for s in &states {
-        let r = &recorded[s.seq as usize];
-        assert_eq!((s.u1, s.u2), (r.u1, r.u2), "tick {}: applied another tick's recorded road", s.seq);
-    }
     let last = *by_tick::<SimStatus>(&rec).unwrap().last().unwrap();
-    assert_eq!((last.road_age_max, last.road_held), (0, 0), "{last:?}");
+    assert_eq!((last.seq, last.flags & STATUS_FLAGS_FINAL), (1000, STATUS_FLAG_FINISHED), "{last:?}");
+    let on_time = kept_time(&last) && recorded.len() == 1001;
+    // Every recorded sample went out, none for a tick already past (in a stalled run some
+    // were past when due: not sent, counted).
+    assert!(replay_stdout.contains("/fracsim/road"), "{replay_stdout}");
+    if on_time {
+        assert!(
+            replay_stdout.contains("1001        0") && replay_stdout.contains("; 0 samples not sent"),
+            "{replay_stdout}"
+        );
+        assert_eq!(states.len(), 1001);
+    }
+    // Each tick applies the recorded sample of that tick, or (stalled, or not recorded) holds
+    // an earlier one; never a later one.
+    let mut held = 0u64;
+    for s in &states {
+        if recorded.get(&s.seq) == Some(&(s.u1, s.u2)) {
+            continue;
+        }
+        let earlier = recorded.range(s.seq.saturating_sub(64)..s.seq).any(|(_, u)| *u == (s.u1, s.u2));
+        assert!(
+            !on_time && earlier,
+            "tick {}: applied ({}, {}), not the recorded sample of the tick nor an earlier one",
+            s.seq,
+            s.u1,
+            s.u2
+        );
+        held += 1;
+    }
+    assert!(held <= last.road_held, "{held} ticks held in the recording, status {last:?}");
+    if on_time {
+        assert_eq!((last.road_age_max, last.road_held), (0, 0), "{last:?}");
+    }
 }

@@ -10,6 +10,8 @@ fn run_with(name: &str, body: &str) -> (Option<i32>, String) {
     std::fs::write(&file, format!("[scenario]\nname = \"{name}\"\nduration_s = 1.0\n{body}")).unwrap();
     let out =
         Command::new(env!("CARGO_BIN_EXE_fracsim-controller")).arg("--scenario").arg(&file).output().unwrap();
+    let _ = std::fs::remove_file(&file);
+    let _ = std::fs::remove_dir(&dir);
     (out.status.code(), String::from_utf8_lossy(&out.stderr).into_owned())
 }
 

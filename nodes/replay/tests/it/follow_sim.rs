@@ -68,7 +68,8 @@ fn recorded_samples_go_out_on_the_live_sims_ticks() {
     let mut states = bus.publisher::<QuarterCarState>(QuarterCarState::TOPIC).unwrap();
     let mut status = bus.publisher::<SimStatus>(SimStatus::TOPIC).unwrap();
     let options = ReplayOptions { follow: Some(LOOKAHEAD), ..ReplayOptions::default() };
-    let replay = Replay::open(&recording(), options, &transports(&bus)).unwrap();
+    let path = recording();
+    let replay = Replay::open(&path, options, &transports(&bus)).unwrap();
     assert_eq!(replay.topics(), vec![RoadInput::TOPIC], "only the sim's inputs are fed to it");
     let shutdown = Shutdown::manual();
     let player = std::thread::spawn(move || replay.run(&shutdown));
@@ -84,6 +85,7 @@ fn recorded_samples_go_out_on_the_live_sims_ticks() {
     assert_eq!(seqs(&mut road, Duration::from_millis(200)), (101..=100 + LOOKAHEAD).collect::<Vec<_>>());
     status.publish(&SimStatus { seq: 150, flags: STATUS_FLAG_FINISHED, ..Default::default() }).unwrap();
     let summary = player.join().unwrap().unwrap();
+    let _ = std::fs::remove_file(&path);
     assert_eq!(summary.stop, StopReason::SimEnded);
     assert_eq!(summary.followed, Some((Some(100), 100 - LOOKAHEAD - 1)));
     assert_eq!(summary.topic(RoadInput::TOPIC).unwrap().published, 2 * LOOKAHEAD + 2);
@@ -98,7 +100,10 @@ fn following_refuses_topics_the_sim_publishes_itself() {
         topics: vec![HalfCarState::TOPIC.to_string()],
         ..ReplayOptions::default()
     };
-    let Err(e) = Replay::open(&recording(), options, &transports(&bus)) else { panic!("accepted") };
+    let path = recording();
+    let opened = Replay::open(&path, options, &transports(&bus));
+    let _ = std::fs::remove_file(&path);
+    let Err(e) = opened else { panic!("accepted") };
     assert!(matches!(e, ReplayError::Topics { .. }), "{e}");
     assert_eq!(e.exit_code(), 2);
     assert!(e.to_string().contains("/fracsim/half_car/state") && e.to_string().contains("itself"), "{e}");

@@ -4,13 +4,29 @@
 //! a real-time knob naming a CPU this machine lacks exits 2 before the ready line; `--check`
 //! says "scenario ok" (exit 0) or names the problem (exit 2), and runs nothing.
 
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 use std::process::Command;
 
-fn scenario_file(name: &str, text: &str) -> PathBuf {
+/// A scenario file in the temp directory, removed when the test ends (passed or not).
+struct ScenarioFile(PathBuf);
+
+impl std::ops::Deref for ScenarioFile {
+    type Target = Path;
+    fn deref(&self) -> &Path {
+        &self.0
+    }
+}
+
+impl Drop for ScenarioFile {
+    fn drop(&mut self) {
+        let _ = std::fs::remove_file(&self.0);
+    }
+}
+
+fn scenario_file(name: &str, text: &str) -> ScenarioFile {
     let path = std::env::temp_dir().join(format!("fracsim-sim-cli-{}-{name}.toml", std::process::id()));
     std::fs::write(&path, text).unwrap();
-    path
+    ScenarioFile(path)
 }
 
 const VDP: &str = "[scenario]\nname = \"cli\"\nduration_s = 0.2\n[sim]\nmodel = \"vdp\"\n\
