@@ -6,6 +6,7 @@
 
 pub mod cli;
 pub mod metrics;
+pub mod metrics_pass;
 pub mod png;
 pub mod recording;
 pub mod scan;
@@ -146,9 +147,10 @@ pub fn run(cli: &Cli, out: &mut impl Write) -> Result<(), PlotError> {
             }
         }
         Command::Png { recording, out: png_path } => {
-            let (_, scan) = scan::scan(recording)?;
+            let (_, scan) = scan::scan(recording, false)?;
             let model = scan.model.ok_or_else(|| PlotError::NoModel(recording.display().to_string()))?;
-            let panels = series::panels(model, &scan.states, &scan.references);
+            let (states, references) = scan::decimated(recording, &scan, png::WIDTH_PX as usize)?;
+            let panels = series::panels(model, &states, &references);
             let title = recording.file_name().map(|n| n.to_string_lossy().to_string()).unwrap_or_default();
             png::write_png(&panels, &title, png_path)?;
             writeln!(out, "wrote {}", png_path.display())?;

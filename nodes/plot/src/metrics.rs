@@ -25,18 +25,31 @@ pub fn paper_half_car(speed_kmh: f64) -> Option<(f64, f64)> {
         .map(|&(_, y, p)| (y, p))
 }
 
-/// Half peak-to-peak of the samples with t ≥ t_last − `window_s`; `None` if fewer than two.
-pub fn tail_amplitude(signal: &Signal, window_s: f64) -> Option<f64> {
-    let t_end = *signal.t_s.last()?;
+/// Slack on window edges (s): a sample this close to an edge is inside.
+pub const WINDOW_EDGE_S: f64 = 1e-9;
+
+/// Half peak-to-peak of the samples with `lo_s` ≤ t < `hi_s`; `None` if fewer than two.
+pub fn window_amplitude(signal: &Signal, lo_s: f64, hi_s: f64) -> Option<f64> {
     let (lo, hi, n) = signal
         .t_s
         .iter()
         .zip(&signal.values)
-        .filter(|(t, _)| **t >= t_end - window_s - 1e-9)
+        .filter(|(t, _)| **t >= lo_s && **t < hi_s)
         .fold((f64::INFINITY, f64::NEG_INFINITY, 0usize), |(lo, hi, n), (_, v)| {
             (lo.min(*v), hi.max(*v), n + 1)
         });
     (n >= 2).then_some(0.5 * (hi - lo))
+}
+
+/// Start of the window of `window_s` ending at the last sample `t_end_s` (edge slack included).
+pub fn tail_start(t_end_s: f64, window_s: f64) -> f64 {
+    t_end_s - window_s - WINDOW_EDGE_S
+}
+
+/// Half peak-to-peak of the samples with t ≥ t_last − `window_s`; `None` if fewer than two.
+pub fn tail_amplitude(signal: &Signal, window_s: f64) -> Option<f64> {
+    let t_end = *signal.t_s.last()?;
+    window_amplitude(signal, tail_start(t_end, window_s), f64::INFINITY)
 }
 
 /// The averaging window for a periodic steady state: the largest whole number of `period_s`
@@ -50,18 +63,45 @@ pub fn whole_periods_window(duration_s: f64, period_s: f64) -> Option<(u32, f64)
     Some((n, f64::from(n) * period_s))
 }
 
+/// Rising zero crossings of a signal fed sample by sample in time order (located by linear
+/// interpolation), for its period; memory does not grow with the samples.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct Crossings {
+    previous: Option<(f64, f64)>,
+    first_s: Option<f64>,
+    last_s: f64,
+    count: u64,
+}
+
+impl Crossings {
+    /// Adds the next sample (t, value).
+    pub fn add(&mut self, t: f64, v: f64) {
+        if let Some((t0, v0)) = self.previous {
+            if v0 < 0.0 && v >= 0.0 {
+                let at = t0 + (t - t0) * (-v0) / (v - v0);
+                self.first_s.get_or_insert(at);
+                self.last_s = at;
+                self.count += 1;
+            }
+        }
+        self.previous = Some((t, v));
+    }
+
+    /// Mean interval between the crossings; `None` with fewer than two.
+    pub fn period_s(&self) -> Option<f64> {
+        let first = self.first_s?;
+        (self.count >= 2).then(|| (self.last_s - first) / (self.count - 1) as f64)
+    }
+}
+
 /// The period of a sampled signal from its rising zero crossings (mean of crossing intervals,
 /// crossings located by linear interpolation); `None` with fewer than two crossings.
 pub fn period_from_crossings(signal: &Signal) -> Option<f64> {
-    let crossings: Vec<f64> = signal
-        .t_s
-        .windows(2)
-        .zip(signal.values.windows(2))
-        .filter(|(_, v)| v[0] < 0.0 && v[1] >= 0.0)
-        .map(|(t, v)| t[0] + (t[1] - t[0]) * (-v[0]) / (v[1] - v[0]))
-        .collect();
-    let (first, last) = (crossings.first()?, crossings.last()?);
-    (crossings.len() >= 2).then(|| (last - first) / (crossings.len() - 1) as f64)
+    let mut c = Crossings::default();
+    for (t, v) in signal.t_s.iter().zip(&signal.values) {
+        c.add(*t, *v);
+    }
+    c.period_s()
 }
 
 /// The harmonic road a vehicle model was driven over.
@@ -173,18 +213,78 @@ pub struct StepResponse {
     pub metrics: StepMetrics,
 }
 
+/// Where the first step of a reference is, by sample index: from `start` (the sample before r
+/// first differs from r₀, or 0 when r never changes) until `end` (exclusive: where r changes
+/// again, or the end), towards `level`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct StepSpan {
+    /// First sample of the step's segment.
+    pub start: usize,
+    /// One past its last sample.
+    pub end: usize,
+    /// The reference after the step.
+    pub level: f64,
+}
+
+/// Finds the first step of a reference fed sample by sample (see [`StepSpan`]); memory does not
+/// grow with the samples.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct StepFinder {
+    r0: Option<f64>,
+    samples: usize,
+    /// Index and value of the first sample that differs from r₀.
+    first_change: Option<(usize, f64)>,
+    /// Index of the first sample after that one that differs from its value.
+    second_change: Option<usize>,
+}
+
+impl StepFinder {
+    /// Adds the next reference sample.
+    pub fn add(&mut self, r: f64) {
+        let i = self.samples;
+        self.samples += 1;
+        let Some(r0) = self.r0 else {
+            self.r0 = Some(r);
+            return;
+        };
+        match self.first_change {
+            None if r != r0 => self.first_change = Some((i, r)),
+            Some((_, level)) if self.second_change.is_none() && r != level => self.second_change = Some(i),
+            _ => {}
+        }
+    }
+
+    /// The step within the first `n` samples (`n` ≥ 2, at most the samples added).
+    pub fn span(&self, n: usize) -> Option<StepSpan> {
+        let r0 = self.r0?;
+        if n < 2 || n > self.samples {
+            return None;
+        }
+        Some(match self.first_change.filter(|(i, _)| *i < n) {
+            Some((i, level)) => {
+                StepSpan { start: i - 1, end: self.second_change.map_or(n, |j| j.min(n)), level }
+            }
+            // r never changes within n: a step at t = 0 from y₀ to r₀.
+            None => StepSpan { start: 0, end: n, level: r0 },
+        })
+    }
+}
+
+/// Step metrics of the segment `t_s`, `y` (the samples of a [`StepSpan`]) towards `level`.
+pub fn step_response(t_s: &[f64], y: &[f64], level: f64) -> Option<StepResponse> {
+    let metrics = step_metrics(t_s, y, level).ok()?;
+    Some(StepResponse { start_s: *t_s.first()?, final_value: level, metrics })
+}
+
 /// Step metrics of `y` against the first step of `r` (both by tick, same length).
 pub fn first_step_response(y: &Signal, r: &Signal) -> Option<StepResponse> {
     let n = y.values.len().min(r.values.len());
-    if n < 2 {
-        return None;
+    let mut finder = StepFinder::default();
+    for v in &r.values[..n] {
+        finder.add(*v);
     }
-    let r0 = r.values[0];
-    let start = r.values[..n].iter().position(|v| *v != r0).map_or(0, |i| i.saturating_sub(1));
-    let level = r.values[(start + 1).min(n - 1)];
-    let end = r.values[start + 1..n].iter().position(|v| *v != level).map_or(n, |i| start + 1 + i);
-    let metrics = step_metrics(&y.t_s[start..end], &y.values[start..end], level).ok()?;
-    Some(StepResponse { start_s: y.t_s[start], final_value: level, metrics })
+    let span = finder.span(n)?;
+    step_response(&y.t_s[span.start..span.end], &y.values[span.start..span.end], span.level)
 }
 
 /// Amplitude of an oscillation in the last and the previous quarter of the record: a limit
@@ -204,19 +304,20 @@ impl OscillationGrowth {
     }
 }
 
+/// The third and the last quarter of a record from `t0_s` to `t1_s`: (start of the third, start
+/// of the last), edge slack included.
+pub fn quarter_edges(t0_s: f64, t1_s: f64) -> (f64, f64) {
+    let quarter = 0.25 * (t1_s - t0_s);
+    (t1_s - 2.0 * quarter - WINDOW_EDGE_S, t1_s - quarter - WINDOW_EDGE_S)
+}
+
 /// Amplitudes over the third and the last quarter of `signal`.
 pub fn oscillation_growth(signal: &Signal) -> Option<OscillationGrowth> {
-    let (t0, t1) = (*signal.t_s.first()?, *signal.t_s.last()?);
-    let quarter = 0.25 * (t1 - t0);
-    let last = tail_amplitude(signal, quarter)?;
-    let cut = signal.t_s.iter().position(|t| *t > t1 - quarter)?;
-    let earlier = Signal {
-        name: signal.name.clone(),
-        t_s: signal.t_s[..cut].to_vec(),
-        values: signal.values[..cut].to_vec(),
-    };
-    let previous = tail_amplitude(&earlier, quarter)?;
-    Some(OscillationGrowth { previous, last })
+    let (third, last) = quarter_edges(*signal.t_s.first()?, *signal.t_s.last()?);
+    Some(OscillationGrowth {
+        previous: window_amplitude(signal, third, last)?,
+        last: window_amplitude(signal, last, f64::INFINITY)?,
+    })
 }
 
 #[cfg(test)]
@@ -251,6 +352,62 @@ mod tests {
         assert!((rise - tau * 9f64.ln()).abs() < 1e-4, "{rise}");
         assert_eq!(s.start_s, 0.0);
         assert!(s.metrics.overshoot_pct < 1e-9);
+    }
+
+    /// The plain definition of the first step, on a whole reference.
+    fn span_by_definition(r: &[f64]) -> (usize, usize, f64) {
+        let n = r.len();
+        let start = r.iter().position(|v| *v != r[0]).map_or(0, |i| i - 1);
+        let level = r[(start + 1).min(n - 1)];
+        let end = r[start + 1..].iter().position(|v| *v != level).map_or(n, |i| start + 1 + i);
+        (start, end, level)
+    }
+
+    #[test]
+    fn the_step_finder_agrees_with_the_definition() {
+        let levels = [0.0, 1.0, -2.0];
+        let mut x: u64 = 12345;
+        for case in 0..5000 {
+            let n = 2 + case % 40;
+            let r: Vec<f64> = (0..n)
+                .map(|_| {
+                    x ^= x << 13;
+                    x ^= x >> 7;
+                    x ^= x << 17;
+                    // Mostly runs: a change in one sample of eight.
+                    if x.is_multiple_of(8) {
+                        levels[(x / 8 % 3) as usize]
+                    } else {
+                        f64::NAN
+                    }
+                })
+                .scan(0.0, |last, v| {
+                    if !v.is_nan() {
+                        *last = v;
+                    }
+                    Some(*last)
+                })
+                .collect();
+            let mut f = StepFinder::default();
+            r.iter().for_each(|v| f.add(*v));
+            for m in 2..=n {
+                let s = f.span(m).unwrap();
+                assert_eq!(
+                    (s.start, s.end, s.level),
+                    span_by_definition(&r[..m]),
+                    "case {case}: {:?}",
+                    &r[..m]
+                );
+            }
+        }
+    }
+
+    #[test]
+    fn growth_compares_the_third_quarter_with_the_last() {
+        // Amplitude 1 until t = 7.5, then 2: third quarter (5..7.5) 1, last (7.5..10) 2.
+        let s = sampled(|t| if t < 7.5 { 1.0 } else { 2.0 } * (2.0 * PI * t).sin(), 1e-3, 10_001);
+        let g = oscillation_growth(&s).unwrap();
+        assert!((g.previous - 1.0).abs() < 1e-4 && (g.last - 2.0).abs() < 1e-4, "{g:?}");
     }
 
     #[test]

@@ -8,7 +8,7 @@ use plotters::prelude::*;
 use crate::series::Panel;
 
 /// Width of the image (pixels).
-const WIDTH_PX: u32 = 1200;
+pub const WIDTH_PX: u32 = 1200;
 /// Height of one panel (pixels).
 const PANEL_HEIGHT_PX: u32 = 380;
 /// Font family for all text (resolved through fontconfig).
@@ -68,10 +68,13 @@ pub fn write_png(panels: &[Panel], title: &str, path: &Path) -> Result<(), PngEr
             .map_err(|e| err(e.to_string()))?;
         for (i, s) in panel.signals.iter().enumerate() {
             let colour = COLOURS[i % COLOURS.len()];
+            // A dense (decimated) series zigzags within each pixel column: a wide stroke's
+            // mitred joins at those sharp turns would spike across the picture.
+            let width = if s.t_s.len() > WIDTH_PX as usize { 1 } else { 2 };
             chart
                 .draw_series(LineSeries::new(
                     s.t_s.iter().copied().zip(s.values.iter().copied()),
-                    colour.stroke_width(2),
+                    colour.stroke_width(width),
                 ))
                 .map_err(|e| err(e.to_string()))?
                 .label(s.name.as_str())

@@ -1,9 +1,11 @@
-//! What the summary and the plots take from a recording while it streams, in memory that does
-//! not grow with the payloads: per topic a [`TopicTally`] (count, ticks covered, repeats, in
-//! [`SeqRuns`]), the model's and the reference's [`Row`]s (a few fields per tick), and the sim's
-//! last status. Repeats are rare; only when there are some does [`ConflictCheck`] read the file a
-//! second time, keeping a payload hash per repeated tick, to tell identical repeats (a restarted
-//! road) from different ones (two runs mixed).
+//! What the summary and the plots take from a recording while it streams: per topic a
+//! [`TopicTally`] (count, ticks covered, repeats, in [`SeqRuns`]), the shape of the model's and
+//! the reference's series ([`SeriesShape`]: first and last tick, road crossings, the reference's
+//! first step), and the sim's last status — memory that does not grow with the run. The plots
+//! also keep the [`Row`]s (a few fields per tick). The summary's second pass
+//! ([`crate::metrics_pass`]) takes what the metrics need and, where a topic repeats ticks, hashes
+//! the repeated ones ([`ConflictCheck`]) to tell identical repeats (a restarted road) from
+//! different ones (two runs mixed).
 
 use std::collections::{BTreeMap, HashMap};
 use std::hash::{DefaultHasher, Hash, Hasher};
@@ -12,9 +14,10 @@ use fracsim_msgs::{Message, Reference, RosMessage, SimStatus, STATUS_FLAGS_FINAL
 
 use std::path::Path;
 
+use crate::metrics::{Crossings, StepFinder};
 use crate::recording::{decode_cdr, stream_messages, RecordingError, RecordingInfo};
 use crate::seq_runs::SeqRuns;
-use crate::series::{reference_row, RecordedModel, Row, TickSeries};
+use crate::series::{reference_row, Decimated, RecordedModel, Row, TickSeries};
 
 /// A message that does not decode as its topic's type.
 #[derive(Debug, Clone, PartialEq, Eq)]
@@ -58,19 +61,72 @@ impl TopicTally {
     }
 }
 
+/// The shape of one series while it streams. Rows are taken "in order" when their tick is newer
+/// than every tick before (the sim publishes in order; a repeat or a late arrival is not taken):
+/// the road crossings, the reference's step and the row index ([`SeriesShape::in_order`]) count
+/// those, as a second pass over the same file does.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct SeriesShape {
+    /// The row of the smallest tick.
+    pub first: Option<Row>,
+    /// The row of the largest tick (the last received of it).
+    pub last: Option<Row>,
+    /// Rows taken in order.
+    pub in_order: usize,
+    /// Rising zero crossings of the road column (vehicle models).
+    pub crossings: Crossings,
+    /// The first step of the reference column (MSD state, reference topic).
+    pub steps: StepFinder,
+}
+
+impl SeriesShape {
+    /// Adds a row; whether it was taken in order.
+    pub fn add(&mut self, row: &Row, road_column: Option<usize>, reference_column: Option<usize>) -> bool {
+        if self.first.is_none_or(|f| row.seq < f.seq) {
+            self.first = Some(*row);
+        }
+        let in_order = self.last.is_none_or(|l| row.seq > l.seq);
+        if self.last.is_none_or(|l| row.seq >= l.seq) {
+            self.last = Some(*row);
+        }
+        if in_order {
+            self.in_order += 1;
+            if let Some(c) = road_column {
+                self.crossings.add(row.t_s, row.values[c]);
+            }
+            if let Some(c) = reference_column {
+                self.steps.add(row.values[c]);
+            }
+        }
+        in_order
+    }
+
+    /// Record length (s), first to last tick.
+    pub fn duration_s(&self) -> f64 {
+        self.first.zip(self.last).map_or(0.0, |(f, l)| l.t_s - f.t_s)
+    }
+}
+
 /// Everything one streaming pass collects (see the module documentation).
 #[derive(Debug, Clone, Default)]
 pub struct Scan {
+    keep_rows: bool,
     /// Per-topic tallies by topic name.
     pub topics: BTreeMap<String, TopicTally>,
-    states: BTreeMap<&'static str, (RecordedModel, Vec<Row>)>,
-    references: Vec<Row>,
+    states: BTreeMap<&'static str, (RecordedModel, SeriesShape, Vec<Row>)>,
+    references: (SeriesShape, Vec<Row>),
     last_status: Option<SimStatus>,
     /// (record seq, final) of the last two statuses, the last one last.
     status_tail: [Option<(u32, bool)>; 2],
 }
 
 impl Scan {
+    /// A pass that keeps every row of the model and the reference if `keep_rows` (the plots),
+    /// only their shapes if not (the summary).
+    pub fn new(keep_rows: bool) -> Self {
+        Self { keep_rows, ..Self::default() }
+    }
+
     /// Adds one message of `topic` (channel schema `schema_name`, record sequence `seq`, whole
     /// CDR `data`). A message of a tracked topic (a model state, the reference, the sim status)
     /// that does not decode is an error.
@@ -98,15 +154,26 @@ impl Scan {
             }
             self.status_tail = [self.status_tail[1], Some((seq, s.flags & STATUS_FLAGS_FINAL != 0))];
         } else if topic == Reference::TOPIC {
-            self.references.push(reference_row(data).map_err(failure(Reference::ROS_TYPE))?);
+            let row = reference_row(data).map_err(failure(Reference::ROS_TYPE))?;
+            self.references.0.add(&row, None, Some(0));
+            if self.keep_rows {
+                self.references.1.push(row);
+            }
         } else if let Some(model) = RecordedModel::ALL.into_iter().find(|m| m.state_topic() == topic) {
             let row = model.row(data).map_err(failure(model.ros_type()))?;
-            self.states.entry(model.state_topic()).or_insert_with(|| (model, Vec::new())).1.push(row);
+            let (_, shape, rows) = self
+                .states
+                .entry(model.state_topic())
+                .or_insert_with(|| (model, SeriesShape::default(), Vec::new()));
+            shape.add(&row, model.road_column(), model.reference_column());
+            if self.keep_rows {
+                rows.push(row);
+            }
         }
         Ok(())
     }
 
-    /// Ends the pass: applies the final-status exemption and sorts the series by tick.
+    /// Ends the pass: applies the final-status exemption and sorts the rows kept by tick.
     pub fn finish(mut self) -> ScanResult {
         if let ([Some((before, false)), Some((last, true))], Some(t)) =
             (self.status_tail, self.topics.get_mut(SimStatus::TOPIC))
@@ -117,15 +184,18 @@ impl Scan {
             }
         }
         let model = RecordedModel::detect(|topic| self.states.contains_key(topic));
-        let states = model
+        let (shape, states) = model
             .and_then(|m| self.states.remove(m.state_topic()))
-            .map(|(_, rows)| TickSeries::by_tick(rows))
+            .map(|(_, shape, rows)| (shape, TickSeries::by_tick(rows)))
             .unwrap_or_default();
+        let (reference_shape, reference_rows) = self.references;
         ScanResult {
             topics: self.topics,
             model,
+            shape,
+            reference_shape,
             states,
-            references: TickSeries::by_tick(self.references),
+            references: TickSeries::by_tick(reference_rows),
             last_status: self.last_status,
         }
     }
@@ -138,9 +208,13 @@ pub struct ScanResult {
     pub topics: BTreeMap<String, TopicTally>,
     /// The model recorded (the first of [`RecordedModel::ALL`] with a state message).
     pub model: Option<RecordedModel>,
-    /// Its state rows by tick (empty without a model).
+    /// The shape of its state series.
+    pub shape: SeriesShape,
+    /// The shape of the `/fracsim/reference` series.
+    pub reference_shape: SeriesShape,
+    /// Its state rows by tick (kept only by a [`Scan::new`]`(true)`).
     pub states: TickSeries,
-    /// The `/fracsim/reference` rows by tick.
+    /// The `/fracsim/reference` rows by tick (kept only by a [`Scan::new`]`(true)`).
     pub references: TickSeries,
     /// The sim's last status: the latest tick, the last received of that tick.
     pub last_status: Option<SimStatus>,
@@ -196,32 +270,53 @@ impl ConflictCheck {
     }
 }
 
-/// Streams `path` through a [`Scan`].
-pub fn scan(path: &Path) -> Result<(RecordingInfo, ScanResult), RecordingError> {
-    let mut scan = Scan::default();
+/// Streams `path` through a [`Scan`] (keeping every model and reference row if `keep_rows`).
+pub fn scan(path: &Path, keep_rows: bool) -> Result<(RecordingInfo, ScanResult), RecordingError> {
+    let mut scan = Scan::new(keep_rows);
     let info = stream_messages(path, |channel, m| {
-        scan.add(&channel.topic, &channel.schema_name, m.sequence, &m.data).map_err(|f| {
-            RecordingError::Decode {
-                path: path.to_path_buf(),
-                topic: f.topic,
-                index: usize::try_from(f.index).unwrap_or(usize::MAX),
-                ros_type: f.ros_type.to_string(),
-                message: f.message,
-            }
-        })
+        scan.add(&channel.topic, &channel.schema_name, m.sequence, &m.data).map_err(|f| decode_error(path, f))
     })?;
     Ok((info, scan.finish()))
 }
 
-/// Sequence numbers recorded with different contents, per topic: a second pass over `path`
-/// through a [`ConflictCheck`] when `scan` found repeats, nothing to read otherwise.
-pub fn conflicting(path: &Path, scan: &ScanResult) -> Result<BTreeMap<String, u64>, RecordingError> {
-    let mut check = ConflictCheck::default();
-    if scan.has_repeats() {
-        stream_messages(path, |channel, m| {
-            check.add(scan, &channel.topic, m.sequence, &m.data);
-            Ok::<_, RecordingError>(())
-        })?;
+/// A [`DecodeFailure`] in `path` as a [`RecordingError`].
+pub fn decode_error(path: &Path, f: DecodeFailure) -> RecordingError {
+    RecordingError::Decode {
+        path: path.to_path_buf(),
+        topic: f.topic,
+        index: usize::try_from(f.index).unwrap_or(usize::MAX),
+        ros_type: f.ros_type.to_string(),
+        message: f.message,
     }
-    Ok(check.conflicting())
+}
+
+/// A second pass over `path` decimating the model's state and the reference (as `scan` found
+/// them) to `buckets` pixel columns, for the plots.
+pub fn decimated(
+    path: &Path,
+    scan: &ScanResult,
+    buckets: usize,
+) -> Result<(Decimated, Decimated), RecordingError> {
+    let over = |shape: &SeriesShape| {
+        let (t0, t1) = shape.first.zip(shape.last).map_or((0.0, 0.0), |(f, l)| (f.t_s, l.t_s));
+        Decimated::new(t0, t1, buckets)
+    };
+    let (mut states, mut references) = (over(&scan.shape), over(&scan.reference_shape));
+    let model = scan.model;
+    stream_messages(path, |channel, m| {
+        let topic = channel.topic.as_str();
+        let row = if model.is_some_and(|md| md.state_topic() == topic) {
+            model.map(|md| (md.row(&m.data), md.ros_type(), &mut states))
+        } else if topic == Reference::TOPIC {
+            Some((reference_row(&m.data), Reference::ROS_TYPE, &mut references))
+        } else {
+            None
+        };
+        if let Some((row, ros_type, into)) = row {
+            let failure = |message| DecodeFailure { topic: topic.to_string(), index: 0, ros_type, message };
+            into.add(&row.map_err(failure).map_err(|f| decode_error(path, f))?);
+        }
+        Ok::<_, RecordingError>(())
+    })?;
+    Ok((states, references))
 }

@@ -6,6 +6,7 @@ use fracsim_msgs::{
 };
 use serde::de::DeserializeOwned;
 
+use crate::metrics_pass::Extremes;
 use crate::recording::{decode_cdr, Recording, RecordingError};
 
 /// Fields kept per tick of a tracked topic (see [`RecordedModel::row`]).
@@ -75,6 +76,16 @@ impl RecordedModel {
     /// recording holds.
     pub fn detect(has_state: impl Fn(&str) -> bool) -> Option<Self> {
         Self::ALL.into_iter().find(|m| has_state(m.state_topic()))
+    }
+
+    /// The column of [`RecordedModel::row`] holding the front road input, where there is one.
+    pub fn road_column(self) -> Option<usize> {
+        matches!(self, Self::HalfCar | Self::QuarterCar).then_some(2)
+    }
+
+    /// The column holding the reference r, where there is one (the MSD).
+    pub fn reference_column(self) -> Option<usize> {
+        matches!(self, Self::Msd).then_some(1)
     }
 
     /// Decodes one state message and keeps the fields used: half-car (y_C, φ, u₁),
@@ -162,6 +173,76 @@ pub struct Signal {
     pub values: Vec<f64>,
 }
 
+impl Signal {
+    /// A signal of `samples` (t, value), sorted by time, one per time.
+    pub fn from_samples(name: &str, mut samples: Vec<(f64, f64)>) -> Self {
+        samples.sort_by(|a, b| a.0.total_cmp(&b.0));
+        samples.dedup_by(|a, b| a.0 == b.0);
+        Self {
+            name: name.to_string(),
+            t_s: samples.iter().map(|s| s.0).collect(),
+            values: samples.iter().map(|s| s.1).collect(),
+        }
+    }
+}
+
+/// Where the plotted signals come from: the whole series ([`TickSeries`]) or one decimated to
+/// the picture ([`Decimated`]).
+pub trait SignalSource {
+    /// Field `column` against simulation time, named `name`.
+    fn signal(&self, name: &str, column: usize) -> Signal;
+    /// Whether there is no sample.
+    fn is_empty(&self) -> bool;
+}
+
+impl SignalSource for TickSeries {
+    fn signal(&self, name: &str, column: usize) -> Signal {
+        TickSeries::signal(self, name, column)
+    }
+    fn is_empty(&self) -> bool {
+        TickSeries::is_empty(self)
+    }
+}
+
+/// A series decimated for a picture `buckets` pixels wide: per pixel column and field, the
+/// first, smallest, largest and last sample (a line through them looks like the line through
+/// every sample), in memory that does not grow with the series.
+#[derive(Debug, Clone)]
+pub struct Decimated {
+    t0_s: f64,
+    t1_s: f64,
+    buckets: Vec<[Extremes; SERIES_COLUMNS]>,
+}
+
+impl Decimated {
+    /// Buckets over `t0_s..=t1_s` (the series' first and last tick).
+    pub fn new(t0_s: f64, t1_s: f64, buckets: usize) -> Self {
+        Self { t0_s, t1_s, buckets: vec![[Extremes::default(); SERIES_COLUMNS]; buckets.max(1)] }
+    }
+
+    /// Adds a row (any order).
+    pub fn add(&mut self, row: &Row) {
+        let n = self.buckets.len();
+        let span = self.t1_s - self.t0_s;
+        let x = if span > 0.0 { (row.t_s - self.t0_s) / span } else { 0.0 };
+        // Truncation to a bucket index; NaN and times outside the span land in the end buckets.
+        let b = ((x * n as f64) as usize).min(n - 1);
+        for (e, v) in self.buckets[b].iter_mut().zip(row.values) {
+            e.add(row.t_s, v);
+        }
+    }
+}
+
+impl SignalSource for Decimated {
+    fn signal(&self, name: &str, column: usize) -> Signal {
+        let samples = self.buckets.iter().filter_map(|b| b.get(column)).flat_map(Extremes::samples).collect();
+        Signal::from_samples(name, samples)
+    }
+    fn is_empty(&self) -> bool {
+        self.buckets.iter().all(|b| b[0].is_empty())
+    }
+}
+
 /// A group of signals drawn on one set of axes.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Panel {
@@ -172,7 +253,7 @@ pub struct Panel {
 }
 
 /// The reference r by tick: the `/fracsim/reference` topic if recorded, else the MSD state's r.
-pub fn msd_reference(references: &TickSeries, states: &TickSeries) -> Signal {
+pub fn msd_reference(references: &impl SignalSource, states: &impl SignalSource) -> Signal {
     if references.is_empty() {
         states.signal("r", 1)
     } else {
@@ -182,7 +263,11 @@ pub fn msd_reference(references: &TickSeries, states: &TickSeries) -> Signal {
 
 /// The panels plotted for `model` from its `states` (and, for the MSD, the `references`): the
 /// quantities the papers plot.
-pub fn panels(model: RecordedModel, states: &TickSeries, references: &TickSeries) -> Vec<Panel> {
+pub fn panels(
+    model: RecordedModel,
+    states: &impl SignalSource,
+    references: &impl SignalSource,
+) -> Vec<Panel> {
     let panel = |y_desc: &str, signals: Vec<Signal>| Panel { y_desc: y_desc.to_string(), signals };
     let s = |name: &str, column: usize| states.signal(name, column);
     match model {
@@ -200,5 +285,41 @@ pub fn panels(model: RecordedModel, states: &TickSeries, references: &TickSeries
         ],
         RecordedModel::Vdp => vec![panel("x", vec![s("x", 0)]), panel("y", vec![s("y", 1)])],
         RecordedModel::ThirdOrder => vec![panel("x", vec![s("x", 0)]), panel("x'", vec![s("x'", 1)])],
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::{Decimated, Row, SignalSource, TickSeries};
+
+    #[test]
+    fn a_decimated_series_keeps_each_columns_extremes_in_at_most_four_samples() {
+        let rows: Vec<Row> = (0..100_000u64)
+            .map(|k| {
+                let t = k as f64 * 1e-3;
+                Row { seq: k, t_s: t, values: [(7.0 * t).sin() + (k % 13) as f64 * 1e-3, -t, 0.0, 0.0] }
+            })
+            .collect();
+        let mut d = Decimated::new(0.0, 99.999, 1000);
+        rows.iter().for_each(|r| d.add(r));
+        let whole = TickSeries::by_tick(rows);
+        for column in [0, 1] {
+            let (w, s) = (whole.signal("s", column), d.signal("s", column));
+            assert!(s.t_s.len() <= 4 * 1000 && s.t_s.len() >= 2 * 1000, "{} samples", s.t_s.len());
+            // Each pixel column: the same extremes as the whole series over its time span.
+            for b in 0..1000 {
+                let in_bucket = |t: &f64| ((t / 99.999 * 1000.0) as usize).min(999) == b;
+                let extremes = |sig: &super::Signal| {
+                    sig.t_s
+                        .iter()
+                        .zip(&sig.values)
+                        .filter(|(t, _)| in_bucket(t))
+                        .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), (_, v)| (lo.min(*v), hi.max(*v)))
+                };
+                assert_eq!(extremes(&w), extremes(&s), "column {column}, bucket {b}");
+            }
+            assert_eq!((s.t_s[0], s.t_s.last()), (0.0, w.t_s.last()), "ends kept");
+        }
+        assert!(!SignalSource::is_empty(&d));
     }
 }

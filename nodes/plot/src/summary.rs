@@ -1,7 +1,7 @@
 //! The run summary printed by the launcher: per-topic counts and tick gaps, the model's metrics
-//! beside the reference values, and the sim's last status. The recording streams through a
-//! [`Scan`] (a second pass only when a topic repeats a tick), so memory grows with the model's
-//! ticks (a few fields each), not with the file.
+//! beside the reference values, and the sim's last status. The recording streams twice: a
+//! [`scan`] and a [`MetricsPass`], in memory that does not grow with the file (the MSD's step
+//! segment aside: 16 bytes per tick of it).
 
 use std::collections::BTreeMap;
 use std::fmt;
@@ -15,13 +15,13 @@ use fracsim_msgs::{
 use fracsim_scenario::{RoadProfileKind, Scenario};
 
 use crate::metrics::{
-    first_step_response, half_car_steady_state, oscillation_growth, period_from_crossings,
-    quarter_car_steady_state, tail_amplitude, HalfCarSteadyState, OscillationGrowth, QuarterCarSteadyState,
-    RoadExcitation, StepResponse,
+    half_car_steady_state, oscillation_growth, quarter_car_steady_state, tail_amplitude, HalfCarSteadyState,
+    OscillationGrowth, QuarterCarSteadyState, RoadExcitation, StepResponse,
 };
-use crate::recording::RecordingError;
+use crate::metrics_pass::MetricsPass;
+use crate::recording::{stream_messages, RecordingError};
 use crate::scan::{self, ScanResult, TopicTally};
-use crate::series::{msd_reference, RecordedModel, Signal};
+use crate::series::{RecordedModel, Signal};
 
 /// Message count and tick coverage of one topic.
 #[derive(Debug, Clone, PartialEq, Eq)]
@@ -143,10 +143,9 @@ fn road_of(scenario: Option<&Scenario>) -> Option<RoadExcitation> {
     })
 }
 
-fn whole_period_amplitude(what: &str, sig: &Signal, road_input: &Signal) -> Option<ModelMetrics> {
-    let period = period_from_crossings(road_input)?;
+fn whole_period_amplitude(what: &str, sig: &Signal, period_s: Option<f64>) -> Option<ModelMetrics> {
     let duration = sig.t_s.last()? - sig.t_s.first()?;
-    let (_, window_s) = crate::metrics::whole_periods_window(duration, period)?;
+    let (_, window_s) = crate::metrics::whole_periods_window(duration, period_s?)?;
     Some(ModelMetrics::Amplitude {
         what: what.to_string(),
         amplitude: tail_amplitude(sig, window_s)?,
@@ -154,37 +153,45 @@ fn whole_period_amplitude(what: &str, sig: &Signal, road_input: &Signal) -> Opti
     })
 }
 
+/// The road period the vehicle models' windows use: the scenario's harmonic road, else the
+/// period of the recorded road input.
+fn road_period(scan: &ScanResult, scenario: Option<&Scenario>) -> Option<f64> {
+    match (road_of(scenario), scenario) {
+        (Some(road), Some(_)) => Some(road.period_s()),
+        _ => scan.shape.crossings.period_s(),
+    }
+}
+
 fn model_metrics(
     scan: &ScanResult,
+    pass: &MetricsPass,
     scenario: Option<&Scenario>,
 ) -> Result<Option<ModelMetrics>, SummaryError> {
     let Some(model) = scan.model else { return Ok(None) };
     let road = road_of(scenario);
-    let s = &scan.states;
+    let period = road_period(scan, scenario);
     Ok(match model {
         RecordedModel::HalfCar => {
-            let (y, phi) = (s.signal("y_C", 0), s.signal("φ", 1));
+            let (y, phi) = (pass.signal("y_C", 0), pass.signal("φ", 1));
             match (road, scenario) {
                 (Some(road), Some(sc)) => {
                     half_car_steady_state(&y, &phi, &road, &sc.sim.half_car)?.map(ModelMetrics::HalfCar)
                 }
-                _ => whole_period_amplitude("y_C (m)", &y, &s.signal("u1", 2)),
+                _ => whole_period_amplitude("y_C (m)", &y, period),
             }
         }
         RecordedModel::QuarterCar => {
-            let z = s.signal("z_s", 0);
+            let z = pass.signal("z_s", 0);
             match (road, scenario) {
                 (Some(road), Some(sc)) => {
                     quarter_car_steady_state(&z, &road, &sc.sim.quarter_car)?.map(ModelMetrics::QuarterCar)
                 }
-                _ => whole_period_amplitude("z_s (m)", &z, &s.signal("u", 2)),
+                _ => whole_period_amplitude("z_s (m)", &z, period),
             }
         }
-        RecordedModel::Msd => {
-            first_step_response(&s.signal("y", 0), &msd_reference(&scan.references, s)).map(ModelMetrics::Msd)
-        }
+        RecordedModel::Msd => pass.step().map(ModelMetrics::Msd),
         RecordedModel::Vdp | RecordedModel::ThirdOrder => {
-            oscillation_growth(&s.signal("x", 0)).map(ModelMetrics::Oscillation)
+            oscillation_growth(&pass.signal("x", 0)).map(ModelMetrics::Oscillation)
         }
     })
 }
@@ -204,13 +211,18 @@ pub enum SummaryError {
 /// `scenario` (the one it was recorded from) adds the frequency response and the paper's values
 /// for the vehicle models.
 pub fn summarize(path: &Path, scenario: Option<&Scenario>) -> Result<Summary, SummaryError> {
-    let (info, scan) = scan::scan(path)?;
-    let conflicting = scan::conflicting(path, &scan)?;
-    let metrics = model_metrics(&scan, scenario)?;
+    let (info, scan) = scan::scan(path, false)?;
+    let mut pass = MetricsPass::new(&scan, road_period(&scan, scenario));
+    if pass.needed() {
+        stream_messages(path, |channel, m| {
+            pass.add(&channel.topic, m.sequence, &m.data).map_err(|f| scan::decode_error(path, f))
+        })?;
+    }
+    let metrics = model_metrics(&scan, &pass, scenario)?;
     let last_status = scan.last_status;
     // A file closed by rotation holds part of a run: its end is in a later file.
     let part = info.recorder_stop.as_deref() == Some("rotated");
-    let topics = topic_stats(&scan, &conflicting);
+    let topics = topic_stats(&scan, &pass.conflicting());
     // Two runs in one file make every number meaningless, whatever the last status says.
     let mixed = topics.iter().find(|t| t.mixed()).map(|t| {
         format!(

@@ -12,7 +12,7 @@ use std::path::{Path, PathBuf};
 
 use fracsim_tests::graph::repo_root;
 
-use crate::fuzz_smoke::{cases, Rng};
+use crate::fuzz_smoke::{cases, seeded, Rng};
 
 /// Values written over a random 8-byte field: lengths near 2^64, at the sign bit, zero, small.
 const EXTREME_U64: [u64; 7] = [u64::MAX, u64::MAX - 8, 1 << 63, 1 << 32, 0, 1, 9];
@@ -53,7 +53,7 @@ fn run_readers(input: &Path, output: &Path) -> Result<(bool, bool), String> {
     let _ = std::fs::remove_file(output);
     let plot_ok = fracsim_plot::recording::Recording::open(input).is_ok();
     let _ = fracsim_plot::summary::summarize(input, None);
-    let _ = fracsim_plot::scan::scan(input);
+    let _ = fracsim_plot::scan::scan(input, true);
     if let Ok(rec) = fracsim_replay::recording::Recording::open(input) {
         let played = rec.messages().map(|m| m.map(|_| ())).collect::<Result<Vec<()>, _>>();
         match played {
@@ -99,7 +99,7 @@ fn mutated_recordings_never_panic_in_plot_replay_or_recover() {
     let dir = std::env::temp_dir().join(format!("fracsim-fuzz-mcap-{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
     let (input, output) = (dir.join("in.mcap"), dir.join("out.mcap"));
-    let mut rng = Rng(0x3ca9_f11e);
+    let mut rng = seeded(0x3ca9_f11e);
     let (mut read, mut recovered, mut failures) = (0u64, 0u64, Vec::new());
     let n = cases();
     for case in 0..n {

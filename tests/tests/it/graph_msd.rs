@@ -24,7 +24,7 @@ fn step_response(tag: &str, scenario: &str, duration_s: f64) -> fracsim_plot::me
     assert_eq!(states.len() as u64, ticks + 1, "state messages");
     assert_eq!(states.last().unwrap().seq, ticks);
     // y and r as the summary reads them, streamed.
-    let (_, scan) = fracsim_plot::scan::scan(&rec.path).unwrap();
+    let (_, scan) = fracsim_plot::scan::scan(&rec.path, true).unwrap();
     assert!(scan.states.seqs().eq(states.iter().map(|m| m.seq)), "the scan's ticks");
     let y = scan.states.signal("y", 0);
     assert!(y.values.iter().eq(states.iter().map(|m| &m.y)));
