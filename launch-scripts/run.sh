@@ -29,6 +29,8 @@
 # (→ --set transport.iceoryx2.file_prefix=...), ROS_DOMAIN_ID (read by the ROS 2 transport),
 # FRACSIM_BIN_DIR (directory of the fracsim-* binaries; default target/release or target/debug),
 # FRACSIM_READY_TIMEOUT_S (default 60), FRACSIM_STOP_TIMEOUT_S (default 10): whole seconds.
+# FRACSIM_LOG_DIR (the nodes' stdout/stderr; default a new fracsim-run-NAME.XXXXXX in the temp
+# directory, kept after the run and named in its last line).
 set -uo pipefail
 set -m # children get their own process groups: a terminal Ctrl-C reaches only this script,
 #        which then stops the nodes in order.
@@ -158,7 +160,13 @@ for n in "${nodes[@]}"; do
     [ -n "${external[$n]:-}" ] || supervised+=("$n")
 done
 
-logdir="$(mktemp -d "${TMPDIR:-/tmp}/fracsim-run-$name.XXXXXX")"
+if [ -n "${FRACSIM_LOG_DIR:-}" ]; then
+    logdir="$FRACSIM_LOG_DIR"
+    mkdir -p -- "$logdir" 2>/dev/null && [ -w "$logdir" ] ||
+        die 2 "FRACSIM_LOG_DIR='$logdir': cannot create or write that directory"
+else
+    logdir="$(mktemp -d "${TMPDIR:-/tmp}/fracsim-run-$name.XXXXXX")"
+fi
 declare -A pid=() status=()
 interrupted=""
 trap 'interrupted=INT' INT

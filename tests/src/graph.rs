@@ -173,6 +173,7 @@ impl GraphRun {
             .env("FRACSIM_NAMESPACE", &self.id)
             .env("FRACSIM_IOX_PREFIX", format!("{}_", self.id))
             .env("FRACSIM_READY_TIMEOUT_S", "30")
+            .env("FRACSIM_LOG_DIR", self.dir.join("logs"))
             .stdin(Stdio::null());
         c
     }

@@ -3,7 +3,7 @@
 //! numbers inserted, truncation) through loading and every node's `--check`, and random or
 //! mutated CDR bytes through the decoder of every message type. Nothing may panic. The test
 //! command runs a short smoke from fixed seeds; `FRACSIM_FUZZ_CASES=1000000` runs the long one
-//! (counts in docs/bad-input.md).
+//! (counts in docs/bad-input.md); `FRACSIM_FUZZ_SHARD=k` draws another sequence, to split it.
 
 use std::panic::{catch_unwind, AssertUnwindSafe};
 
@@ -50,6 +50,13 @@ impl Rng {
     }
 }
 
+/// The generator's start for a target whose fixed seed is `fixed`: changed by
+/// `FRACSIM_FUZZ_SHARD=k` (k ≥ 1), so that long runs split over processes draw other inputs.
+pub(crate) fn seeded(fixed: u64) -> Rng {
+    let shard: u64 = std::env::var("FRACSIM_FUZZ_SHARD").ok().and_then(|v| v.parse().ok()).unwrap_or(0);
+    Rng(fixed ^ shard.wrapping_mul(0x9e37_79b9_7f4a_7c15))
+}
+
 /// Cases per target: `FRACSIM_FUZZ_CASES`, else [`SMOKE_CASES`].
 pub(crate) fn cases() -> u64 {
     std::env::var("FRACSIM_FUZZ_CASES").ok().and_then(|v| v.parse().ok()).unwrap_or(SMOKE_CASES)
@@ -89,7 +96,7 @@ fn mutated_scenarios_never_panic_in_loading_or_any_nodes_check() {
     let texts: Vec<String> = files.iter().map(|p| std::fs::read_to_string(p).unwrap()).collect();
     let out_dir = std::env::temp_dir().join(format!("fracsim-fuzz-{}", std::process::id()));
     let out = format!("recorder.out={:?}", out_dir.join("x.mcap").display().to_string());
-    let mut rng = Rng(0x5eed_f00d);
+    let mut rng = seeded(0x5eed_f00d);
     let (mut loaded, mut checked_ok, mut panics) = (0u64, 0u64, Vec::new());
     let n = cases();
     for case in 0..n {
@@ -161,7 +168,7 @@ fracsim_msgs::for_each_message_type!(fuzz_every_type);
 
 #[test]
 fn random_and_mutated_cdr_never_panics_in_any_message_types_decoder() {
-    let mut rng = Rng(0xcd12_0bad);
+    let mut rng = seeded(0xcd12_0bad);
     let n = cases();
     let results = fuzz_every_type(&mut rng, n);
     for (topic, decoded, panics) in &results {
