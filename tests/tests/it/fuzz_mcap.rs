@@ -2,7 +2,7 @@
 //! (tests/fuzz-corpus/mcap: a real recorder file with zstd chunks, and the same messages without
 //! chunks, compression or CRCs so that edits reach the record parsers) with bytes flipped,
 //! ranges deleted or repeated, record lengths and other u64 fields set to extremes, and cuts,
-//! through plot (read + summary), replay (scan + every play) and recover. Nothing may panic;
+//! through plot (read, summary, the PNG's decimation), replay (scan + every play) and recover. Nothing may panic;
 //! replay plays exactly what its scan counted; a recovery that succeeds leaves a finalised file
 //! plot reads with the message count it reported, one that fails leaves no file, and none
 //! leaves a partial file. Cases: `FRACSIM_FUZZ_CASES` (see fuzz_smoke.rs).
@@ -53,7 +53,9 @@ fn run_readers(input: &Path, output: &Path) -> Result<(bool, bool), String> {
     let _ = std::fs::remove_file(output);
     let plot_ok = fracsim_plot::recording::Recording::open(input).is_ok();
     let _ = fracsim_plot::summary::summarize(input, None);
-    let _ = fracsim_plot::scan::scan(input, true);
+    if let Ok((_, scan)) = fracsim_plot::scan::scan(input, true) {
+        let _ = fracsim_plot::scan::decimated(input, &scan, 100);
+    }
     if let Ok(rec) = fracsim_replay::recording::Recording::open(input) {
         let played = rec.messages().map(|m| m.map(|_| ())).collect::<Result<Vec<()>, _>>();
         match played {
