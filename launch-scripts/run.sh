@@ -25,7 +25,8 @@
 # launch-scripts/preflight.sh); 1 if a node failed, exited early or the run is incomplete;
 # 130 / 143 / 129 after Ctrl-C / SIGTERM / SIGHUP with every node stopped cleanly.
 #
-# Environment: FRACSIM_NAMESPACE (→ --set transport.namespace=...), FRACSIM_IOX_PREFIX
+# Environment: FRACSIM_NAMESPACE (→ --set transport.namespace=...; default: the scenario's, else
+# run_<pid>_<random>, printed, which an --external node or a tool joins), FRACSIM_IOX_PREFIX
 # (→ --set transport.iceoryx2.file_prefix=...), ROS_DOMAIN_ID (read by the ROS 2 transport),
 # FRACSIM_BIN_DIR (directory of the fracsim-* binaries; default target/release or target/debug),
 # FRACSIM_READY_TIMEOUT_S (default 60), FRACSIM_STOP_TIMEOUT_S (default 10): whole seconds.
@@ -131,6 +132,14 @@ rc=$?
 plan_get() { printf '%s\n' "$plan" | sed -n "s/^$1=//p"; }
 name="$(plan_get name)"
 read -r -a nodes <<<"$(plan_get nodes)"
+# Every run is isolated unless told to join one: without a namespace from the scenario or
+# FRACSIM_NAMESPACE, this run gets its own (iceoryx2 services "<ns>/fracsim/...", ROS 2 topics
+# "/<ns>/fracsim/...", "/<ns>/clock"), so two rigs on one host or ROS 2 domain never cross.
+namespace="$(plan_get namespace)"
+if [ -z "$namespace" ]; then
+    namespace="run_$$_${RANDOM}"
+    sets+=(--set "transport.namespace=\"$namespace\"")
+fi
 if [ -z "$out" ]; then
     out="$(plan_get out)"
     [ -n "$out" ] || out="$repo/recordings/$name-$(date -u +%Y%m%d-%H%M%S).mcap"
@@ -260,8 +269,9 @@ if [ -n "$failed_start" ]; then
     exit 1
 fi
 
-[ "${#external[@]}" -eq 0 ] || echo "$me: not started here (--external): ${!external[*]}" >&2
-echo "$me: running $name (logs in $logdir), recording to $out" >&2
+[ "${#external[@]}" -eq 0 ] ||
+    echo "$me: not started here (--external): ${!external[*]}; start with --set transport.namespace=\"$namespace\" (or FRACSIM_NAMESPACE=$namespace) to join this run" >&2
+echo "$me: running $name in namespace $namespace (logs in $logdir), recording to $out" >&2
 # The sim prints `fracsim-sim final: ...` just before its final status goes out.
 sim_final() { grep -m1 '^fracsim-sim final: ' "$logdir/sim.out" 2>/dev/null | sed 's/^fracsim-sim final: //'; }
 # Wait for the sim to end, a signal, or another node to exit before the final status.

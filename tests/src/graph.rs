@@ -62,13 +62,18 @@ pub struct GraphRun {
     pub external: Vec<String>,
     /// Longest wait for the launcher to finish before the graph is killed.
     pub timeout: Duration,
+    /// Whether the launcher gets this run's namespace and iceoryx2 file prefix (the default);
+    /// without, run.sh chooses the namespace and the default prefix is used, as for a user.
+    pub isolated: bool,
+    /// Environment variables the launcher gets besides (e.g. `ROS_DOMAIN_ID`).
+    pub env: Vec<(String, String)>,
 }
 
 impl GraphRun {
     /// A run of `scenario` (a name in launch-scripts/scenarios) tagged `tag`, iceoryx2 only.
     pub fn new(tag: &str, scenario: &str) -> Result<Self> {
         let n = RUN_COUNTER.fetch_add(1, Ordering::Relaxed);
-        let id = format!("fxg{}{tag}{n}", std::process::id());
+        let id = format!("fxg{}{tag}{n}", std::process::id()).replace('-', "_");
         let dir = std::env::temp_dir().join(format!("fracsim-{id}"));
         std::fs::create_dir_all(&dir).with_context(|| format!("creating {}", dir.display()))?;
         Ok(Self {
@@ -82,7 +87,21 @@ impl GraphRun {
             duration_s: None,
             external: Vec::new(),
             timeout: Duration::from_secs(DEFAULT_RUN_TIMEOUT_S),
+            isolated: true,
+            env: Vec::new(),
         })
+    }
+
+    /// Sets an environment variable of the launcher.
+    pub fn env(mut self, key: &str, value: &str) -> Self {
+        self.env.push((key.to_string(), value.to_string()));
+        self
+    }
+
+    /// Runs with the launcher's defaults: no namespace and no iceoryx2 file prefix from the test.
+    pub fn launcher_isolation(mut self) -> Self {
+        self.isolated = false;
+        self
     }
 
     /// Adds an override.
@@ -169,9 +188,15 @@ impl GraphRun {
         for node in &self.external {
             c.arg("--external").arg(node);
         }
+        if self.isolated {
+            c.env("FRACSIM_NAMESPACE", &self.id).env("FRACSIM_IOX_PREFIX", format!("{}_", self.id));
+        } else {
+            c.env_remove("FRACSIM_NAMESPACE").env_remove("FRACSIM_IOX_PREFIX");
+        }
+        for (k, v) in &self.env {
+            c.env(k, v);
+        }
         c.env("FRACSIM_BIN_DIR", bin_dir())
-            .env("FRACSIM_NAMESPACE", &self.id)
-            .env("FRACSIM_IOX_PREFIX", format!("{}_", self.id))
             .env("FRACSIM_READY_TIMEOUT_S", "30")
             .env("FRACSIM_LOG_DIR", self.dir.join("logs"))
             .stdin(Stdio::null());

@@ -137,6 +137,7 @@ pub fn run(cli: &Cli, out: &mut impl Write) -> Result<(), PlotError> {
                 sc.recorder.out.as_ref().map(|p| p.display().to_string()).unwrap_or_default()
             )?;
             writeln!(out, "nodes={}", nodes.join(" "))?;
+            writeln!(out, "namespace={}", sc.transport.namespace)?;
         }
         Command::Summary { recording, scenario } => {
             let sc = optional_scenario(scenario)?;

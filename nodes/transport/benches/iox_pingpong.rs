@@ -181,7 +181,7 @@ fn main() -> Result<(), BoxErr> {
         .map(|_| Histogram::new_with_bounds(1, 10_000_000_000, 3))
         .collect::<Result<_, _>>()?;
     let mut lost = [0u64; 4];
-    let ns = format!("bench-pingpong-{}", std::process::id());
+    let ns = format!("bench_pingpong_{}", std::process::id());
     for r in 0..ROUNDS {
         for (i, v) in variants.iter().enumerate() {
             lost[i] += round(*v, &format!("{ns}-{r}"), &mut hists[i])?;

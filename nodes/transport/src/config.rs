@@ -3,7 +3,7 @@
 //! ```toml
 //! [transport]
 //! transports = ["iceoryx2", "ros2"]   # any subset of iceoryx2, ros2, crossbeam
-//! namespace = ""                      # prefixes every iceoryx2 service name: "<ns>/fracsim/road"
+//! namespace = ""                      # the run's: iceoryx2 "<ns>/fracsim/road", ROS 2 "/<ns>/fracsim/road"
 //! [transport.iceoryx2]
 //! subscriber_buffer = 64
 //! delivery = "backpressure"           # or "overwrite_oldest"; unset: chosen by the sim's mode
@@ -193,7 +193,10 @@ impl Default for Ros2Config {
 pub struct TransportConfig {
     /// Transports every port of the node uses (publishers fan out, subscribers merge).
     pub transports: Vec<TransportKind>,
-    /// Prefix of every iceoryx2 service name (`"<namespace>/fracsim/road"`); empty for none.
+    /// The run's namespace: prefix of every iceoryx2 service name (`"<namespace>/fracsim/road"`)
+    /// and of every ROS 2 topic, `/clock` included (`/<namespace>/fracsim/road`,
+    /// `/<namespace>/clock`); empty for none.
+    /// run.sh chooses one per run unless the scenario or `FRACSIM_NAMESPACE` sets it.
     pub namespace: String,
     /// iceoryx2 settings.
     pub iceoryx2: Iceoryx2Config,
@@ -248,10 +251,7 @@ impl TransportConfig {
                 return Err(invalid("transport.transports", kind.name(), "listed twice"));
             }
         }
-        let ns = &self.namespace;
-        if ns.starts_with('/') || ns.ends_with('/') || ns.contains("//") {
-            return Err(invalid("transport.namespace", ns, "must not start or end with '/' or hold '//'"));
-        }
+        crate::ros2::validate_namespace(&self.namespace)?;
         let i = &self.iceoryx2;
         require_count("transport.iceoryx2.max_publishers", i.max_publishers, MAX_IOX_PORTS)?;
         require_count("transport.iceoryx2.max_subscribers", i.max_subscribers, MAX_IOX_PORTS)?;
@@ -318,6 +318,19 @@ mod tests {
         assert!(toml::from_str::<TransportConfig>("[iceoryx2]\ndelivery = \"block\"\n").is_err());
         assert!(toml::from_str::<TransportConfig>("transport = [\"ros2\"]").is_err());
         assert!(toml::from_str::<TransportConfig>("transports = [\"zenoh\"]").is_err());
+    }
+
+    #[test]
+    fn a_namespace_is_ros2_name_tokens() {
+        for ok in ["", "rig_a", "lab/rig_a", "_x", "run_123_456", "A1"] {
+            let c = TransportConfig { namespace: ok.to_string(), ..TransportConfig::default() };
+            assert!(c.validate().is_ok(), "{ok:?} refused");
+        }
+        for bad in ["a-b", "/a", "a/", "a//b", "1a", "a__b", "a b", "ü"] {
+            let c = TransportConfig { namespace: bad.to_string(), ..TransportConfig::default() };
+            let e = c.validate().unwrap_err().to_string();
+            assert!(e.contains("transport.namespace") && e.contains("ROS 2 name tokens"), "{bad:?}: {e}");
+        }
     }
 
     #[test]

@@ -116,7 +116,7 @@ impl Transports<Ros2Node> {
     /// (domain from `[transport.ros2]` or `ROS_DOMAIN_ID`) when ros2 is selected.
     pub fn open_node(node_name: &str, config: &TransportConfig) -> Result<Self, TransportError> {
         let ros2 = if config.uses(TransportKind::Ros2) {
-            Some(Ros2Node::from_config(node_name, &config.ros2)?)
+            Some(Ros2Node::from_config(node_name, &config.ros2, &config.namespace)?)
         } else {
             None
         };

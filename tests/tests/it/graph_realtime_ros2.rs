@@ -39,8 +39,9 @@ fn realtime_default_transports_reach_the_recorder_and_a_ros2_consumer() {
         .set("transport.transports=[\"iceoryx2\", \"ros2\"]")
         .duration(DURATION_S);
 
-    // The outside consumer: subscribed before the graph starts, on the graph's domain.
-    let node = Ros2Node::with_domain("test_rt_consumer", domain).unwrap();
+    // The outside consumer: subscribed before the graph starts, on the graph's domain and in
+    // its namespace (the run's topics are /<namespace>/fracsim/...).
+    let node = Ros2Node::in_namespace("test_rt_consumer", domain, &run.id).unwrap();
     let sub = node.create_subscriber::<HalfCarState>(HalfCarState::TOPIC, TopicQos::STATE, 4096).unwrap();
     let stop = Arc::new(AtomicBool::new(false));
     let stop_rx = Arc::clone(&stop);

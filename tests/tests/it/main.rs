@@ -8,6 +8,7 @@ mod graph_determinism;
 mod graph_divergence;
 mod graph_guard;
 mod graph_half_car;
+mod graph_isolation;
 mod graph_mixed_runs;
 mod graph_msd;
 mod graph_preflight;

@@ -60,6 +60,27 @@ pub fn domain_id_of(config: &Ros2Config) -> Result<u16, TransportError> {
     }
 }
 
+/// Checks a run namespace: empty, or ROS 2 name tokens (a letter or `_`, then letters, digits
+/// and `_`, no `__`) joined by `/`, with no leading or trailing `/`.
+pub fn validate_namespace(namespace: &str) -> Result<(), TransportError> {
+    let token_ok = |t: &str| {
+        let mut chars = t.chars();
+        chars.next().is_some_and(|c| c.is_ascii_alphabetic() || c == '_')
+            && chars.all(|c| c.is_ascii_alphanumeric() || c == '_')
+            && !t.contains("__")
+    };
+    if namespace.is_empty() || namespace.split('/').all(token_ok) {
+        return Ok(());
+    }
+    Err(TransportError::InvalidConfig {
+        field: "transport.namespace",
+        value: format!("{namespace:?}"),
+        reason: "must be ROS 2 name tokens (a letter or '_', then letters, digits or '_'; no '__') \
+                 joined by '/', e.g. \"rig_a\" or \"lab/rig_a\""
+            .into(),
+    })
+}
+
 /// Parses a domain id, `0..=MAX_DOMAIN_ID`.
 pub fn parse_domain_id(text: &str) -> Result<u16, TransportError> {
     let bad = || TransportError::InvalidConfig {
@@ -86,6 +107,9 @@ pub struct Ros2Node {
     queue_capacity: usize,
     /// Least keep-last depth of the DDS histories (`[transport.ros2] history_depth`).
     history_depth: usize,
+    /// The run's namespace (`transport.namespace`): every topic is opened as
+    /// `/<namespace><topic>`; empty for none.
+    namespace: String,
     /// Topic name → ROS 2 type of every port opened on this node. RustDDS keys a participant's
     /// topics by name only, so a second type on the same name would otherwise open silently.
     topic_types: Mutex<HashMap<String, &'static str>>,
@@ -101,6 +125,13 @@ impl Ros2Node {
     /// loopback-only hosts discover each other). No rosout writer and no parameter services:
     /// fewer DDS endpoints to discover, and fracsim nodes are configured from TOML.
     pub fn with_domain(node: &str, domain_id: u16) -> Result<Self, TransportError> {
+        Self::in_namespace(node, domain_id, "")
+    }
+
+    /// Node `/<namespace>/fracsim_<node>` in domain `domain_id`, opening every topic (`/clock`
+    /// included) under `/<namespace>` (`namespace` empty: none; see [`validate_namespace`]).
+    pub fn in_namespace(node: &str, domain_id: u16, namespace: &str) -> Result<Self, TransportError> {
+        validate_namespace(namespace)?;
         let name = format!("{NODE_NAME_PREFIX}{node}");
         let open_error =
             |what: &'static str, detail: String| TransportError::Open { topic: name.clone(), what, detail };
@@ -109,7 +140,8 @@ impl Ros2Node {
         }
         let context = Context::with_options(ContextOptions::new().domain_id(domain_id))
             .map_err(|e| open_error("ROS 2 context", e.to_string()))?;
-        let node_name = NodeName::new("/", &name).map_err(|e| open_error("ROS 2 node", format!("{e:?}")))?;
+        let node_name = NodeName::new(&format!("/{namespace}"), &name)
+            .map_err(|e| open_error("ROS 2 node", format!("{e:?}")))?;
         let mut ros_node = context
             .new_node(node_name, NodeOptions::new().enable_rosout(false).start_parameter_services(false))
             .map_err(|e| open_error("ROS 2 node", format!("{e:?}")))?;
@@ -130,6 +162,7 @@ impl Ros2Node {
             clock_created: false,
             queue_capacity: DEFAULT_QUEUE_CAPACITY,
             history_depth: DEFAULT_ROS2_HISTORY_DEPTH,
+            namespace: namespace.to_string(),
             topic_types: Mutex::default(),
         })
     }
@@ -147,7 +180,7 @@ impl Ros2Node {
     /// Node `fracsim_<node>` configured by the `[transport.ros2]` section: its domain (else
     /// `ROS_DOMAIN_ID`), the queue depth of the ports opened through [`PortOpener`] and the
     /// least DDS history depth of every port. The values are validated.
-    pub fn from_config(node: &str, config: &Ros2Config) -> Result<Self, TransportError> {
+    pub fn from_config(node: &str, config: &Ros2Config, namespace: &str) -> Result<Self, TransportError> {
         let domain = domain_id_of(config)?;
         if config.history_depth == 0 {
             return Err(TransportError::InvalidConfig {
@@ -156,7 +189,7 @@ impl Ros2Node {
                 reason: "must be at least 1".into(),
             });
         }
-        let mut ros2 = Self::with_domain(node, domain)?;
+        let mut ros2 = Self::in_namespace(node, domain, namespace)?;
         ros2.queue_capacity = config.queue;
         ros2.history_depth = config.history_depth;
         Ok(ros2)
@@ -198,6 +231,7 @@ impl Ros2Node {
         qos: TopicQos,
         capacity: usize,
     ) -> Result<Ros2Publisher<M>, TransportError> {
+        let topic = &self.ros_name(topic);
         let dds_topic = self.topic::<M>(topic, qos, capacity)?;
         let writer_qos = TopicQos { depth: qos.depth.max(self.history_depth), ..qos };
         let writer = self
@@ -220,6 +254,7 @@ impl Ros2Node {
         qos: TopicQos,
         capacity: usize,
     ) -> Result<Ros2Subscriber<M>, TransportError> {
+        let topic = &self.ros_name(topic);
         let dds_topic = self.topic::<M>(topic, qos, capacity)?;
         let reader_qos = TopicQos { depth: qos.depth.max(capacity).max(self.history_depth), ..qos };
         let reader = self
@@ -229,6 +264,17 @@ impl Ros2Node {
         let dds_type = fracsim_msgs::dds_type_name(M::ROS_TYPE).unwrap_or_default();
         let writers = subscriber::WriterTypes::new(self.context.clone(), dds_type);
         Ros2Subscriber::start(topic, reader, Arc::clone(&self.node), writers, capacity)
+    }
+
+    /// The ROS 2 name `topic` is opened under: `/<namespace><topic>`, or `topic` itself without a
+    /// namespace. `/clock` too: two rigs in one domain must not drive each other's sim time; a
+    /// ROS 2 node on a rig's sim time remaps it (`--ros-args -r /clock:=/<namespace>/clock`).
+    pub fn ros_name(&self, topic: &str) -> String {
+        if self.namespace.is_empty() {
+            topic.to_string()
+        } else {
+            format!("/{}{topic}", self.namespace)
+        }
     }
 
     /// The node's `/clock` publisher (`rosgraph_msgs/msg/Clock`, [`TopicQos::CLOCK`]). DESIGN §3

@@ -32,7 +32,7 @@ impl Harness for Ros2 {
     type Opener = Ros2Node;
     fn opener(&self, test: &str) -> Ros2Node {
         let cfg = Ros2Config { domain_id: Some(self.domain()), ..self.settings.clone() };
-        Ros2Node::from_config(&format!("conf_{test}"), &cfg).unwrap()
+        Ros2Node::from_config(&format!("conf_{test}"), &cfg, "").unwrap()
     }
     /// The smallest queue on the way: the publisher queue, or the best-effort DDS writer's
     /// keep-last history (the topic's QoS depth, raised to `history_depth`); the reader holds

@@ -10,7 +10,7 @@ use fracsim_transport::{Publisher, Subscriber, TransportError};
 
 fn config(kinds: &[TransportKind], test: &str) -> TransportConfig {
     let mut c = TransportConfig::with_transports(kinds);
-    c.namespace = format!("facade-{}-{test}", std::process::id());
+    c.namespace = format!("facade_{}_{test}", std::process::id());
     c
 }
 
