@@ -1,18 +1,18 @@
 //! What the summary and the plots take from a recording while it streams: per topic a
 //! [`TopicTally`] (count, ticks covered, repeats, in [`SeqRuns`]), the shape of the model's and
 //! the reference's series ([`SeriesShape`]: first and last tick, road crossings, the reference's
-//! first step), and the sim's last status — memory that does not grow with the run. The plots
-//! also keep the [`Row`]s (a few fields per tick). The summary's second pass
+//! first step), and the sim's last status — memory that does not grow with the run. On request
+//! ([`Scan::new`]`(true)`, for tests and small files) it also keeps the [`Row`]s (a few fields per
+//! tick). The PNG's second pass is [`decimated`]; the summary's second pass
 //! ([`crate::metrics_pass`]) takes what the metrics need and, where a topic repeats ticks, hashes
 //! the repeated ones ([`ConflictCheck`]) to tell identical repeats (a restarted road) from
 //! different ones (two runs mixed).
 
 use std::collections::{BTreeMap, HashMap};
 use std::hash::{DefaultHasher, Hash, Hasher};
+use std::path::Path;
 
 use fracsim_msgs::{Message, Reference, RosMessage, SimStatus, STATUS_FLAGS_FINAL};
-
-use std::path::Path;
 
 use crate::metrics::{Crossings, StepFinder};
 use crate::recording::{decode_cdr, stream_messages, RecordingError, RecordingInfo};
@@ -121,8 +121,8 @@ pub struct Scan {
 }
 
 impl Scan {
-    /// A pass that keeps every row of the model and the reference if `keep_rows` (the plots),
-    /// only their shapes if not (the summary).
+    /// A pass that keeps every row of the model and the reference if `keep_rows` (tests, small
+    /// files), only their shapes if not (the summary and the PNG).
     pub fn new(keep_rows: bool) -> Self {
         Self { keep_rows, ..Self::default() }
     }
