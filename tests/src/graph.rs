@@ -162,10 +162,14 @@ impl GraphRun {
         ]
     }
 
-    /// Pid of the running `fracsim-<node>` of this run, if there is one.
+    /// Pid of the running `fracsim-<node>` of this run (not its `--check`), if there is one.
     pub fn node_pid(&self, node: &str) -> Option<u32> {
         let binary = format!("fracsim-{node} ");
-        pids_mentioning(&self.id).into_iter().find(|(_, cmd)| cmd.contains(&binary)).map(|(pid, _)| pid)
+        // run.sh first runs every node with `--check` (briefly): that one is not the node.
+        pids_mentioning(&self.id)
+            .into_iter()
+            .find(|(_, cmd)| cmd.contains(&binary) && !cmd.contains(" --check"))
+            .map(|(pid, _)| pid)
     }
 
     /// Sets how long [`GraphRun::run`] (and [`GraphProcess::wait_with_output`]) wait for the

@@ -12,11 +12,10 @@ fn long_realtime_run(tag: &str) -> GraphRun {
     GraphRun::new(tag, "half-car").unwrap().set("sim.mode=\"realtime\"").duration(60.0)
 }
 
-/// Waits until every node of `run` is up (the sim starts last, after the recorder and road).
+/// Waits until every node of `run` is up (the sim starts last, after the recorder and road;
+/// the `--check` run of each node before the start does not count).
 fn wait_for_sim(run: &GraphRun) {
-    let up = wait_until(Duration::from_secs(30), || {
-        run.processes_left().iter().any(|cmd| cmd.contains("fracsim-sim "))
-    });
+    let up = wait_until(Duration::from_secs(30), || run.node_pid("sim").is_some());
     assert!(up, "the sim never started: {:?}", run.processes_left());
 }
 

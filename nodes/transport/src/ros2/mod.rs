@@ -177,7 +177,8 @@ impl Ros2Node {
         self.domain_id
     }
 
-    /// Node `fracsim_<node>` configured by the `[transport.ros2]` section: its domain (else
+    /// Node `fracsim_<node>` in the run's `namespace` (see [`Ros2Node::in_namespace`]),
+    /// configured by the `[transport.ros2]` section: its domain (else
     /// `ROS_DOMAIN_ID`), the queue depth of the ports opened through [`PortOpener`] and the
     /// least DDS history depth of every port. The values are validated.
     pub fn from_config(node: &str, config: &Ros2Config, namespace: &str) -> Result<Self, TransportError> {
