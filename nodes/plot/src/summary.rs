@@ -156,10 +156,7 @@ fn whole_period_amplitude(what: &str, sig: &Signal, period_s: Option<f64>) -> Op
 /// The road period the vehicle models' windows use: the scenario's harmonic road, else the
 /// period of the recorded road input.
 fn road_period(scan: &ScanResult, scenario: Option<&Scenario>) -> Option<f64> {
-    match (road_of(scenario), scenario) {
-        (Some(road), Some(_)) => Some(road.period_s()),
-        _ => scan.shape.crossings.period_s(),
-    }
+    road_of(scenario).map_or_else(|| scan.shape.crossings.period_s(), |road| Some(road.period_s()))
 }
 
 fn model_metrics(
