@@ -25,7 +25,8 @@ use std::time::{Duration, Instant};
 
 use fracsim_dynamics::control::ControlError;
 use fracsim_msgs::{Command, HalfCarState, Message, MsdState, QuarterCarState, Reference, SimStatus};
-use fracsim_scenario::{ControllerMode, ModelKind, Scenario, ScenarioError};
+use fracsim_scenario::{graph, ControllerMode, ModelKind, Scenario, ScenarioError};
+use fracsim_transport::matching::MatchCount;
 use fracsim_transport::ports::{FanoutPublisher, PortOpener, Transports};
 use fracsim_transport::shutdown::Shutdown;
 pub use fracsim_transport::shutdown::{status_stop, StopReason};
@@ -194,6 +195,10 @@ impl Loop<'_> {
         let mut references = transports.publisher::<Reference>(Reference::TOPIC)?;
         let mut commands = transports.publisher::<Command>(Command::TOPIC)?;
         on_ready();
+        // Over ROS 2, the first command must not go out before the sim (and recorder) matched.
+        let publishers: [(&str, &dyn MatchCount); 2] =
+            [(Reference::TOPIC, &references), (Command::TOPIC, &commands)];
+        graph::wait_for_subscribers(self.scenario, &publishers, &|| shutdown.requested())?;
         let last_tick = self.scenario.ticks();
         let grace = Duration::from_millis(self.scenario.sim.input_timeout_ms);
         let mut finished_at: Option<Instant> = None;
@@ -222,6 +227,11 @@ impl Loop<'_> {
             }
         };
         self.summary.stop = stop;
+        // The last command must not die queued with the process (ROS 2's DDS thread).
+        let linger = Duration::from_millis(self.scenario.sim.linger_ms);
+        if !(references.flush(linger) & commands.linger(linger)) {
+            tracing::warn!(linger_ms = self.scenario.sim.linger_ms, "ROS 2 samples still queued at exit");
+        }
         tracing::info!(commands = self.summary.commands, stop = ?stop, "controller stopped");
         Ok(self.summary)
     }

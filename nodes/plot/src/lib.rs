@@ -16,7 +16,7 @@ pub mod summary;
 
 use std::io::Write;
 
-use fracsim_scenario::{NodeKind, Scenario, ScenarioError};
+use fracsim_scenario::{NodeKind, Scenario, ScenarioArgs, ScenarioError};
 
 use crate::cli::{Cli, Command, OptionalScenario};
 use crate::recording::RecordingError;
@@ -98,6 +98,12 @@ pub fn load_scenario(path: &std::path::Path, overrides: &[String]) -> Result<Sce
         .map_err(|source| PlotError::Scenario { node: node_of_error(&source).to_string(), source })
 }
 
+/// Loads a scenario as the launcher runs it, each node its own process
+/// ([`ScenarioArgs::load`]), naming the node on error.
+pub fn load_graph_scenario(args: &ScenarioArgs) -> Result<Scenario, PlotError> {
+    args.load().map_err(|source| PlotError::Scenario { node: node_of_error(&source).to_string(), source })
+}
+
 /// The scenario's nodes in the order the launcher starts them: recorder first, sim last.
 pub fn start_order(scenario: &Scenario) -> Vec<NodeKind> {
     let mut nodes = scenario.nodes();
@@ -118,13 +124,13 @@ fn optional_scenario(s: &OptionalScenario) -> Result<Option<Scenario>, PlotError
 pub fn run(cli: &Cli, out: &mut impl Write) -> Result<(), PlotError> {
     match &cli.command {
         Command::Nodes { scenario } => {
-            let sc = load_scenario(&scenario.scenario, &scenario.all_overrides())?;
+            let sc = load_graph_scenario(scenario)?;
             for n in start_order(&sc) {
                 writeln!(out, "{}", n.name())?;
             }
         }
         Command::Plan { scenario } => {
-            let sc = load_scenario(&scenario.scenario, &scenario.all_overrides())?;
+            let sc = load_graph_scenario(scenario)?;
             let nodes: Vec<&str> = start_order(&sc).iter().map(|n| n.name()).collect();
             writeln!(out, "name={}", sc.scenario.name)?;
             writeln!(out, "model={}", sc.sim.model.name())?;

@@ -55,6 +55,7 @@ fn sink_only(compression: Compression) -> Result<(), Box<dyn std::error::Error>>
         flush_interval: Duration::from_millis(100),
         overwrite: true,
         status_every_ticks: 1,
+        stream_delivery: fracsim_transport::ros2::Delivery::BestEffort,
     };
     let mut sink = McapSink::create(&out, &options)?;
     let hs = sink.add_topic::<HalfCarState>(HalfCarState::TOPIC)?;

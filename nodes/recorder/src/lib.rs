@@ -91,7 +91,7 @@ impl Recorder {
     ) -> Result<Self, NodeError> {
         scenario.recorder.validate()?;
         let path = scenario.recording_path(unix_time_s);
-        let options = SinkOptions::from_section(&scenario.recorder, scenario.sim.status_every_ticks());
+        let options = SinkOptions::from_scenario(scenario);
         let rotation = RotationPolicy::from_section(&scenario.recorder);
         // Refuse an existing file before opening any port.
         RotatingSink::prepare(&path, rotation, options.overwrite)?;

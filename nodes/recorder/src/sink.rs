@@ -14,7 +14,7 @@ use fracsim_transport::preflight::probe_writable;
 
 use byteorder::LittleEndian;
 use fracsim_msgs::{ros2msg_schema, Message, RosMessage, SimStatus};
-use fracsim_scenario::{Compression, RecorderSection, ScenarioError};
+use fracsim_scenario::{Compression, Scenario, ScenarioError};
 use fracsim_transport::ros2::{Delivery, TopicQos};
 
 use crate::rosbag2_metadata::{BagMetadata, BagTopic, ROSBAG2_METADATA_NAME, SERIALIZED_METADATA_KEY};
@@ -55,17 +55,23 @@ pub struct SinkOptions {
     pub overwrite: bool,
     /// Ticks between two SimStatus messages (gap counting on the status topic; 1 = every tick).
     pub status_every_ticks: u64,
+    /// How the graph offers its state/sensor streams over ROS 2 (the QoS recorded for them;
+    /// `[transport.ros2] stream_delivery`).
+    pub stream_delivery: Delivery,
 }
 
 impl SinkOptions {
-    /// The options of a `[recorder]` section; the status period comes from the sim's section.
-    pub fn from_section(section: &RecorderSection, status_every_ticks: u64) -> Self {
+    /// The options of a scenario's `[recorder]` section, with the status period from its sim
+    /// section and the streams' delivery from its ROS 2 settings.
+    pub fn from_scenario(scenario: &Scenario) -> Self {
+        let section = &scenario.recorder;
         Self {
             compression: section.compression,
             chunk_size_bytes: section.chunk_size_bytes,
             flush_interval: Duration::from_millis(section.flush_interval_ms),
             overwrite: section.overwrite,
-            status_every_ticks,
+            status_every_ticks: scenario.sim.status_every_ticks(),
+            stream_delivery: scenario.transport.ros2.effective_stream_delivery(),
         }
     }
 
@@ -165,6 +171,8 @@ pub struct McapSink {
     buf: Vec<u8>,
     flush_interval: Duration,
     status_every_ticks: u64,
+    /// The streams' ROS 2 delivery (their recorded QoS).
+    stream_delivery: Delivery,
     last_flush: Instant,
     unflushed: bool,
     timed_flushes: u64,
@@ -195,6 +203,7 @@ impl McapSink {
             buf: Vec::with_capacity(256),
             flush_interval: options.flush_interval,
             status_every_ticks: options.status_every_ticks,
+            stream_delivery: options.stream_delivery,
             last_flush: Instant::now(),
             unflushed: false,
             timed_flushes: 0,
@@ -230,7 +239,7 @@ impl McapSink {
             .writer
             .add_schema(M::ROS_TYPE, SCHEMA_ENCODING, ros2msg_schema::<M>().as_bytes())
             .map_err(|e| self.mcap_err(e))?;
-        let qos = offered_qos_yaml(TopicQos::for_type::<M>());
+        let qos = offered_qos_yaml(TopicQos::for_type_with::<M>(self.stream_delivery));
         let metadata = BTreeMap::from([
             (QOS_METADATA_KEY.to_string(), qos.clone()),
             (TYPE_HASH_METADATA_KEY.to_string(), hash.clone()),

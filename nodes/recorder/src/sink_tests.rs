@@ -17,6 +17,7 @@ fn options() -> SinkOptions {
         flush_interval: Duration::from_millis(100),
         overwrite: true,
         status_every_ticks: 1,
+        stream_delivery: fracsim_transport::ros2::Delivery::BestEffort,
     }
 }
 

@@ -1,5 +1,6 @@
-//! Which topics a scenario's graph carries, and one type-erased tap per recorded topic that
-//! drains its subscriber into the MCAP file.
+//! One type-erased tap per recorded topic that drains its subscriber into the MCAP file. Which
+//! topics a scenario's graph carries and records is [`fracsim_scenario::graph`]'s (re-exported
+//! here).
 
 use std::time::{SystemTime, UNIX_EPOCH};
 
@@ -8,8 +9,8 @@ use fracsim_msgs::{
     ThirdOrderState, VdpState, CLOCK_TOPIC, STATUS_FLAG_DIVERGED, STATUS_FLAG_FAILED, STATUS_FLAG_FINISHED,
     STATUS_FLAG_STOPPED,
 };
-use fracsim_scenario::{ModelKind, NodeKind, Scenario, ScenarioError};
-use fracsim_transport::config::TransportKind;
+pub use fracsim_scenario::graph::{graph_topics, recorded_topics, state_topic};
+use fracsim_scenario::ScenarioError;
 use fracsim_transport::ports::{MergedSubscriber, PortMessage, PortOpener, Transports};
 use fracsim_transport::{Subscriber, Timed};
 
@@ -26,72 +27,6 @@ pub const MAX_DRAIN_PER_PASS: usize = 4096;
 /// Every fracsim message topic of the contract (DESIGN §9) that the recorder can record
 /// (besides [`CLOCK_TOPIC`], which is ROS 2 only).
 pub const ALL_TOPICS: [&str; 10] = fracsim_msgs::TOPICS;
-
-/// The state topic of `model`.
-pub fn state_topic(model: ModelKind) -> &'static str {
-    match model {
-        ModelKind::HalfCar => HalfCarState::TOPIC,
-        ModelKind::QuarterCar => QuarterCarState::TOPIC,
-        ModelKind::Msd => MsdState::TOPIC,
-        ModelKind::Vdp => VdpState::TOPIC,
-        ModelKind::ThirdOrder => ThirdOrderState::TOPIC,
-    }
-}
-
-/// Every topic of the scenario's graph, in recording (channel) order: the model's state (and the
-/// DAC output for vdp), the road if the road node runs, reference and command if the controller
-/// runs, the sim status, and `/clock` when ros2 is among `[transport] transports` (the sim
-/// publishes it on ROS 2 only).
-pub fn graph_topics(scenario: &Scenario) -> Vec<&'static str> {
-    let nodes = scenario.nodes();
-    let mut topics = vec![state_topic(scenario.sim.model)];
-    if scenario.sim.model == ModelKind::Vdp {
-        topics.push(DacOutput::TOPIC);
-    }
-    if nodes.contains(&NodeKind::Road) {
-        topics.push(RoadInput::TOPIC);
-    }
-    if nodes.contains(&NodeKind::Controller) {
-        topics.push(Reference::TOPIC);
-        topics.push(Command::TOPIC);
-    }
-    topics.push(SimStatus::TOPIC);
-    if scenario.transport.uses(TransportKind::Ros2) {
-        topics.push(CLOCK_TOPIC);
-    }
-    topics
-}
-
-/// The topics to record: [`graph_topics`], filtered by `recorder.topics` when it is not empty,
-/// without `/clock` when `recorder.record_clock` is false. A name in `recorder.topics` that is
-/// not a topic of the graph (or `/clock` with `record_clock = false`) is a config error naming it.
-pub fn recorded_topics(scenario: &Scenario) -> Result<Vec<&'static str>, ScenarioError> {
-    let mut graph = graph_topics(scenario);
-    let wanted = &scenario.recorder.topics;
-    if !scenario.recorder.record_clock {
-        if wanted.iter().any(|w| w == CLOCK_TOPIC) {
-            return Err(ScenarioError::invalid(
-                "recorder",
-                "topics",
-                CLOCK_TOPIC,
-                "listed while recorder.record_clock = false",
-            ));
-        }
-        graph.retain(|t| *t != CLOCK_TOPIC);
-    }
-    if wanted.is_empty() {
-        return Ok(graph);
-    }
-    if let Some(bad) = wanted.iter().find(|w| !graph.contains(&w.as_str())) {
-        return Err(ScenarioError::invalid(
-            "recorder",
-            "topics",
-            bad,
-            format!("not a topic of this scenario's graph (one of {})", graph.join(", ")),
-        ));
-    }
-    Ok(graph.into_iter().filter(|t| wanted.iter().any(|w| w == t)).collect())
-}
 
 /// What one pass over a tap found.
 #[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]

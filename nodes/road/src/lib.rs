@@ -25,7 +25,8 @@ pub use profile::RoadSource;
 use std::time::{Duration, Instant};
 
 use fracsim_msgs::{HalfCarState, Message, QuarterCarState, RoadInput, SimStatus, Time};
-use fracsim_scenario::{Mode, ModelKind, Scenario, ScenarioError};
+use fracsim_scenario::{graph, Mode, ModelKind, Scenario, ScenarioError};
+use fracsim_transport::matching::MatchCount;
 use fracsim_transport::ports::{FanoutPublisher, MergedSubscriber, PortMessage, PortOpener, Transports};
 use fracsim_transport::shutdown::Shutdown;
 pub use fracsim_transport::shutdown::{status_stop, StopReason};
@@ -214,6 +215,9 @@ fn run_for<M: PortMessage, R: PortOpener>(
         "road node ready"
     );
     on_ready();
+    // Over ROS 2, the first sample must not go out before the sim (and recorder) matched.
+    let publishers: [(&str, &dyn MatchCount); 1] = [(RoadInput::TOPIC, &node.publisher)];
+    graph::wait_for_subscribers(scenario, &publishers, &|| shutdown.requested())?;
     let stop = follow(&mut node, &mut states, scenario.road.lookahead_ticks, scenario.sim.mode, shutdown)?;
     node.summary.stop = stop;
     tracing::info!(published = node.summary.published, stop = ?stop, "road node stopped");

@@ -41,8 +41,13 @@ impl ScenarioArgs {
         all
     }
 
-    /// Loads and validates the scenario with every override applied.
+    /// Loads and validates the scenario with every override applied, for a node binary: the
+    /// graph's nodes then run as separate processes, so a transport set that cannot connect
+    /// processes is refused too ([`crate::graph::check_between_processes`]).
     pub fn load(&self) -> Result<Scenario, ScenarioError> {
-        Scenario::load(&self.scenario, &self.all_overrides())
+        let scenario = Scenario::load(&self.scenario, &self.all_overrides())?;
+        crate::graph::check_between_processes(&scenario)
+            .map_err(|e| ScenarioError::InFile { path: self.scenario.clone(), source: Box::new(e) })?;
+        Ok(scenario)
     }
 }

@@ -22,6 +22,7 @@
 mod args;
 mod controller;
 mod error;
+pub mod graph;
 mod load;
 mod recorder;
 mod road;

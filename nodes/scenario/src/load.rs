@@ -6,6 +6,7 @@ use serde::Deserialize;
 use toml::{Table, Value};
 
 use fracsim_transport::config::IoxDelivery;
+use fracsim_transport::ros2::Delivery;
 
 use crate::sim::Mode;
 use crate::{Scenario, ScenarioError};
@@ -43,6 +44,14 @@ pub(crate) fn from_str(text: &str, path: &Path, overrides: &[String]) -> Result<
         scenario.transport.iceoryx2.delivery = Some(match scenario.sim.mode {
             Mode::Lockstep => IoxDelivery::Backpressure,
             Mode::Realtime => IoxDelivery::OverwriteOldest,
+        });
+    }
+    if scenario.transport.ros2.stream_delivery.is_none() {
+        // The same over ROS 2: reliable streams in lockstep, where a lost state, road sample
+        // or status would stall the graph (DESIGN §6's best-effort in real time).
+        scenario.transport.ros2.stream_delivery = Some(match scenario.sim.mode {
+            Mode::Lockstep => Delivery::Reliable,
+            Mode::Realtime => Delivery::BestEffort,
         });
     }
     scenario.validate().map_err(in_file)?;

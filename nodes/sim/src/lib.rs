@@ -246,6 +246,10 @@ pub fn run<R: PortOpener + ClockOpener>(
     // receive; until then a full queue cannot block us and drops. Give them that receive.
     std::thread::sleep(Duration::from_millis(SUBSCRIBER_ATTACH_GRACE_MS));
     let outcome = (|| -> Result<(), NodeError> {
+        let waited = sim.wait_for_subscribers(scenario, shutdown)?;
+        if !waited.is_zero() {
+            tracing::info!(waited_ms = waited.as_millis() as u64, "ROS 2 subscribers of the graph matched");
+        }
         let all_in = sim.start(shutdown)?;
         if !all_in && !shutdown.requested() && scenario.sim.mode == Mode::Realtime {
             tracing::warn!(

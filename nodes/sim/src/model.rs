@@ -11,6 +11,7 @@ use fracsim_msgs::{
     DacOutput, HalfCarState, Message, MsdState, QuarterCarState, RoadInput, ThirdOrderState, Time, VdpState,
 };
 use fracsim_scenario::{ModelKind, Scenario, ScenarioError};
+use fracsim_transport::matching::MatchCount;
 use fracsim_transport::ports::{FanoutPublisher, PortOpener, Transports};
 use fracsim_transport::{Publisher, TransportError};
 
@@ -218,6 +219,20 @@ impl SimModel {
             Self::Msd(_, p, _) => p.dropped(),
             Self::Vdp(_, p, _, d) => p.dropped() + d.dropped(),
             Self::ThirdOrder(_, p) => p.dropped(),
+        }
+    }
+}
+
+impl SimModel {
+    /// The state publisher(s) with their topics (for the wait for matched subscribers).
+    pub fn publishers(&self) -> Vec<(&'static str, &dyn MatchCount)> {
+        let topic = self.state_topic();
+        match self {
+            Self::HalfCar(_, p) => vec![(topic, p)],
+            Self::QuarterCar(_, p) => vec![(topic, p)],
+            Self::Msd(_, p, _) => vec![(topic, p)],
+            Self::Vdp(_, p, _, d) => vec![(topic, p), (DacOutput::TOPIC, d)],
+            Self::ThirdOrder(_, p) => vec![(topic, p)],
         }
     }
 }

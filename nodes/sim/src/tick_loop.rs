@@ -5,10 +5,11 @@
 use std::time::{Duration, Instant};
 
 use fracsim_msgs::{
-    Clock, Message, SimStatus, Time, STATUS_FLAG_COMMAND_TIMEOUT, STATUS_FLAG_DIVERGED, STATUS_FLAG_FAILED,
-    STATUS_FLAG_FINISHED, STATUS_FLAG_INPUT_HELD, STATUS_FLAG_INPUT_LOST, STATUS_FLAG_STOPPED,
+    Clock, Message, SimStatus, Time, CLOCK_TOPIC, STATUS_FLAG_COMMAND_TIMEOUT, STATUS_FLAG_DIVERGED,
+    STATUS_FLAG_FAILED, STATUS_FLAG_FINISHED, STATUS_FLAG_INPUT_HELD, STATUS_FLAG_INPUT_LOST,
+    STATUS_FLAG_STOPPED,
 };
-use fracsim_scenario::{Mode, Pace, Scenario};
+use fracsim_scenario::{graph, Mode, Pace, Scenario};
 use fracsim_transport::clock::{FixedRateClock, LatenessSummary, MonotonicClock};
 use fracsim_transport::ports::{FanoutPublisher, PortOpener, Transports};
 use fracsim_transport::ros2::{open_clock, ClockOpener, Ros2Publisher};
@@ -120,6 +121,23 @@ impl<C: MonotonicClock> SimLoop<C> {
             state_bound: sim.state_bound,
             start_wait: Duration::from_millis(sim.input_timeout_ms),
         })
+    }
+
+    /// Before state 0: waits until every publisher of the loop (state, DAC, status, `/clock`)
+    /// has matched the graph's nodes that read it over ROS 2 (see
+    /// [`fracsim_scenario::graph::wait_for_subscribers`]); nothing to wait for over iceoryx2.
+    /// Returns the time waited.
+    pub fn wait_for_subscribers(
+        &self,
+        scenario: &Scenario,
+        shutdown: &Shutdown,
+    ) -> Result<Duration, NodeError> {
+        let mut ports = self.out.model.publishers();
+        ports.push((SimStatus::TOPIC, &self.out.status));
+        if let Some(clock) = &self.out.clock {
+            ports.push((CLOCK_TOPIC, clock));
+        }
+        Ok(graph::wait_for_subscribers(scenario, &ports, &|| shutdown.requested())?)
     }
 
     /// The tick reached (the last state published).

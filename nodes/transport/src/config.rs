@@ -11,6 +11,7 @@
 
 use serde::{Deserialize, Serialize};
 
+use crate::ros2::Delivery;
 use crate::TransportError;
 
 /// One transport a port can use.
@@ -56,6 +57,13 @@ pub const DEFAULT_ROS2_QUEUE: usize = 256;
 /// QoS depth of 5 a 1 kHz stream lost samples after stalls of > 5 ms on our shared 2-core VM
 /// (the conformance test `no_loss_at_1khz` failed), none with 64.
 pub const DEFAULT_ROS2_HISTORY_DEPTH: usize = 64;
+
+/// Default [`Ros2Config::match_timeout_ms`] (ms): how long a publisher whose subscribers in the
+/// graph read over ROS 2 waits for them to match before its first sample. DDS discovery on one
+/// host takes 0.1–2 s here; nodes started by hand (`run.sh --external`) may need longer.
+pub const DEFAULT_MATCH_TIMEOUT_MS: u64 = 15_000;
+/// Largest accepted [`Ros2Config::match_timeout_ms`] (ms): ten minutes.
+pub const MAX_MATCH_TIMEOUT_MS: u64 = 600_000;
 
 /// Default [`Iceoryx2Config::backpressure_timeout_ms`] (ms): how long a back-pressured
 /// publisher waits for one full subscriber queue before it drops that subscriber's copy (and
@@ -179,11 +187,33 @@ pub struct Ros2Config {
     /// local history stays compatible with every ROS 2 subscriber while bridging stalls of the
     /// DDS threads of up to `history_depth` ticks.
     pub history_depth: usize,
+    /// Delivery of the state/sensor streams (model states, road, status, DAC output; commands
+    /// are always reliable, `/clock` always best-effort). `None` (unset) means best-effort
+    /// (DESIGN §6) here; the scenario loader sets it from the sim's mode (lockstep: reliable,
+    /// where a lost sample would stall the graph or the recording). See [`crate::ros2::TopicQos::for_type_with`].
+    pub stream_delivery: Option<Delivery>,
+    /// How long a publisher waits, before its first sample, for the graph's subscribers that
+    /// read it over ROS 2 to match (ms); then the node fails naming the topic. DDS topics are
+    /// volatile: what is sent before a subscriber matched never reaches it.
+    pub match_timeout_ms: u64,
 }
 
 impl Default for Ros2Config {
     fn default() -> Self {
-        Self { domain_id: None, queue: DEFAULT_ROS2_QUEUE, history_depth: DEFAULT_ROS2_HISTORY_DEPTH }
+        Self {
+            domain_id: None,
+            queue: DEFAULT_ROS2_QUEUE,
+            history_depth: DEFAULT_ROS2_HISTORY_DEPTH,
+            stream_delivery: None,
+            match_timeout_ms: DEFAULT_MATCH_TIMEOUT_MS,
+        }
+    }
+}
+
+impl Ros2Config {
+    /// The stream delivery in effect: the configured one, else [`Delivery::BestEffort`].
+    pub fn effective_stream_delivery(&self) -> Delivery {
+        self.stream_delivery.unwrap_or(Delivery::BestEffort)
     }
 }
 
@@ -283,6 +313,14 @@ impl TransportConfig {
         require_count("transport.crossbeam.capacity", self.crossbeam.capacity, MAX_QUEUE_SAMPLES)?;
         require_count("transport.ros2.queue", self.ros2.queue, MAX_QUEUE_SAMPLES)?;
         require_count("transport.ros2.history_depth", self.ros2.history_depth, MAX_QUEUE_SAMPLES)?;
+        let m = self.ros2.match_timeout_ms;
+        if m == 0 || m > MAX_MATCH_TIMEOUT_MS {
+            return Err(invalid(
+                "transport.ros2.match_timeout_ms",
+                m,
+                format!("must be in 1..={MAX_MATCH_TIMEOUT_MS}"),
+            ));
+        }
         if self.ros2.domain_id.is_some_and(|d| d > 232) {
             return Err(invalid("transport.ros2.domain_id", format!("{:?}", self.ros2.domain_id), "0..=232"));
         }

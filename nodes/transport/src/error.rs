@@ -53,6 +53,24 @@ pub enum TransportError {
         /// The timeout (ms).
         timeout_ms: u64,
     },
+    /// Before the first sample: the graph's subscribers of a ROS 2 topic did not all match.
+    #[error(
+        "ROS 2 topic {topic}: {matched} of {expected_count} expected subscribers ({expected}) matched \
+         within {timeout_ms} ms; are those nodes running, in this ROS_DOMAIN_ID and namespace, \
+         with DDS discovery reaching them (multicast, firewall)? (wait: transport.ros2.match_timeout_ms)"
+    )]
+    Unmatched {
+        /// Topic name (namespace included).
+        topic: String,
+        /// Subscriptions matched when the wait ended.
+        matched: usize,
+        /// The nodes expected to subscribe.
+        expected: String,
+        /// How many.
+        expected_count: usize,
+        /// The wait (ms).
+        timeout_ms: u64,
+    },
     /// The other side went away (channel closed, node shut down).
     #[error("topic {topic}: disconnected")]
     Disconnected {

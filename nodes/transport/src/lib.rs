@@ -14,6 +14,7 @@ mod error;
 pub mod iox;
 pub mod local;
 pub mod lockstep;
+pub mod matching;
 pub mod port_message;
 pub mod ports;
 pub mod preflight;
@@ -51,6 +52,17 @@ pub trait Publisher<M: Message>: Send {
     /// Samples dropped by this publisher since it was created.
     fn dropped(&self) -> u64 {
         0
+    }
+    /// Subscriptions matched by DDS discovery (ROS 2 ports); `None` for transports without
+    /// discovery. See [`matching`].
+    fn matched_subscribers(&self) -> Option<usize> {
+        None
+    }
+    /// Waits (not for the real-time thread) until every sample published so far has left this
+    /// process's queue for the transport, at most `timeout`; `false` if some had not. Ports that
+    /// write directly (iceoryx2, crossbeam) have nothing queued.
+    fn flush(&self, _timeout: Duration) -> bool {
+        true
     }
 }
 
@@ -126,6 +138,12 @@ impl<M: Message> Publisher<M> for Box<dyn Publisher<M>> {
     }
     fn dropped(&self) -> u64 {
         (**self).dropped()
+    }
+    fn matched_subscribers(&self) -> Option<usize> {
+        (**self).matched_subscribers()
+    }
+    fn flush(&self, timeout: Duration) -> bool {
+        (**self).flush(timeout)
     }
 }
 

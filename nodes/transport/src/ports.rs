@@ -265,6 +265,21 @@ impl<M: Message> FanoutPublisher<M> {
         self.ports.iter().map(|(k, _)| *k)
     }
 
+    /// Before the node exits: when it publishes over ROS 2, waits until the DDS thread has
+    /// written everything queued and keeps the port open for the rest of `linger`, so the last
+    /// samples are not lost with the process (the DDS thread is not joined on drop) and a
+    /// reliable writer can still repair what a subscriber missed. Without ROS 2, returns at once.
+    /// `false` if samples were still queued after `linger`.
+    pub fn linger(&self, linger: Duration) -> bool {
+        if self.matched_subscribers().is_none() {
+            return true;
+        }
+        let start = std::time::Instant::now();
+        let flushed = self.flush(linger);
+        std::thread::sleep(linger.saturating_sub(start.elapsed()));
+        flushed
+    }
+
     /// Drops counted by the port of `kind` (0 if not used).
     pub fn dropped_on(&self, kind: TransportKind) -> u64 {
         self.ports.iter().filter(|(k, _)| *k == kind).map(|(_, p)| p.dropped()).sum()
@@ -285,6 +300,16 @@ impl<M: Message> Publisher<M> for FanoutPublisher<M> {
 
     fn dropped(&self) -> u64 {
         self.ports.iter().map(|(_, p)| p.dropped()).sum()
+    }
+
+    /// The count of the first port that has one (the ROS 2 port).
+    fn matched_subscribers(&self) -> Option<usize> {
+        self.ports.iter().find_map(|(_, p)| p.matched_subscribers())
+    }
+
+    fn flush(&self, timeout: Duration) -> bool {
+        let start = std::time::Instant::now();
+        self.ports.iter().all(|(_, p)| p.flush(timeout.saturating_sub(start.elapsed())))
     }
 }
 

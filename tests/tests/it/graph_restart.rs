@@ -60,6 +60,9 @@ fn log_time(rec: &Recording, topic: &str, seq: u64) -> u64 {
     rec.topics[topic].messages.iter().find(|m| u64::from(m.sequence) == seq).unwrap().log_time_ns
 }
 
+/// The road's lead on the sim (`road.lookahead_ticks`, default).
+const LOOKAHEAD: u64 = fracsim_scenario::DEFAULT_LOOKAHEAD_TICKS;
+
 /// u₁ of the half-car scenario's harmonic road at tick k (A = 5 cm, L = 15 m, 60 km/h).
 fn harmonic_u1(k: u64) -> f64 {
     let v = 60.0 / 3.6;
@@ -103,9 +106,20 @@ fn a_road_killed_and_started_again_is_held_flagged_and_picked_up_at_the_right_ti
     let last = *by_tick::<SimStatus>(&rec).unwrap().last().unwrap();
     let on_time = kept_time(&last);
     let mut late_outside_gap = 0;
+    let mut resumed = false;
     for s in &states {
         let want = if s.seq > last_old && s.seq < first_new { held } else { harmonic_u1(s.seq) };
         if (s.u1 - want).abs() < 1e-12 {
+            resumed |= s.seq >= first_new;
+            continue;
+        }
+        // The new road's first samples may come late (a process just started: page faults on
+        // its first publishes), even when the sim kept time: the old road's last sample is
+        // then held on (counted) until one of them is applied, within its lookahead.
+        let held_on =
+            !resumed && s.seq >= first_new && s.seq < first_new + LOOKAHEAD && (s.u1 - held).abs() < 1e-12;
+        if held_on {
+            late_outside_gap += 1;
             continue;
         }
         // A stalled road's sample came late: the newest earlier one was held (counted), never

@@ -16,6 +16,7 @@ mod graph_realtime_ros2;
 mod graph_realtime_time_base;
 mod graph_replay;
 mod graph_restart;
+mod graph_ros2_only;
 mod graph_shutdown;
 mod graph_supervision;
 mod graph_vdp;

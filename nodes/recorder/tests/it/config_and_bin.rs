@@ -70,9 +70,12 @@ fn existing_file_is_refused_unless_overwrite() {
 fn write_scenario(name: &str, recorder_lines: &str) -> std::path::PathBuf {
     let out = out_path(name);
     let path = out.with_extension("toml");
+    // A process of its own: crossbeam alone is refused, so iceoryx2 in a namespace of its own.
+    let namespace = format!("rec_bin_{}_{}", std::process::id(), name.replace('-', "_"));
     let text = format!(
         "[scenario]\nname = \"bin-test\"\nduration_s = 1.0\n[sim]\nmodel = \"msd\"\n\
-         [transport]\ntransports = [\"crossbeam\"]\n[recorder]\nout = {out:?}\n{recorder_lines}"
+         [transport]\ntransports = [\"iceoryx2\"]\nnamespace = \"{namespace}\"\n\
+         [recorder]\nout = {out:?}\n{recorder_lines}"
     );
     std::fs::write(&path, text).unwrap();
     path

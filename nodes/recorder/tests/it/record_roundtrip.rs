@@ -111,12 +111,10 @@ fn msd_graph_round_trips_every_topic_and_finalises_on_finished() {
     }
     for c in file.channels.values() {
         assert_eq!(c.message_encoding, MESSAGE_ENCODING);
+        // A lockstep graph offers every stream reliable (a lost sample would stall it), and the
+        // recording says what was offered; real time's best-effort streams: ros2_clock.rs.
         let qos = &c.metadata[QOS_METADATA_KEY];
-        let reliable = c.topic == Command::TOPIC || c.topic == Reference::TOPIC;
-        assert!(
-            qos.contains(if reliable { "reliability: reliable" } else { "reliability: best_effort" }),
-            "{qos}"
-        );
+        assert!(qos.contains("reliability: reliable"), "{}: {qos}", c.topic);
     }
     let stats_rec = file.stats.as_ref().unwrap();
     let published = (states.len() + refs.len() + cmds.len() + stats.len()) as u64;

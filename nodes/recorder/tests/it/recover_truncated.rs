@@ -31,6 +31,7 @@ fn good_file(name: &str, n: u64) -> Vec<u8> {
         flush_interval: Duration::from_secs(3600),
         overwrite: true,
         status_every_ticks: 1,
+        stream_delivery: fracsim_transport::ros2::Delivery::BestEffort,
     };
     let mut sink = McapSink::create(&path, &options).unwrap();
     let state = sink.add_topic::<MsdState>(MsdState::TOPIC).unwrap();

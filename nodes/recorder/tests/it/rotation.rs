@@ -39,6 +39,7 @@ fn size_rotation_splits_into_complete_files_and_counts_gaps_across_them() {
         flush_interval: Duration::ZERO,
         overwrite: true,
         status_every_ticks: 1,
+        stream_delivery: fracsim_transport::ros2::Delivery::BestEffort,
     };
     let policy = RotationPolicy { max_bytes: Some(8 * 1024), max_duration: None };
     let mut sink = RotatingSink::create(&base, &options, policy).unwrap();

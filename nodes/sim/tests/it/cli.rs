@@ -23,14 +23,17 @@ impl Drop for ScenarioFile {
     }
 }
 
+/// The scenario `text` in a file of its own; its iceoryx2 services in a namespace of their own
+/// (the sim binary is a process of its own, so crossbeam alone is refused).
 fn scenario_file(name: &str, text: &str) -> ScenarioFile {
     let path = std::env::temp_dir().join(format!("fracsim-sim-cli-{}-{name}.toml", std::process::id()));
-    std::fs::write(&path, text).unwrap();
+    let namespace = format!("sim_cli_{}_{name}", std::process::id());
+    std::fs::write(&path, format!("{text}namespace = \"{namespace}\"\n")).unwrap();
     ScenarioFile(path)
 }
 
 const VDP: &str = "[scenario]\nname = \"cli\"\nduration_s = 0.2\n[sim]\nmodel = \"vdp\"\n\
-                   [transport]\ntransports = [\"crossbeam\"]\n";
+                   [transport]\ntransports = [\"iceoryx2\"]\n";
 
 fn sim(args: &[&str]) -> (Option<i32>, String, String) {
     let out = Command::new(env!("CARGO_BIN_EXE_fracsim-sim")).args(args).output().unwrap();

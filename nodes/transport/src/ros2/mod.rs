@@ -81,6 +81,16 @@ pub fn validate_namespace(namespace: &str) -> Result<(), TransportError> {
     })
 }
 
+/// The ROS 2 name of `topic` in the run's `namespace`: `/<namespace><topic>`, or `topic` itself
+/// without a namespace (see [`Ros2Node::ros_name`]).
+pub fn ros_topic_name(namespace: &str, topic: &str) -> String {
+    if namespace.is_empty() {
+        topic.to_string()
+    } else {
+        format!("/{namespace}{topic}")
+    }
+}
+
 /// Parses a domain id, `0..=MAX_DOMAIN_ID`.
 pub fn parse_domain_id(text: &str) -> Result<u16, TransportError> {
     let bad = || TransportError::InvalidConfig {
@@ -107,6 +117,8 @@ pub struct Ros2Node {
     queue_capacity: usize,
     /// Least keep-last depth of the DDS histories (`[transport.ros2] history_depth`).
     history_depth: usize,
+    /// Delivery of the state/sensor streams (`[transport.ros2] stream_delivery`).
+    stream_delivery: Delivery,
     /// The run's namespace (`transport.namespace`): every topic is opened as
     /// `/<namespace><topic>`; empty for none.
     namespace: String,
@@ -162,6 +174,7 @@ impl Ros2Node {
             clock_created: false,
             queue_capacity: DEFAULT_QUEUE_CAPACITY,
             history_depth: DEFAULT_ROS2_HISTORY_DEPTH,
+            stream_delivery: Delivery::BestEffort,
             namespace: namespace.to_string(),
             topic_types: Mutex::default(),
         })
@@ -179,8 +192,9 @@ impl Ros2Node {
 
     /// Node `fracsim_<node>` in the run's `namespace` (see [`Ros2Node::in_namespace`]),
     /// configured by the `[transport.ros2]` section: its domain (else
-    /// `ROS_DOMAIN_ID`), the queue depth of the ports opened through [`PortOpener`] and the
-    /// least DDS history depth of every port. The values are validated.
+    /// `ROS_DOMAIN_ID`), the queue depth of the ports opened through [`PortOpener`], the
+    /// least DDS history depth of every port and the streams' delivery. The values are
+    /// validated.
     pub fn from_config(node: &str, config: &Ros2Config, namespace: &str) -> Result<Self, TransportError> {
         let domain = domain_id_of(config)?;
         if config.history_depth == 0 {
@@ -193,18 +207,25 @@ impl Ros2Node {
         let mut ros2 = Self::in_namespace(node, domain, namespace)?;
         ros2.queue_capacity = config.queue;
         ros2.history_depth = config.history_depth;
+        ros2.stream_delivery = config.effective_stream_delivery();
         Ok(ros2)
     }
 
-    /// A publisher on `M::TOPIC` with the QoS of DESIGN §6 and this node's queue capacity
-    /// ([`DEFAULT_QUEUE_CAPACITY`] unless configured).
-    pub fn publisher<M: Message>(&self) -> Result<Ros2Publisher<M>, TransportError> {
-        self.create_publisher(M::TOPIC, TopicQos::for_type::<M>(), self.queue_capacity)
+    /// The QoS this node gives `M`'s topics: DESIGN §6's, the streams delivered as
+    /// `[transport.ros2] stream_delivery` says ([`TopicQos::for_type_with`]).
+    pub fn qos_of<M: RosMessage>(&self) -> TopicQos {
+        TopicQos::for_type_with::<M>(self.stream_delivery)
     }
 
-    /// A subscriber on `M::TOPIC` with the QoS of DESIGN §6 and this node's queue capacity.
+    /// A publisher on `M::TOPIC` with [`Self::qos_of`] and this node's queue capacity
+    /// ([`DEFAULT_QUEUE_CAPACITY`] unless configured).
+    pub fn publisher<M: Message>(&self) -> Result<Ros2Publisher<M>, TransportError> {
+        self.create_publisher(M::TOPIC, self.qos_of::<M>(), self.queue_capacity)
+    }
+
+    /// A subscriber on `M::TOPIC` with [`Self::qos_of`] and this node's queue capacity.
     pub fn subscriber<M: Message>(&self) -> Result<Ros2Subscriber<M>, TransportError> {
-        self.create_subscriber(M::TOPIC, TopicQos::for_type::<M>(), self.queue_capacity)
+        self.create_subscriber(M::TOPIC, self.qos_of::<M>(), self.queue_capacity)
     }
 
     /// [`Self::create_publisher`] on `topic` with `M`'s QoS, boxed (for [`PortMessage`]).
@@ -212,7 +233,7 @@ impl Ros2Node {
         &self,
         topic: &str,
     ) -> Result<Box<dyn Publisher<M>>, TransportError> {
-        Ok(Box::new(self.create_publisher::<M>(topic, TopicQos::for_type::<M>(), self.queue_capacity)?))
+        Ok(Box::new(self.create_publisher::<M>(topic, self.qos_of::<M>(), self.queue_capacity)?))
     }
 
     /// [`Self::create_subscriber`] on `topic` with `M`'s QoS, boxed (for [`PortMessage`]).
@@ -220,7 +241,7 @@ impl Ros2Node {
         &self,
         topic: &str,
     ) -> Result<Box<dyn Subscriber<M>>, TransportError> {
-        Ok(Box::new(self.create_subscriber::<M>(topic, TopicQos::for_type::<M>(), self.queue_capacity)?))
+        Ok(Box::new(self.create_subscriber::<M>(topic, self.qos_of::<M>(), self.queue_capacity)?))
     }
 
     /// A publisher on `topic` (absolute ROS 2 name) with `qos`; `capacity` samples may wait for
@@ -271,11 +292,7 @@ impl Ros2Node {
     /// namespace. `/clock` too: two rigs in one domain must not drive each other's sim time; a
     /// ROS 2 node on a rig's sim time remaps it (`--ros-args -r /clock:=/<namespace>/clock`).
     pub fn ros_name(&self, topic: &str) -> String {
-        if self.namespace.is_empty() {
-            topic.to_string()
-        } else {
-            format!("/{}{topic}", self.namespace)
-        }
+        ros_topic_name(&self.namespace, topic)
     }
 
     /// The node's `/clock` publisher (`rosgraph_msgs/msg/Clock`, [`TopicQos::CLOCK`]). DESIGN §3

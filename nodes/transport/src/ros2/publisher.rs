@@ -205,6 +205,14 @@ impl<M: Message> Publisher<M> for Ros2Publisher<M> {
     fn dropped(&self) -> u64 {
         self.lost()
     }
+
+    fn matched_subscribers(&self) -> Option<usize> {
+        Some(self.matched_subscriptions())
+    }
+
+    fn flush(&self, timeout: Duration) -> bool {
+        Ros2Publisher::flush(self, timeout)
+    }
 }
 
 /// The node's one `/clock` publisher (`rosgraph_msgs/msg/Clock`), fed with simulation time.

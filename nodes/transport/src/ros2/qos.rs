@@ -24,6 +24,7 @@ use ros2_client::{
     qos::{Durability, History, Reliability, WhenFull},
     QosProfile,
 };
+use serde::{Deserialize, Serialize};
 
 /// History depth of state/sensor topics.
 pub const STATE_DEPTH: usize = 5;
@@ -35,8 +36,9 @@ pub const CLOCK_DEPTH: usize = 1;
 /// never on the real-time thread).
 pub const RELIABLE_WRITE_WAIT_MS: u64 = 100;
 
-/// Delivery guarantee of a topic.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+/// Delivery guarantee of a topic (`"best_effort"` / `"reliable"` in config files).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
 pub enum Delivery {
     /// Samples may be lost; nothing is retransmitted.
     BestEffort,
@@ -71,6 +73,17 @@ impl TopicQos {
         }
     }
 
+    /// [`Self::for_type`] with the state/sensor streams (everything but commands and `/clock`)
+    /// delivered as `streams` says ([`crate::config::Ros2Config::stream_delivery`]): lockstep
+    /// makes them reliable, since there a lost state stalls the controller, a lost road sample
+    /// the sim, a lost final status the nodes waiting for it, and any loss the recording.
+    pub fn for_type_with<M: RosMessage>(streams: Delivery) -> Self {
+        match Self::for_type::<M>() {
+            Self::STATE => Self { delivery: streams, ..Self::STATE },
+            other => other,
+        }
+    }
+
     /// The ros2-client profile: volatile, keep-last `depth` (at least 1), reliable writes wait
     /// at most [`RELIABLE_WRITE_WAIT_MS`] for window space.
     pub fn profile(&self) -> QosProfile {
@@ -99,6 +112,17 @@ mod tests {
         assert_eq!(TopicQos::for_type::<HalfCarState>(), TopicQos::STATE);
         assert_eq!(TopicQos::for_type::<SimStatus>(), TopicQos::STATE);
         assert_eq!(TopicQos::for_type::<Clock>(), TopicQos::CLOCK);
+    }
+
+    #[test]
+    fn reliable_streams_change_only_the_state_class() {
+        let reliable = |q: TopicQos| q.delivery == Delivery::Reliable;
+        assert!(reliable(TopicQos::for_type_with::<HalfCarState>(Delivery::Reliable)));
+        assert!(reliable(TopicQos::for_type_with::<SimStatus>(Delivery::Reliable)));
+        assert_eq!(TopicQos::for_type_with::<HalfCarState>(Delivery::BestEffort), TopicQos::STATE);
+        assert_eq!(TopicQos::for_type_with::<Command>(Delivery::BestEffort), TopicQos::COMMAND);
+        assert_eq!(TopicQos::for_type_with::<Clock>(Delivery::Reliable), TopicQos::CLOCK);
+        assert_eq!(TopicQos::for_type_with::<HalfCarState>(Delivery::Reliable).depth, STATE_DEPTH);
     }
 
     #[test]

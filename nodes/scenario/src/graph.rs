@@ -1,0 +1,219 @@
+//! The graph a scenario runs: which topics it carries, which of them the recorder records, and
+//! which node subscribes to what. Every node reads it from the same scenario file, so a
+//! publisher knows which subscribers to wait for before its first sample (ROS 2 discovery) and
+//! the recorder knows what to record, from this one table.
+
+use fracsim_msgs::{
+    Command, DacOutput, HalfCarState, Message, MsdState, QuarterCarState, Reference, RoadInput, SimStatus,
+    ThirdOrderState, VdpState, CLOCK_TOPIC,
+};
+use fracsim_transport::config::{TransportConfig, TransportKind};
+use fracsim_transport::matching::{self, Awaited, MatchCount};
+use fracsim_transport::ros2::ros_topic_name;
+use fracsim_transport::TransportError;
+
+use crate::{ModelKind, NodeKind, Scenario, ScenarioError};
+
+/// The state topic of `model`.
+pub fn state_topic(model: ModelKind) -> &'static str {
+    match model {
+        ModelKind::HalfCar => HalfCarState::TOPIC,
+        ModelKind::QuarterCar => QuarterCarState::TOPIC,
+        ModelKind::Msd => MsdState::TOPIC,
+        ModelKind::Vdp => VdpState::TOPIC,
+        ModelKind::ThirdOrder => ThirdOrderState::TOPIC,
+    }
+}
+
+/// Every topic of the scenario's graph, in recording (channel) order: the model's state (and the
+/// DAC output for vdp), the road if the road node runs, reference and command if the controller
+/// runs, the sim status, and `/clock` when ros2 is among `[transport] transports` (the sim
+/// publishes it on ROS 2 only).
+pub fn graph_topics(scenario: &Scenario) -> Vec<&'static str> {
+    let nodes = scenario.nodes();
+    let mut topics = vec![state_topic(scenario.sim.model)];
+    if scenario.sim.model == ModelKind::Vdp {
+        topics.push(DacOutput::TOPIC);
+    }
+    if nodes.contains(&NodeKind::Road) {
+        topics.push(RoadInput::TOPIC);
+    }
+    if nodes.contains(&NodeKind::Controller) {
+        topics.push(Reference::TOPIC);
+        topics.push(Command::TOPIC);
+    }
+    topics.push(SimStatus::TOPIC);
+    if scenario.transport.uses(TransportKind::Ros2) {
+        topics.push(CLOCK_TOPIC);
+    }
+    topics
+}
+
+/// The topics to record: [`graph_topics`], filtered by `recorder.topics` when it is not empty,
+/// without `/clock` when `recorder.record_clock` is false. A name in `recorder.topics` that is
+/// not a topic of the graph (or `/clock` with `record_clock = false`) is a config error naming it.
+pub fn recorded_topics(scenario: &Scenario) -> Result<Vec<&'static str>, ScenarioError> {
+    let mut graph = graph_topics(scenario);
+    let wanted = &scenario.recorder.topics;
+    if !scenario.recorder.record_clock {
+        if wanted.iter().any(|w| w == CLOCK_TOPIC) {
+            return Err(ScenarioError::invalid(
+                "recorder",
+                "topics",
+                CLOCK_TOPIC,
+                "listed while recorder.record_clock = false",
+            ));
+        }
+        graph.retain(|t| *t != CLOCK_TOPIC);
+    }
+    if wanted.is_empty() {
+        return Ok(graph);
+    }
+    if let Some(bad) = wanted.iter().find(|w| !graph.contains(&w.as_str())) {
+        return Err(ScenarioError::invalid(
+            "recorder",
+            "topics",
+            bad,
+            format!("not a topic of this scenario's graph (one of {})", graph.join(", ")),
+        ));
+    }
+    Ok(graph.into_iter().filter(|t| wanted.iter().any(|w| w == t)).collect())
+}
+
+/// The nodes of the graph that subscribe to `topic`: the road and the controller to the model's
+/// state and the status, the sim to the road, the command and (MSD) the reference, the recorder
+/// to what it records ([`recorded_topics`]).
+pub fn subscribers_of(scenario: &Scenario, topic: &str) -> Vec<NodeKind> {
+    let nodes = scenario.nodes();
+    let state = state_topic(scenario.sim.model);
+    let reads = |node: NodeKind| match node {
+        NodeKind::Sim => {
+            topic == RoadInput::TOPIC
+                || topic == Command::TOPIC
+                || (topic == Reference::TOPIC && scenario.sim.model == ModelKind::Msd)
+        }
+        NodeKind::Road | NodeKind::Controller => topic == state || topic == SimStatus::TOPIC,
+        NodeKind::Recorder => recorded_topics(scenario).is_ok_and(|r| r.contains(&topic)),
+    };
+    nodes.into_iter().filter(|&n| reads(n)).collect()
+}
+
+/// Whether the graph's nodes talk to each other over ROS 2: ros2 is their fastest transport
+/// (no iceoryx2, no crossbeam selected). Otherwise ROS 2 only serves outside tools (and
+/// `/clock`, which is ROS 2 only).
+pub fn ros2_between_nodes(transport: &TransportConfig) -> bool {
+    transport.uses(TransportKind::Ros2)
+        && !transport.uses(TransportKind::Iceoryx2)
+        && !transport.uses(TransportKind::Crossbeam)
+}
+
+/// The nodes of the graph that read `topic` over ROS 2 — the ones its publisher must see
+/// matched before the first sample, since DDS topics are volatile: every subscriber when ROS 2
+/// carries the graph ([`ros2_between_nodes`]), the recorder's `/clock` always, else none.
+pub fn ros2_subscribers_of(scenario: &Scenario, topic: &str) -> Vec<NodeKind> {
+    if !scenario.transport.uses(TransportKind::Ros2) {
+        return Vec::new();
+    }
+    if topic == CLOCK_TOPIC || ros2_between_nodes(&scenario.transport) {
+        subscribers_of(scenario, topic)
+    } else {
+        Vec::new()
+    }
+}
+
+/// Before a node's first sample: waits (at most `transport.ros2.match_timeout_ms`, or until
+/// `stop()`) until each of its `publishers`, given as (topic, port), has matched every node of
+/// the graph that reads the topic over ROS 2 ([`ros2_subscribers_of`]); see
+/// [`fracsim_transport::matching`]. Returns the time waited.
+pub fn wait_for_subscribers(
+    scenario: &Scenario,
+    publishers: &[(&str, &dyn MatchCount)],
+    stop: &dyn Fn() -> bool,
+) -> Result<std::time::Duration, TransportError> {
+    let awaited: Vec<Awaited<'_>> = publishers
+        .iter()
+        .map(|&(topic, port)| Awaited {
+            topic: ros_topic_name(&scenario.transport.namespace, topic),
+            subscribers: ros2_subscribers_of(scenario, topic).iter().map(|n| n.name()).collect(),
+            port,
+        })
+        .filter(|a| !a.subscribers.is_empty())
+        .collect();
+    let timeout = std::time::Duration::from_millis(scenario.transport.ros2.match_timeout_ms);
+    matching::wait_for_subscribers(&awaited, timeout, stop)
+}
+
+/// Refuses a transport set that cannot connect the graph's nodes when each runs as its own
+/// process (the node binaries): crossbeam channels only reach threads of one process, so
+/// `transports = ["crossbeam"]` would start every node and stall at the first sample.
+pub fn check_between_processes(scenario: &Scenario) -> Result<(), ScenarioError> {
+    let t = &scenario.transport;
+    if t.uses(TransportKind::Iceoryx2) || t.uses(TransportKind::Ros2) {
+        return Ok(());
+    }
+    let nodes: Vec<&str> = scenario.nodes().iter().map(|n| n.name()).collect();
+    let listed: Vec<&str> = t.transports.iter().map(|k| k.name()).collect();
+    Err(ScenarioError::invalid(
+        "transport",
+        "transports",
+        format!("{listed:?}"),
+        format!(
+            "crossbeam only connects threads of one process, and this graph's nodes ({}) run as \
+             separate processes: select \"iceoryx2\" (one host) or \"ros2\" (any host)",
+            nodes.join(", ")
+        ),
+    ))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use std::path::Path;
+
+    fn scenario(model: &str, extra: &str) -> Scenario {
+        let text = format!("[scenario]\nname = \"g\"\nduration_s = 1.0\n[sim]\nmodel = \"{model}\"\n{extra}");
+        Scenario::from_toml_str(&text, Path::new("g.toml"), &[]).unwrap()
+    }
+
+    #[test]
+    fn each_topic_names_the_nodes_that_read_it() {
+        let s = scenario(
+            "quarter_car",
+            "[controller]\nmode = \"passive\"\n[transport]\ntransports = [\"ros2\"]\n",
+        );
+        use NodeKind::*;
+        assert_eq!(subscribers_of(&s, QuarterCarState::TOPIC), [Road, Controller, Recorder]);
+        assert_eq!(subscribers_of(&s, SimStatus::TOPIC), [Road, Controller, Recorder]);
+        assert_eq!(subscribers_of(&s, RoadInput::TOPIC), [Sim, Recorder]);
+        assert_eq!(subscribers_of(&s, Command::TOPIC), [Sim, Recorder]);
+        // Only the MSD's sim reads the reference.
+        assert_eq!(subscribers_of(&s, Reference::TOPIC), [Recorder]);
+        assert_eq!(subscribers_of(&s, CLOCK_TOPIC), [Recorder]);
+        assert_eq!(ros2_subscribers_of(&s, RoadInput::TOPIC), [Sim, Recorder]);
+        let msd =
+            scenario("msd", "[controller]\nmode = \"pid\"\n[recorder]\ntopics = [\"/fracsim/msd/state\"]\n");
+        assert_eq!(subscribers_of(&msd, Reference::TOPIC), [Sim]);
+        assert_eq!(subscribers_of(&msd, MsdState::TOPIC), [Controller, Recorder]);
+        assert_eq!(subscribers_of(&msd, Command::TOPIC), [Sim]);
+        // Over iceoryx2 (+ ROS 2 for tools), only the recorder's /clock is read over ROS 2.
+        assert!(ros2_subscribers_of(&msd, MsdState::TOPIC).is_empty());
+        assert!(ros2_subscribers_of(&msd, CLOCK_TOPIC).is_empty(), "not recorded");
+        let vdp = scenario("vdp", "");
+        assert_eq!(subscribers_of(&vdp, DacOutput::TOPIC), [Recorder]);
+        assert_eq!(ros2_subscribers_of(&vdp, CLOCK_TOPIC), [Recorder]);
+    }
+
+    #[test]
+    fn crossbeam_alone_is_refused_between_processes() {
+        let s = scenario("msd", "[controller]\nmode = \"pid\"\n[transport]\ntransports = [\"crossbeam\"]\n");
+        let e = check_between_processes(&s).unwrap_err().to_string();
+        assert!(
+            e.contains("transports") && e.contains("crossbeam") && e.contains("sim, controller, recorder"),
+            "{e}"
+        );
+        for ok in ["[\"crossbeam\", \"iceoryx2\"]", "[\"ros2\"]", "[\"iceoryx2\"]"] {
+            let s = scenario("msd", &format!("[transport]\ntransports = {ok}\n"));
+            check_between_processes(&s).unwrap_or_else(|e| panic!("{ok}: {e}"));
+        }
+    }
+}
