@@ -67,6 +67,8 @@ pub struct GraphRun {
     pub isolated: bool,
     /// Environment variables the launcher gets besides (e.g. `ROS_DOMAIN_ID`).
     pub env: Vec<(String, String)>,
+    /// The network namespace the launcher runs in (`ip netns exec`), if not this process's.
+    pub netns: Option<String>,
 }
 
 impl GraphRun {
@@ -89,6 +91,7 @@ impl GraphRun {
             timeout: Duration::from_secs(DEFAULT_RUN_TIMEOUT_S),
             isolated: true,
             env: Vec::new(),
+            netns: None,
         })
     }
 
@@ -101,6 +104,13 @@ impl GraphRun {
     /// Runs with the launcher's defaults: no namespace and no iceoryx2 file prefix from the test.
     pub fn launcher_isolation(mut self) -> Self {
         self.isolated = false;
+        self
+    }
+
+    /// Runs the launcher (and so every node it starts) in network namespace `ns`: a host of
+    /// [`crate::two_hosts::TwoHosts`].
+    pub fn on_host(mut self, ns: &str) -> Self {
+        self.netns = Some(ns.to_string());
         self
     }
 
@@ -179,9 +189,16 @@ impl GraphRun {
         self
     }
 
-    /// The launcher command for this run.
+    /// The launcher command for this run (in its network namespace, if it has one).
     pub fn command(&self) -> Command {
-        let mut c = Command::new(repo_root().join("launch-scripts/run.sh"));
+        let mut c = match &self.netns {
+            Some(ns) => {
+                let mut c = Command::new("ip");
+                c.args(["netns", "exec", ns]).arg(repo_root().join("launch-scripts/run.sh"));
+                c
+            }
+            None => Command::new(repo_root().join("launch-scripts/run.sh")),
+        };
         c.arg(&self.scenario).arg("--out").arg(&self.recording);
         for kv in &self.sets {
             c.arg("--set").arg(kv);

@@ -12,3 +12,6 @@ pub mod iox_tap;
 
 /// A tmpfs mounted for one test: a full disk, a read-only filesystem.
 pub mod tmpfs;
+
+/// Two network namespaces joined by a lossy, slow link: two hosts on one machine.
+pub mod two_hosts;

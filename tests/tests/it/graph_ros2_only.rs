@@ -14,12 +14,12 @@ use fracsim_tests::graph::{kept_time, GraphRun};
 const ROS2_ONLY: &str = "transport.transports=[\"ros2\"]";
 
 /// A DDS domain no other test process holds.
-fn domain() -> String {
+pub(crate) fn domain() -> String {
     fracsim_transport::ros2::claim_domain().expect("a free DDS domain").to_string()
 }
 
 /// Each topic's payloads by MCAP sequence (= tick), every tick once.
-fn payloads(rec: &Recording, topic: &str) -> BTreeMap<u32, Vec<u8>> {
+pub(crate) fn payloads(rec: &Recording, topic: &str) -> BTreeMap<u32, Vec<u8>> {
     let t = rec.topics.get(topic).unwrap_or_else(|| panic!("no {topic} in the recording"));
     let by_seq: BTreeMap<u32, Vec<u8>> = t.messages.iter().map(|m| (m.sequence, m.data.clone())).collect();
     assert_eq!(by_seq.len(), t.messages.len(), "{topic}: a tick recorded twice");

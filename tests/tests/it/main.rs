@@ -19,6 +19,7 @@ mod graph_restart;
 mod graph_ros2_only;
 mod graph_shutdown;
 mod graph_supervision;
+mod graph_two_hosts;
 mod graph_vdp;
 mod iox_kill_restart;
 mod mcap_readers;
