@@ -22,6 +22,7 @@
 mod args;
 mod controller;
 mod error;
+mod faults;
 pub mod graph;
 mod load;
 mod recorder;
@@ -31,6 +32,10 @@ mod sim;
 pub use args::ScenarioArgs;
 pub use controller::{ControllerMode, ControllerSection, GainDesign, ReferenceKind, ReferenceSection};
 pub use error::ScenarioError;
+pub use faults::{
+    CommandFaults, FaultsSection, InputFaults, MAX_FAULT_DELAY_TICKS, MAX_NOISE_STD, MAX_RATE_LIMIT_N_PER_S,
+    MAX_SATURATION_N,
+};
 pub use recorder::{Compression, RecorderSection, MIN_ROTATE_SIZE_BYTES};
 pub use road::{
     BumpSection, HarmonicSection, Iso8608Section, RoadProfileKind, RoadSection, StepSection,
@@ -83,6 +88,9 @@ pub struct Scenario {
     /// The recorder node.
     #[serde(default)]
     pub recorder: RecorderSection,
+    /// Faults the sim injects into its inputs (HIL tests).
+    #[serde(default)]
+    pub faults: FaultsSection,
     /// Which transports every node uses.
     #[serde(default)]
     pub transport: TransportConfig,
@@ -152,6 +160,12 @@ impl Scenario {
         }
         self.controller.validate(self.sim.model)?;
         self.recorder.validate()?;
+        let nodes = self.nodes();
+        self.faults.validate(
+            nodes.contains(&NodeKind::Road),
+            nodes.contains(&NodeKind::Controller),
+            self.sim.mode == Mode::Lockstep,
+        )?;
         self.transport.validate().map_err(|e| ScenarioError::Transport(e.to_string()))?;
         Ok(())
     }

@@ -71,6 +71,7 @@ fn section_defaults() -> Table {
     put("road", Value::try_from(crate::RoadSection::default()));
     put("controller", Value::try_from(crate::ControllerSection::default()));
     put("recorder", Value::try_from(crate::RecorderSection::default()));
+    put("faults", Value::try_from(crate::FaultsSection::default()));
     put("transport", Value::try_from(fracsim_transport::config::TransportConfig::default()));
     t
 }

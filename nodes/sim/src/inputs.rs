@@ -12,6 +12,7 @@ use fracsim_transport::ports::{MergedSubscriber, PortOpener, Transports};
 use fracsim_transport::shutdown::Shutdown;
 use fracsim_transport::TransportError;
 
+use crate::faults::{FaultCounts, Faults};
 use crate::input_account::{InputAccount, InputSummary};
 use crate::model::{road_points, StepInputs};
 
@@ -79,11 +80,14 @@ pub struct LockstepInputs {
     timeout: Duration,
     road_prev: [RoadPoint; 2],
     accounts: [InputAccount; 3],
+    faults: Faults,
+    /// Whether the last step applied an earlier sample on some input (a fault held it).
+    held: bool,
 }
 
 impl LockstepInputs {
-    /// Wraps the ports; each wait fails after `timeout`.
-    pub fn new(ports: InputPorts, timeout: Duration) -> Self {
+    /// Wraps the ports; each wait fails after `timeout`; `faults` act on what is applied.
+    pub fn new(ports: InputPorts, timeout: Duration, faults: Faults) -> Self {
         Self {
             road: ports.road.map(|s| LockstepInput::new(RoadInput::TOPIC, s)),
             command: ports.command.map(|s| LockstepInput::new(Command::TOPIC, s)),
@@ -91,7 +95,19 @@ impl LockstepInputs {
             timeout,
             road_prev: [RoadPoint::default(); 2],
             accounts: [InputAccount::new(), InputAccount::new(), InputAccount::new()],
+            faults,
+            held: false,
         }
+    }
+
+    /// Whether the last step applied an earlier sample on some input (injected faults).
+    pub fn held(&self) -> bool {
+        self.held
+    }
+
+    /// What the injected faults did so far: road, command.
+    pub fn fault_counts(&self) -> (FaultCounts, FaultCounts) {
+        self.faults.counts()
     }
 
     /// Per-input accounting so far.
@@ -106,10 +122,13 @@ impl LockstepInputs {
     pub fn wait(&mut self, k: u64, shutdown: &Shutdown) -> Result<Option<StepInputs>, TransportError> {
         let mut inputs = StepInputs::default();
         let timeout = self.timeout;
+        self.held = false;
         if let Some(c) = &mut self.command {
             let Some(cmd) = wait_sliced(c, k, timeout, shutdown)? else { return Ok(None) };
-            inputs.forces = [cmd.u1, cmd.u2];
-            self.accounts[1].record(0, false);
+            let applied = self.faults.command.apply(k, [cmd.u1, cmd.u2]);
+            inputs.forces = applied.value;
+            self.accounts[1].record(applied.age, applied.age > 0);
+            self.held |= applied.age > 0;
         }
         if let Some(r) = &mut self.reference {
             let Some(reference) = wait_sliced(r, k, timeout, shutdown)? else { return Ok(None) };
@@ -119,17 +138,26 @@ impl LockstepInputs {
         if let Some(road) = &mut self.road {
             if k == 0 {
                 let Some(first) = wait_sliced(road, 0, timeout, shutdown)? else { return Ok(None) };
-                self.road_prev = road_points(&first);
+                self.road_prev = faulted_road(&mut self.faults, 0, &first).0;
             }
             let Some(next) = wait_sliced(road, k + 1, timeout, shutdown)? else { return Ok(None) };
-            let end = road_points(&next);
+            let (end, age) = faulted_road(&mut self.faults, k + 1, &next);
             inputs.road_start = self.road_prev;
             inputs.road_end = end;
             self.road_prev = end;
-            self.accounts[0].record(0, false);
+            self.accounts[0].record(age, age > 0);
+            self.held |= age > 0;
         }
         Ok(Some(inputs))
     }
+}
+
+/// The road points the plant gets at `tick` from `sample` after the faults, with their age.
+fn faulted_road(faults: &mut Faults, tick: u64, sample: &RoadInput) -> ([RoadPoint; 2], i64) {
+    let [front, rear] = road_points(sample);
+    let a = faults.road.apply(tick, [front.u, front.du, rear.u, rear.du]);
+    let [u1, du1, u2, du2] = a.value;
+    ([RoadPoint { u: u1, du: du1 }, RoadPoint { u: u2, du: du2 }], a.age)
 }
 
 /// Lockstep waits look at the shutdown flag this often (ms).

@@ -17,6 +17,7 @@
 #![forbid(unsafe_code)]
 #![cfg_attr(not(test), deny(clippy::unwrap_used, clippy::expect_used, clippy::panic))]
 
+pub mod faults;
 pub mod held_input;
 pub mod input_account;
 pub mod inputs;
@@ -194,6 +195,8 @@ pub struct Summary {
     pub inputs: InputSummaries,
     /// Samples dropped by our publishers.
     pub dropped: u64,
+    /// What the injected faults (`[faults]`) did: road, command.
+    pub faults: (faults::FaultCounts, faults::FaultCounts),
 }
 
 /// The real-time knobs of the scenario's `[sim]` section.

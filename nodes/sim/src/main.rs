@@ -65,6 +65,10 @@ fn main() -> ExitCode {
                 dropped = summary.dropped,
                 "fracsim-sim done"
             );
+            let (road, command) = summary.faults;
+            if road != Default::default() || command != Default::default() {
+                tracing::info!(?road, ?command, "faults injected");
+            }
             match summary.final_status.exit_code() {
                 0 => ExitCode::SUCCESS,
                 code => fail(PROGRAM, code, &summary.final_status),

@@ -16,6 +16,7 @@ use fracsim_transport::ros2::{open_clock, ClockOpener, Ros2Publisher};
 use fracsim_transport::shutdown::Shutdown;
 use fracsim_transport::{Publisher, TransportError};
 
+use crate::faults::Faults;
 use crate::inputs::{InputPorts, InputSet, InputSummaries, LockstepInputs};
 use crate::model::SimModel;
 use crate::realtime_inputs::RealtimeInputs;
@@ -95,6 +96,7 @@ impl<C: MonotonicClock> SimLoop<C> {
             Mode::Lockstep => ModeInputs::Lockstep(Box::new(LockstepInputs::new(
                 ports,
                 Duration::from_millis(sim.input_timeout_ms),
+                Faults::of(scenario),
             ))),
             Mode::Realtime => ModeInputs::Realtime(Box::new(RealtimeInputs::new(
                 ports,
@@ -184,6 +186,7 @@ impl<C: MonotonicClock> SimLoop<C> {
         let step_inputs = match &mut self.inputs {
             ModeInputs::Lockstep(li) => {
                 let i = li.wait(k, shutdown)?;
+                self.account.record_inputs(li.held(), false);
                 if let Some(c) = &mut self.pacer {
                     c.wait();
                 }
@@ -287,6 +290,10 @@ impl<C: MonotonicClock> SimLoop<C> {
             command_timeout_ticks: self.account.timeout_ticks(),
             inputs: self.inputs.summaries(),
             dropped: self.out.dropped(),
+            faults: match &self.inputs {
+                ModeInputs::Lockstep(li) => li.fault_counts(),
+                ModeInputs::Realtime(_) => Default::default(),
+            },
         })
     }
 }

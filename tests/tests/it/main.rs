@@ -6,6 +6,7 @@ mod fuzz_smoke;
 mod graph_clock;
 mod graph_determinism;
 mod graph_divergence;
+mod graph_faults;
 mod graph_guard;
 mod graph_half_car;
 mod graph_isolation;
