@@ -52,6 +52,7 @@ if ! cargo nextest --version >/dev/null 2>&1; then
 fi
 echo "test.sh: cargo nextest run --workspace --profile ci $*" >&2
 started="$(mktemp "${TMPDIR:-/tmp}/fracsim-test-start.XXXXXX")"
+trap 'rm -f "$started"' EXIT
 cargo nextest run --workspace --profile ci "$@"
 # No test may leave anything behind: node processes of this checkout, iceoryx2 files in
 # /dev/shm made during the run (tests use their own file prefixes; iox2_ is the default one a
@@ -65,13 +66,17 @@ left_partial="$(find "${TMPDIR:-/tmp}" -maxdepth 3 -name '.*.partial-*' -newer "
 # domain is claimed by locking its file, and the lock, not the file, is what a process holds).
 left_tmp="$(find "${TMPDIR:-/tmp}" -mindepth 1 -maxdepth 1 -name 'fracsim-*' -newer "$started" \
     ! -name 'fracsim-ros-domain-*.lock' ! -name 'fracsim-test-start.*' 2>/dev/null || true)"
+# ... or a network namespace of the two-host tests (tests/src/two_hosts.rs: fx<pid><n>A|B|L).
+left_netns="$(ip netns list 2>/dev/null | grep -E '^fx[0-9]+[ABL]( |$)' || true)"
 rm -f "$started"
-if [ -n "$left_procs" ] || [ -n "$left_shm" ] || [ -n "$left_partial" ] || [ -n "$left_tmp" ]; then
+if [ -n "$left_procs" ] || [ -n "$left_shm" ] || [ -n "$left_partial" ] || [ -n "$left_tmp" ] ||
+    [ -n "$left_netns" ]; then
     echo "test.sh: the tests left things behind:" >&2
     [ -z "$left_procs" ] || echo "  processes: $left_procs" >&2
     [ -z "$left_shm" ] || echo "  /dev/shm: $left_shm" >&2
     [ -z "$left_partial" ] || echo "  partial files: $left_partial" >&2
     [ -z "$left_tmp" ] || echo "  temp files: $left_tmp" >&2
+    [ -z "$left_netns" ] || echo "  network namespaces: $left_netns" >&2
     exit 1
 fi
 # The ten slowest tests of this run, from nextest's JUnit report (the README's table of them

@@ -39,6 +39,23 @@ pub fn node_binary(name: &str) -> Result<PathBuf> {
 
 static RUN_COUNTER: AtomicU32 = AtomicU32::new(0);
 
+/// The Python of the tests' independent tools (mcap, mcap_ros2, rosbags, Cyclone DDS, the link
+/// emulator), with its reason for being needed in the panic when it is missing:
+/// `$FRACSIM_PYTHON` (test.sh sets it to the `.venv/` it fills from
+/// tests/python/requirements.txt), else `<repo>/.venv/bin/python`.
+pub fn python(needed_for: &str) -> PathBuf {
+    let path = std::env::var_os("FRACSIM_PYTHON")
+        .map_or_else(|| repo_root().join(".venv/bin/python"), PathBuf::from);
+    assert!(
+        path.exists(),
+        "{needed_for} needs Python with tests/python/requirements.txt: {} does not exist. Run \
+         ./launch-scripts/test.sh (it makes .venv/), or `python3 -m venv .venv && .venv/bin/pip install \
+         -r tests/python/requirements.txt` at the repository root, or set FRACSIM_PYTHON",
+        path.display()
+    );
+    path
+}
+
 /// Default [`GraphRun::timeout`] (s): far above the longest graph test (a 12 s real-time run
 /// plus start-up and the summary).
 pub const DEFAULT_RUN_TIMEOUT_S: u64 = 120;

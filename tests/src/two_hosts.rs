@@ -127,8 +127,7 @@ impl TwoHosts {
         let stats = self.dir.join("stats.json");
         let _ = std::fs::remove_file(&ready);
         let _ = std::fs::remove_file(&stats);
-        let python = std::env::var_os("FRACSIM_PYTHON").map_or_else(|| "python3".into(), PathBuf::from);
-        let mut emulator = Command::new(python);
+        let mut emulator = Command::new(crate::graph::python("the link emulator"));
         emulator
             .arg(repo_root().join("tests/python/link_emulator.py"))
             .args(&self.link_ifs)

@@ -36,6 +36,10 @@ pub struct TopicStats {
     pub seq_range: Option<(u32, u32)>,
     /// Sequence numbers missing inside the range (for per-tick topics: lost samples).
     pub missing: u64,
+    /// A per-tick topic of a run that ended with a final status at tick N: the ticks of 0..=N
+    /// before its first and after its last recorded seq (samples lost at the start or end of
+    /// the run, which no gap shows). 0 for the status topic and without a final status.
+    pub missing_at_ends: (u64, u64),
     /// Messages beyond the first of their sequence number (identical or not).
     pub duplicates: u64,
     /// Sequence numbers recorded more than once with different contents.
@@ -119,13 +123,32 @@ pub fn incomplete_reason(last: Option<&SimStatus>) -> Option<String> {
     })
 }
 
+/// The last tick of a run whose last status is a final one (finished, stopped, diverged,
+/// failed): every per-tick topic should run 0..=that tick.
+fn final_tick(last: Option<&SimStatus>) -> Option<u64> {
+    last.filter(|s| s.flags & STATUS_FLAGS_FINAL != 0).map(|s| s.seq)
+}
+
+/// The ticks of 0..=`last_tick` before `first` and after `last`.
+fn outside(range: Option<(u32, u32)>, last_tick: u64) -> (u64, u64) {
+    match range {
+        Some((first, last)) => (u64::from(first), last_tick.saturating_sub(u64::from(last))),
+        None => (0, last_tick + 1),
+    }
+}
+
 fn topic_stats(scan: &ScanResult, conflicting: &BTreeMap<String, u64>) -> Vec<TopicStats> {
+    let last_tick = final_tick(scan.last_status.as_ref());
     let stats = |(name, t): (&String, &TopicTally)| TopicStats {
         topic: name.clone(),
         schema_name: t.schema_name.clone(),
         count: t.count,
         seq_range: t.seqs.range(),
         missing: t.seqs.missing(),
+        missing_at_ends: match last_tick {
+            Some(n) if name != SimStatus::TOPIC => outside(t.seqs.range(), n),
+            _ => (0, 0),
+        },
         duplicates: t.repeats,
         conflicting: conflicting.get(name).copied().unwrap_or(0),
     };
@@ -357,9 +380,15 @@ impl fmt::Display for Summary {
             } else {
                 String::new()
             };
+            let ends = match t.missing_at_ends {
+                (0, 0) => String::new(),
+                (before, 0) => format!(" + {before} not recorded at the start"),
+                (0, after) => format!(" + {after} not recorded at the end"),
+                (before, after) => format!(" + {before} not recorded at the start and {after} at the end"),
+            };
             writeln!(
                 f,
-                "  {:<28} {:>7} msgs  {:<18} missing {:<5} {}{conflicting}",
+                "  {:<28} {:>7} msgs  {:<18} missing {:<5} {}{conflicting}{ends}",
                 t.topic, t.count, range, t.missing, t.schema_name
             )?;
         }

@@ -85,3 +85,34 @@ fn a_final_status_repeating_the_last_periodic_tick_belongs_to_the_run() {
     let on_road: Vec<_> = run.iter().map(|(_, seq, data)| (RoadInput::TOPIC, *seq, data.clone())).collect();
     assert_eq!(counts(&passes(&on_road).1, RoadInput::TOPIC), (3, 1, 1));
 }
+
+#[test]
+fn ticks_lost_at_the_ends_of_a_finished_run_are_counted_and_shown() {
+    let road = |seq| (RoadInput::TOPIC, seq, vec![seq as u8]);
+    // The run finished at tick 10; the road was recorded for ticks 2..=7 only, one gap (5).
+    let mut messages: Vec<_> = [2, 3, 4, 6, 7].map(road).to_vec();
+    messages.push(status_message(10, STATUS_FLAG_FINISHED));
+    let (_, stats) = passes(&messages);
+    let t = stats.iter().find(|t| t.topic == RoadInput::TOPIC).unwrap();
+    assert_eq!((t.missing, t.missing_at_ends), (1, (2, 3)));
+    let s = stats.iter().find(|t| t.topic == SimStatus::TOPIC).unwrap();
+    assert_eq!(s.missing_at_ends, (0, 0), "the status has its own period");
+    let summary = super::Summary {
+        path: "x.mcap".into(),
+        size_bytes: 0,
+        finalised: true,
+        truncated: None,
+        topics: stats,
+        model: None,
+        metrics: None,
+        last_status: None,
+        input_topics: Vec::new(),
+        incomplete: None,
+    };
+    let text = summary.to_string();
+    assert!(text.contains("missing 1 "), "{text}");
+    assert!(text.contains("+ 2 not recorded at the start and 3 at the end"), "{text}");
+    // Without a final status the ends are unknown: nothing is claimed.
+    let (_, stats) = passes(&[2, 3, 4].map(road));
+    assert_eq!(stats[0].missing_at_ends, (0, 0));
+}

@@ -46,16 +46,7 @@ const SCENARIOS: [&str; 9] = [
 ];
 
 fn python() -> PathBuf {
-    let path = std::env::var_os("FRACSIM_PYTHON")
-        .map_or_else(|| repo_root().join(".venv/bin/python"), PathBuf::from);
-    assert!(
-        path.exists(),
-        "MCAP reader tests need Python with mcap, mcap-ros2-support and rosbags: {} does not exist. \
-         Create it with `python3 -m venv .venv && .venv/bin/pip install -r tests/python/requirements.txt` \
-         at the repository root, or set FRACSIM_PYTHON",
-        path.display()
-    );
-    path
+    fracsim_tests::graph::python("the MCAP reader tests (mcap, mcap-ros2-support, rosbags)")
 }
 
 /// Decodes one payload as `M` (after the little-endian CDR header) into JSON.

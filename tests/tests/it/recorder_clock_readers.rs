@@ -34,14 +34,7 @@ const SETTLE_MS: u64 = 500;
 const SENT: u64 = 500;
 
 fn python() -> PathBuf {
-    let path = std::env::var_os("FRACSIM_PYTHON")
-        .map_or_else(|| repo_root().join(".venv/bin/python"), PathBuf::from);
-    assert!(
-        path.exists(),
-        "needs Python with mcap, mcap-ros2-support and rosbags: {} does not exist (set FRACSIM_PYTHON)",
-        path.display()
-    );
-    path
+    fracsim_tests::graph::python("the /clock reader tests (mcap, mcap-ros2-support, rosbags)")
 }
 
 /// A DDS domain no other process holds (tests run in parallel processes).

@@ -23,15 +23,7 @@ const FLUSH_INTERVAL_MS: u64 = 100;
 const LOSS_MARGIN_MS: u64 = 50;
 
 fn python() -> PathBuf {
-    let path = std::env::var_os("FRACSIM_PYTHON")
-        .map_or_else(|| repo_root().join(".venv/bin/python"), PathBuf::from);
-    assert!(
-        path.exists(),
-        "{} does not exist: run launch-scripts/test.sh (or `python3 -m venv .venv && .venv/bin/pip \
-         install -r tests/python/requirements.txt`), or set FRACSIM_PYTHON",
-        path.display()
-    );
-    path
+    fracsim_tests::graph::python("the recorder crash tests (mcap, rosbags)")
 }
 
 /// Per topic (count, last log time ns) and the other lines of tests/python/mcap_crash_check.py.

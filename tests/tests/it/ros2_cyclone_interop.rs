@@ -48,17 +48,7 @@ const CHILD_TIMEOUT_S: u64 = 40;
 
 /// The Python interpreter of the test venv; panics with what to do when it is missing.
 fn python() -> PathBuf {
-    let path = match std::env::var_os("FRACSIM_PYTHON") {
-        Some(p) => PathBuf::from(p),
-        None => repo_root().join(".venv/bin/python"),
-    };
-    assert!(
-        path.exists(),
-        "ROS 2 interop tests need Python with Cyclone DDS: {} does not exist. Create it with \
-         `python3 -m venv .venv && .venv/bin/pip install -r tests/python/requirements.txt` at the \
-         repository root, or set FRACSIM_PYTHON",
-        path.display()
-    );
+    let path = fracsim_tests::graph::python("the ROS 2 interop tests (Cyclone DDS)");
     let import = Process::new(&path).args(["-c", "import cyclonedds"]).output();
     assert!(
         import.as_ref().is_ok_and(|o| o.status.success()),
