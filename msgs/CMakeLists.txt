@@ -12,6 +12,7 @@ find_package(rosidl_default_generators REQUIRED)
 rosidl_generate_interfaces(${PROJECT_NAME}
   "msg/Command.msg"
   "msg/DacOutput.msg"
+  "msg/FaultStatus.msg"
   "msg/HalfCarState.msg"
   "msg/MsdState.msg"
   "msg/QuarterCarState.msg"

@@ -64,7 +64,8 @@ macro_rules! for_each_message_type {
             $crate::ThirdOrderState,
             $crate::Command,
             $crate::Reference,
-            $crate::SimStatus
+            $crate::SimStatus,
+            $crate::FaultStatus
         }
     };
 }
@@ -77,7 +78,11 @@ macro_rules! topics_of {
 
 /// Every topic of the message contract (DESIGN §9) carrying one of our types, in type order
 /// (besides [`CLOCK_TOPIC`], which carries rosgraph_msgs/Clock).
-pub const TOPICS: [&str; 10] = for_each_message_type!(topics_of);
+pub const TOPICS: [&str; 11] = for_each_message_type!(topics_of);
+
+/// Topics the sim publishes once per status period (`sim.status_rate_hz`), not every tick: their
+/// seq advances by the status period, and they start at it.
+pub const STATUS_PERIOD_TOPICS: [&str; 2] = [SimStatus::TOPIC, FaultStatus::TOPIC];
 
 /// ROS 2 topic name of the simulation clock.
 pub const CLOCK_TOPIC: &str = "/clock";

@@ -277,6 +277,57 @@ impl Message for DacOutput {
     }
 }
 
+/// What the sim's fault injection (`[faults]`) has done since the run started, published with
+/// each [`SimStatus`] while faults are set.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Serialize, Deserialize, ZeroCopySend)]
+#[type_name("fracsim_msgs::FaultStatus")]
+#[repr(C)]
+pub struct FaultStatus {
+    /// Simulation time of the sample.
+    pub stamp: Time,
+    /// Tick index of the sample (that of the status it goes with).
+    pub seq: u64,
+    /// Road samples discarded by the dropout (an earlier one held).
+    pub road_dropped: u64,
+    /// Ticks whose road came from an earlier sample by the delay.
+    pub road_delayed: u64,
+    /// Ticks the road input was stuck.
+    pub road_stuck: u64,
+    /// Road samples with noise added.
+    pub road_noisy: u64,
+    /// Commands discarded by the dropout (an earlier one held).
+    pub command_dropped: u64,
+    /// Ticks whose command came from an earlier sample by the delay.
+    pub command_delayed: u64,
+    /// Ticks the command was stuck.
+    pub command_stuck: u64,
+    /// Commands with noise added.
+    pub command_noisy: u64,
+    /// Ticks the saturation clamped a force.
+    pub command_saturated: u64,
+    /// Ticks the rate limit slowed a force.
+    pub command_rate_limited: u64,
+}
+
+impl RosMessage for FaultStatus {
+    const ROS_TYPE: &'static str = "fracsim_msgs/msg/FaultStatus";
+    const MSG_DEFINITION: &'static str = include_str!("../msg/FaultStatus.msg");
+}
+
+impl Message for FaultStatus {
+    const TOPIC: &'static str = "/fracsim/faults";
+    fn stamp(&self) -> Time {
+        self.stamp
+    }
+    fn seq(&self) -> u64 {
+        self.seq
+    }
+    fn set_header(&mut self, stamp: Time, seq: u64) {
+        self.stamp = stamp;
+        self.seq = seq;
+    }
+}
+
 /// Third-order parametric oscillator state (seed 003).
 #[derive(Debug, Clone, Copy, Default, PartialEq, Serialize, Deserialize, ZeroCopySend)]
 #[type_name("fracsim_msgs::ThirdOrderState")]

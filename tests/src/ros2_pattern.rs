@@ -6,8 +6,8 @@
 //! - uint16: `(7·seq + i) mod 4096`, uint32: `(3·seq + i) mod 2³²`, uint64: `5·seq + i`.
 
 use fracsim_msgs::{
-    Clock, Command, DacOutput, HalfCarState, Message, MsdState, QuarterCarState, Reference, RoadInput,
-    SimStatus, ThirdOrderState, Time, VdpState,
+    Clock, Command, DacOutput, FaultStatus, HalfCarState, Message, MsdState, QuarterCarState, Reference,
+    RoadInput, SimStatus, ThirdOrderState, Time, VdpState,
 };
 
 /// Tick length of the interop streams (ns): 1 ms, i.e. 1 kHz.
@@ -133,6 +133,25 @@ impl Pattern for Command {
 impl Pattern for Reference {
     fn pattern(seq: u64) -> Self {
         Self { stamp: stamp(seq), seq, r: f(seq, 1) }
+    }
+}
+
+impl Pattern for FaultStatus {
+    fn pattern(seq: u64) -> Self {
+        Self {
+            stamp: stamp(seq),
+            seq,
+            road_dropped: u64_field(seq, 1),
+            road_delayed: u64_field(seq, 2),
+            road_stuck: u64_field(seq, 3),
+            road_noisy: u64_field(seq, 4),
+            command_dropped: u64_field(seq, 5),
+            command_delayed: u64_field(seq, 6),
+            command_stuck: u64_field(seq, 7),
+            command_noisy: u64_field(seq, 8),
+            command_saturated: u64_field(seq, 9),
+            command_rate_limited: u64_field(seq, 10),
+        }
     }
 }
 

@@ -66,6 +66,7 @@ fn every_message_round_trips_with_the_ros2_layout() {
     round_trip::<Command>();
     round_trip::<Reference>();
     round_trip::<SimStatus>();
+    round_trip::<FaultStatus>();
 }
 
 #[test]

@@ -69,6 +69,7 @@ fn every_msg_file_matches_its_struct() {
     check::<Command>(&mut seen);
     check::<Reference>(&mut seen);
     check::<SimStatus>(&mut seen);
+    check::<FaultStatus>(&mut seen);
 
     // No orphan .msg file without a Rust type, and the CMake list names every file.
     let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("msg");

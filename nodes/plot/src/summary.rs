@@ -10,7 +10,7 @@ use std::path::Path;
 use fracsim_msgs::{
     Command, Message, Reference, RoadInput, SimStatus, STATUS_FLAGS_FINAL, STATUS_FLAG_COMMAND_TIMEOUT,
     STATUS_FLAG_DIVERGED, STATUS_FLAG_FAILED, STATUS_FLAG_FINISHED, STATUS_FLAG_INPUT_HELD,
-    STATUS_FLAG_INPUT_LOST, STATUS_FLAG_STOPPED,
+    STATUS_FLAG_INPUT_LOST, STATUS_FLAG_STOPPED, STATUS_PERIOD_TOPICS,
 };
 use fracsim_scenario::{RoadProfileKind, Scenario};
 
@@ -38,7 +38,8 @@ pub struct TopicStats {
     pub missing: u64,
     /// A per-tick topic of a run that ended with a final status at tick N: the ticks of 0..=N
     /// before its first and after its last recorded seq (samples lost at the start or end of
-    /// the run, which no gap shows). 0 for the status topic and without a final status.
+    /// the run, which no gap shows). 0 for the topics sent once per status period and without a
+    /// final status.
     pub missing_at_ends: (u64, u64),
     /// Messages beyond the first of their sequence number (identical or not).
     pub duplicates: u64,
@@ -146,7 +147,7 @@ fn topic_stats(scan: &ScanResult, conflicting: &BTreeMap<String, u64>) -> Vec<To
         seq_range: t.seqs.range(),
         missing: t.seqs.missing(),
         missing_at_ends: match last_tick {
-            Some(n) if name != SimStatus::TOPIC => outside(t.seqs.range(), n),
+            Some(n) if !STATUS_PERIOD_TOPICS.contains(&name.as_str()) => outside(t.seqs.range(), n),
             _ => (0, 0),
         },
         duplicates: t.repeats,

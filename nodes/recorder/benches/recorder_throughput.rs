@@ -11,8 +11,8 @@ use std::path::{Path, PathBuf};
 use std::time::{Duration, Instant};
 
 use fracsim_msgs::{
-    Command, DacOutput, HalfCarState, Message, MsdState, QuarterCarState, Reference, RoadInput, SimStatus,
-    ThirdOrderState, Time, VdpState, STATUS_FLAG_FINISHED,
+    Command, DacOutput, FaultStatus, HalfCarState, Message, MsdState, QuarterCarState, Reference, RoadInput,
+    SimStatus, ThirdOrderState, Time, VdpState, STATUS_FLAG_FINISHED,
 };
 use fracsim_recorder::sink::{McapSink, SinkOptions};
 use fracsim_recorder::topics::ALL_TOPICS;
@@ -96,6 +96,7 @@ struct AllTopics {
     command: LocalPublisher<Command>,
     reference: LocalPublisher<Reference>,
     status: LocalPublisher<SimStatus>,
+    faults: LocalPublisher<FaultStatus>,
 }
 
 impl AllTopics {
@@ -111,6 +112,7 @@ impl AllTopics {
             command: bus.publisher(Command::TOPIC)?,
             reference: bus.publisher(Reference::TOPIC)?,
             status: bus.publisher(SimStatus::TOPIC)?,
+            faults: bus.publisher(FaultStatus::TOPIC)?,
         })
     }
 
@@ -126,6 +128,7 @@ impl AllTopics {
         self.command.publish(&stamped(k, Command { u1: -x, ..Default::default() }))?;
         self.reference.publish(&stamped(k, Reference { r: 1.0, ..Default::default() }))?;
         self.status.publish(&stamped(k, SimStatus { flags: status_flags, ..Default::default() }))?;
+        self.faults.publish(&stamped(k, FaultStatus { command_saturated: k, ..Default::default() }))?;
         Ok(())
     }
 
@@ -140,6 +143,7 @@ impl AllTopics {
             + self.command.dropped()
             + self.reference.dropped()
             + self.status.dropped()
+            + self.faults.dropped()
     }
 }
 

@@ -13,7 +13,7 @@ use std::time::{Duration, Instant};
 use fracsim_transport::preflight::probe_writable;
 
 use byteorder::LittleEndian;
-use fracsim_msgs::{ros2msg_schema, Message, RosMessage, SimStatus};
+use fracsim_msgs::{ros2msg_schema, Message, RosMessage};
 use fracsim_scenario::{Compression, Scenario, ScenarioError};
 use fracsim_transport::ros2::{Delivery, TopicQos};
 
@@ -81,9 +81,10 @@ impl SinkOptions {
     }
 }
 
-/// The `seq` stride of `topic`: `status_every_ticks` for the sim status, else 1.
+/// The `seq` stride of `topic`: `status_every_ticks` for the sim status and the fault counts
+/// ([`fracsim_msgs::STATUS_PERIOD_TOPICS`]), else 1.
 pub fn seq_stride(topic: &str, status_every_ticks: u64) -> u64 {
-    if topic == SimStatus::TOPIC {
+    if fracsim_msgs::STATUS_PERIOD_TOPICS.contains(&topic) {
         status_every_ticks
     } else {
         1

@@ -4,7 +4,7 @@
 use super::*;
 use crate::summary::TickSource;
 use crate::type_hash::type_hash_of;
-use fracsim_msgs::{Clock, Command, MsdState, RosMessage, Time, CLOCK_TOPIC};
+use fracsim_msgs::{Clock, Command, FaultStatus, MsdState, RosMessage, SimStatus, Time, CLOCK_TOPIC};
 
 fn temp_path(name: &str) -> PathBuf {
     std::env::temp_dir().join(format!("fracsim-sink-{}-{name}.mcap", std::process::id()))
@@ -102,16 +102,18 @@ fn status_gaps_count_on_the_status_period() {
     let mut sink = McapSink::create(&path, &SinkOptions { status_every_ticks: 100, ..options() }).unwrap();
     let hs = sink.add_topic::<MsdState>(MsdState::TOPIC).unwrap();
     let hst = sink.add_topic::<SimStatus>(SimStatus::TOPIC).unwrap();
-    // States every tick with tick 3 lost; statuses every 100 ticks with 300 lost, the final one
-    // off the period at 512.
+    let hf = sink.add_topic::<FaultStatus>(FaultStatus::TOPIC).unwrap();
+    // States every tick with tick 3 lost; statuses (and the fault counts beside them) every 100
+    // ticks with 300 lost, the final one off the period at 512.
     for k in [0, 1, 2, 4, 5] {
         sink.write(hs, &msd(k), 1 + k).unwrap();
     }
     for k in [0, 100, 200, 400, 500, 512] {
         sink.write(hst, &SimStatus { seq: k, ..Default::default() }, 10 + k).unwrap();
+        sink.write(hf, &FaultStatus { seq: k, ..Default::default() }, 10 + k).unwrap();
     }
-    let summary = sink.finish(StopReason::Finished, &[0, 0]).unwrap();
-    assert_eq!(summary.topics.iter().map(|t| t.gaps).collect::<Vec<_>>(), vec![1, 1]);
+    let summary = sink.finish(StopReason::Finished, &[0, 0, 0]).unwrap();
+    assert_eq!(summary.topics.iter().map(|t| t.gaps).collect::<Vec<_>>(), vec![1, 1, 1]);
     let _ = std::fs::remove_file(&path);
 }
 

@@ -5,9 +5,9 @@
 use std::time::{SystemTime, UNIX_EPOCH};
 
 use fracsim_msgs::{
-    Command, DacOutput, HalfCarState, Message, MsdState, QuarterCarState, Reference, RoadInput, SimStatus,
-    ThirdOrderState, VdpState, CLOCK_TOPIC, STATUS_FLAG_DIVERGED, STATUS_FLAG_FAILED, STATUS_FLAG_FINISHED,
-    STATUS_FLAG_STOPPED,
+    Command, DacOutput, FaultStatus, HalfCarState, Message, MsdState, QuarterCarState, Reference, RoadInput,
+    SimStatus, ThirdOrderState, VdpState, CLOCK_TOPIC, STATUS_FLAG_DIVERGED, STATUS_FLAG_FAILED,
+    STATUS_FLAG_FINISHED, STATUS_FLAG_STOPPED,
 };
 pub use fracsim_scenario::graph::{graph_topics, recorded_topics, state_topic};
 use fracsim_scenario::ScenarioError;
@@ -26,7 +26,7 @@ pub const MAX_DRAIN_PER_PASS: usize = 4096;
 
 /// Every fracsim message topic of the contract (DESIGN §9) that the recorder can record
 /// (besides [`CLOCK_TOPIC`], which is ROS 2 only).
-pub const ALL_TOPICS: [&str; 10] = fracsim_msgs::TOPICS;
+pub const ALL_TOPICS: [&str; 11] = fracsim_msgs::TOPICS;
 
 /// What one pass over a tap found.
 #[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
@@ -148,6 +148,7 @@ pub fn open_tap<R: PortOpener + ClockSubscriberOpener>(
         t if t == Reference::TOPIC => tap::<Reference, R>(transports, t, never),
         t if t == Command::TOPIC => tap::<Command, R>(transports, t, never),
         t if t == SimStatus::TOPIC => tap::<SimStatus, R>(transports, t, final_status),
+        t if t == FaultStatus::TOPIC => tap::<FaultStatus, R>(transports, t, never),
         other => {
             Err(ScenarioError::invalid("recorder", "topics", other, "no message type for this topic").into())
         }

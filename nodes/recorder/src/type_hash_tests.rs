@@ -9,8 +9,8 @@
 
 use super::*;
 use fracsim_msgs::{
-    Clock, Command, DacOutput, HalfCarState, MsdState, QuarterCarState, Reference, RoadInput, SimStatus,
-    ThirdOrderState, Time, VdpState,
+    Clock, Command, DacOutput, FaultStatus, HalfCarState, MsdState, QuarterCarState, Reference, RoadInput,
+    SimStatus, ThirdOrderState, Time, VdpState,
 };
 
 const TIME_HASH: &str = "RIHS01_b106235e25a4c5ed35098aa0a61a3ee9c9b18d197f398b0e4206cea9acf9c197";
@@ -152,6 +152,7 @@ fn every_fracsim_type_has_a_distinct_hash_from_its_msg() {
         hash_and_fields::<Command>().0,
         hash_and_fields::<Reference>().0,
         hash_and_fields::<SimStatus>().0,
+        hash_and_fields::<FaultStatus>().0,
     ];
     for h in &hashes {
         assert!(h.starts_with(RIHS01_PREFIX) && h.len() == RIHS01_PREFIX.len() + 64, "{h}");

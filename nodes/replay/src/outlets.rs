@@ -3,8 +3,8 @@
 //! the channel's schema name over every message type (the recorder's `topics.rs` pattern).
 
 use fracsim_msgs::{
-    Clock, Command, DacOutput, HalfCarState, Message, MsdState, QuarterCarState, Reference, RoadInput,
-    RosMessage, SimStatus, ThirdOrderState, Time, VdpState,
+    Clock, Command, DacOutput, FaultStatus, HalfCarState, Message, MsdState, QuarterCarState, Reference,
+    RoadInput, RosMessage, SimStatus, ThirdOrderState, Time, VdpState,
 };
 use fracsim_transport::ports::{FanoutPublisher, PortMessage, PortOpener, Transports};
 use fracsim_transport::ros2::{open_clock, ClockOpener, Ros2Publisher};
@@ -13,7 +13,7 @@ use fracsim_transport::{Publisher, TransportError};
 use crate::recording::decode_cdr;
 
 /// Every schema name replay can play: the `fracsim_msgs` types and `rosgraph_msgs/msg/Clock`.
-pub const PLAYABLE_TYPES: [&str; 11] = [
+pub const PLAYABLE_TYPES: [&str; 12] = [
     HalfCarState::ROS_TYPE,
     QuarterCarState::ROS_TYPE,
     MsdState::ROS_TYPE,
@@ -24,6 +24,7 @@ pub const PLAYABLE_TYPES: [&str; 11] = [
     Reference::ROS_TYPE,
     Command::ROS_TYPE,
     SimStatus::ROS_TYPE,
+    FaultStatus::ROS_TYPE,
     Clock::ROS_TYPE,
 ];
 
@@ -142,6 +143,7 @@ pub fn open_outlet<R: PortOpener + ClockOpener>(
         t if t == Reference::ROS_TYPE => typed::<Reference, R>(transports, topic),
         t if t == Command::ROS_TYPE => typed::<Command, R>(transports, topic),
         t if t == SimStatus::ROS_TYPE => typed::<SimStatus, R>(transports, topic),
+        t if t == FaultStatus::ROS_TYPE => typed::<FaultStatus, R>(transports, topic),
         t if t == Clock::ROS_TYPE => Ok(open_clock(transports)?.map(|port| {
             Box::new(ClockOutlet { topic: topic.to_string(), port, published: 0 }) as Box<dyn Outlet>
         })),

@@ -4,8 +4,8 @@
 //! the recorder knows what to record, from this one table.
 
 use fracsim_msgs::{
-    Command, DacOutput, HalfCarState, Message, MsdState, QuarterCarState, Reference, RoadInput, SimStatus,
-    ThirdOrderState, VdpState, CLOCK_TOPIC,
+    Command, DacOutput, FaultStatus, HalfCarState, Message, MsdState, QuarterCarState, Reference, RoadInput,
+    SimStatus, ThirdOrderState, VdpState, CLOCK_TOPIC,
 };
 use fracsim_transport::config::{TransportConfig, TransportKind};
 use fracsim_transport::matching::{self, Awaited, MatchCount};
@@ -27,7 +27,7 @@ pub fn state_topic(model: ModelKind) -> &'static str {
 
 /// Every topic of the scenario's graph, in recording (channel) order: the model's state (and the
 /// DAC output for vdp), the road if the road node runs, reference and command if the controller
-/// runs, the sim status, and `/clock` when ros2 is among `[transport] transports` (the sim
+/// runs, the sim status, the fault counts when `[faults]` sets any, and `/clock` when ros2 is among `[transport] transports` (the sim
 /// publishes it on ROS 2 only).
 pub fn graph_topics(scenario: &Scenario) -> Vec<&'static str> {
     let nodes = scenario.nodes();
@@ -43,6 +43,9 @@ pub fn graph_topics(scenario: &Scenario) -> Vec<&'static str> {
         topics.push(Command::TOPIC);
     }
     topics.push(SimStatus::TOPIC);
+    if scenario.faults.any() {
+        topics.push(FaultStatus::TOPIC);
+    }
     if scenario.transport.uses(TransportKind::Ros2) {
         topics.push(CLOCK_TOPIC);
     }

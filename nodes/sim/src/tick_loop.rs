@@ -5,9 +5,9 @@
 use std::time::{Duration, Instant};
 
 use fracsim_msgs::{
-    Clock, Message, SimStatus, Time, CLOCK_TOPIC, STATUS_FLAG_COMMAND_TIMEOUT, STATUS_FLAG_DIVERGED,
-    STATUS_FLAG_FAILED, STATUS_FLAG_FINISHED, STATUS_FLAG_INPUT_HELD, STATUS_FLAG_INPUT_LOST,
-    STATUS_FLAG_STOPPED,
+    Clock, FaultStatus, Message, SimStatus, Time, CLOCK_TOPIC, STATUS_FLAG_COMMAND_TIMEOUT,
+    STATUS_FLAG_DIVERGED, STATUS_FLAG_FAILED, STATUS_FLAG_FINISHED, STATUS_FLAG_INPUT_HELD,
+    STATUS_FLAG_INPUT_LOST, STATUS_FLAG_STOPPED,
 };
 use fracsim_scenario::{graph, Mode, Pace, Scenario};
 use fracsim_transport::clock::{FixedRateClock, LatenessSummary, MonotonicClock};
@@ -16,7 +16,7 @@ use fracsim_transport::ros2::{open_clock, ClockOpener, Ros2Publisher};
 use fracsim_transport::shutdown::Shutdown;
 use fracsim_transport::{Publisher, TransportError};
 
-use crate::faults::Faults;
+use crate::faults::{FaultCounts, Faults};
 use crate::inputs::{InputPorts, InputSet, InputSummaries, LockstepInputs};
 use crate::model::SimModel;
 use crate::realtime_inputs::RealtimeInputs;
@@ -26,10 +26,12 @@ use crate::{FinalStatus, NodeError, Summary};
 /// Pause between polls of the real-time start-up wait for tick 0's inputs (µs).
 pub const START_POLL_US: u64 = 100;
 
-/// The loop's publishers: state (+ DAC), status and `/clock`.
+/// The loop's publishers: state (+ DAC), status (+ fault counts) and `/clock`.
 struct Outputs {
     model: SimModel,
     status: FanoutPublisher<SimStatus>,
+    /// With `[faults]` set: what they did, beside each status.
+    faults: Option<FanoutPublisher<FaultStatus>>,
     clock: Option<Ros2Publisher<Clock>>,
     step_ns: u64,
 }
@@ -45,7 +47,28 @@ impl Outputs {
     }
 
     fn dropped(&self) -> u64 {
-        self.model.dropped() + self.status.dropped() + self.clock.as_ref().map_or(0, Ros2Publisher::lost)
+        self.model.dropped()
+            + self.status.dropped()
+            + self.faults.as_ref().map_or(0, |p| p.dropped())
+            + self.clock.as_ref().map_or(0, Ros2Publisher::lost)
+    }
+}
+
+/// The fault counts of tick `seq` as published.
+fn fault_status(seq: u64, stamp: Time, (road, command): (FaultCounts, FaultCounts)) -> FaultStatus {
+    FaultStatus {
+        stamp,
+        seq,
+        road_dropped: road.dropped,
+        road_delayed: road.delayed,
+        road_stuck: road.stuck,
+        road_noisy: road.noisy,
+        command_dropped: command.dropped,
+        command_delayed: command.delayed,
+        command_stuck: command.stuck,
+        command_noisy: command.noisy,
+        command_saturated: command.saturated,
+        command_rate_limited: command.rate_limited,
     }
 }
 
@@ -90,7 +113,12 @@ impl<C: MonotonicClock> SimLoop<C> {
         let model = SimModel::build(scenario, transports)?;
         let status = transports.publisher::<SimStatus>(SimStatus::TOPIC)?;
         let ros_clock = open_clock(transports)?;
-        let out = Outputs { model, status, clock: ros_clock, step_ns: scenario.step_ns() };
+        let faults = scenario
+            .faults
+            .any()
+            .then(|| transports.publisher::<FaultStatus>(FaultStatus::TOPIC))
+            .transpose()?;
+        let out = Outputs { model, status, faults, clock: ros_clock, step_ns: scenario.step_ns() };
         let ports = InputPorts::open(InputSet::of(scenario), transports)?;
         let inputs = match sim.mode {
             Mode::Lockstep => ModeInputs::Lockstep(Box::new(LockstepInputs::new(
@@ -136,6 +164,9 @@ impl<C: MonotonicClock> SimLoop<C> {
     ) -> Result<Duration, NodeError> {
         let mut ports = self.out.model.publishers();
         ports.push((SimStatus::TOPIC, &self.out.status));
+        if let Some(faults) = &self.out.faults {
+            ports.push((FaultStatus::TOPIC, faults));
+        }
         if let Some(clock) = &self.out.clock {
             ports.push((CLOCK_TOPIC, clock));
         }
@@ -241,7 +272,11 @@ impl<C: MonotonicClock> SimLoop<C> {
         let (lateness, dropped, k) = (self.lateness(), self.out.dropped(), self.k);
         let stamp = Time::from_tick(k, self.out.step_ns);
         let msg = self.account.status(k, stamp, &lateness, dropped, flags, &inputs);
-        self.out.status.publish(&msg)
+        self.out.status.publish(&msg)?;
+        if let (Some(port), ModeInputs::Lockstep(li)) = (&mut self.out.faults, &self.inputs) {
+            port.publish(&fault_status(k, stamp, li.fault_counts()))?;
+        }
+        Ok(())
     }
 
     /// Ends the run: the final status (FINISHED at the last tick, STOPPED before it, DIVERGED or

@@ -19,8 +19,8 @@ use std::{
 use anyhow::{bail, Result};
 use clap::Parser;
 use fracsim_msgs::{
-    Command, DacOutput, HalfCarState, MsdState, QuarterCarState, Reference, RoadInput, SimStatus,
-    ThirdOrderState, VdpState,
+    Command, DacOutput, FaultStatus, HalfCarState, MsdState, QuarterCarState, Reference, RoadInput,
+    SimStatus, ThirdOrderState, VdpState,
 };
 use fracsim_tests::ros2_pattern::{clock, Pattern};
 use fracsim_transport::cli::positive_finite;
@@ -119,6 +119,7 @@ fn streams(node: &mut Ros2Node) -> Result<Vec<Box<dyn Stream>>> {
         Box::new(port::<Command>(node)?),
         Box::new(port::<Reference>(node)?),
         Box::new(port::<SimStatus>(node)?),
+        Box::new(port::<FaultStatus>(node)?),
         Box::new(node.clock_publisher(QUEUE_CAPACITY)?),
     ])
 }

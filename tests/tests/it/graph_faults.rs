@@ -4,8 +4,8 @@
 //! dropout shows as held ticks in the status, and equal seeds give equal runs.
 
 use fracsim_msgs::{
-    Command, HalfCarState, QuarterCarState, RoadInput, SimStatus, STATUS_FLAGS_FINAL, STATUS_FLAG_FINISHED,
-    STATUS_FLAG_INPUT_HELD,
+    Command, FaultStatus, HalfCarState, QuarterCarState, RoadInput, SimStatus, STATUS_FLAGS_FINAL,
+    STATUS_FLAG_FINISHED, STATUS_FLAG_INPUT_HELD,
 };
 use fracsim_plot::recording::Recording;
 use fracsim_plot::series::by_tick;
@@ -23,6 +23,13 @@ fn quarter_car(tag: &str, duration_s: f64, sets: &[&str]) -> Recording {
 
 fn last_status(rec: &Recording) -> SimStatus {
     *by_tick::<SimStatus>(rec).unwrap().last().unwrap()
+}
+
+/// The last fault counts of the recording (the one beside the final status).
+fn last_faults(rec: &Recording) -> FaultStatus {
+    let last = *by_tick::<FaultStatus>(rec).unwrap().last().expect("a /fracsim/faults topic");
+    assert_eq!(last.seq, last_status(rec).seq, "the counts of the final status's tick");
+    last
 }
 
 fn rms(values: impl Iterator<Item = f64>) -> f64 {
@@ -62,6 +69,12 @@ fn saturation_and_rate_limit_hold_in_the_force_the_plant_gets() {
     assert!(steepest <= rate * (1.0 + 1e-9), "slew {steepest} N/s > rate limit {rate} N/s");
     let last = last_status(&rec);
     assert_eq!(last.flags & STATUS_FLAGS_FINAL, STATUS_FLAG_FINISHED, "{last:?}");
+    // What was injected is recorded beside the status: the ticks each limit acted on.
+    let injected = last_faults(&rec);
+    let clamped = states.iter().filter(|s| (s.f.abs() - limit).abs() < 1e-9).count() as u64;
+    eprintln!("recorded /fracsim/faults: {injected:?}");
+    assert!(injected.command_saturated >= clamped && injected.command_rate_limited > 0, "{injected:?}");
+    assert_eq!((injected.command_dropped, injected.command_delayed), (0, 0));
 }
 
 #[test]
@@ -94,6 +107,8 @@ fn a_5_tick_command_delay_keeps_the_lqr_quarter_car_stable_but_less_comfortable(
     assert!(peak_b < 1.5 * peak_a, "peak body displacement {peak_a} → {peak_b}");
     // The delay is the age the status gives the applied commands.
     assert_eq!((last.command_age_p50, last.command_age_max), (5, 5), "{last:?}");
+    // Every step after the first applied an earlier command (the first 5 hold command 0).
+    assert_eq!(last_faults(&delayed).command_delayed, 4999);
     // Less comfortable: measured +1.4 %. Lockstep is exact (the same run gives the same RMS to
     // the last bit), so half of that is far beyond any noise, and a delay that did nothing fails.
     assert!(rms_b > 1.007 * rms_a, "RMS {rms_a} → {rms_b}");
@@ -117,6 +132,7 @@ fn a_10_percent_road_dropout_shows_as_held_inputs_and_repeats_with_its_seed() {
     assert!((last.road_held as f64 - 0.1 * ticks).abs() < 67.0, "{} held", last.road_held);
     assert_ne!(last.flags & STATUS_FLAG_INPUT_HELD, 0, "{last:?}");
     assert_eq!(last.stale_inputs, last.road_held, "every held tick is counted as such");
+    assert_eq!(last_faults(&rec).road_dropped, last.road_held, "the recorded fault counts say why");
     // A held tick applies the previous tick's road (the state's u1), not its own sample.
     let roads: std::collections::BTreeMap<u64, f64> =
         by_tick::<RoadInput>(&rec).unwrap().iter().map(|r| (r.seq, r.u1)).collect();

@@ -19,8 +19,8 @@ use std::process::Command as Process;
 
 use byteorder::LittleEndian;
 use fracsim_msgs::{
-    Command, DacOutput, HalfCarState, Message, MsdState, QuarterCarState, Reference, RoadInput, RosMessage,
-    SimStatus, ThirdOrderState, VdpState, STATUS_FLAG_FINISHED,
+    Command, DacOutput, FaultStatus, HalfCarState, Message, MsdState, QuarterCarState, Reference, RoadInput,
+    RosMessage, SimStatus, ThirdOrderState, VdpState, STATUS_FLAG_FINISHED,
 };
 use fracsim_recorder::sink::{CDR_LE_HEADER, PROFILE, TYPE_HASH_METADATA_KEY};
 use fracsim_recorder::type_hash::type_hash_of;
@@ -33,13 +33,14 @@ use serde_json::{json, Value};
 const DURATION_S: f64 = 0.5;
 
 /// The scenarios in launch-scripts/scenarios (checked against the directory below).
-const SCENARIOS: [&str; 9] = [
+const SCENARIOS: [&str; 10] = [
     "half-car",
     "msd-open-loop",
     "msd-pid",
     "msd-square-wave",
     "msd-state-feedback",
     "quarter-car-active",
+    "quarter-car-faults",
     "quarter-car-passive",
     "third-order",
     "vdp",
@@ -69,6 +70,7 @@ fn decode_any(type_name: &str, data: &[u8]) -> Value {
         t if t == Command::ROS_TYPE => decode::<Command>(data),
         t if t == Reference::ROS_TYPE => decode::<Reference>(data),
         t if t == SimStatus::ROS_TYPE => decode::<SimStatus>(data),
+        t if t == FaultStatus::ROS_TYPE => decode::<FaultStatus>(data),
         other => panic!("no fracsim type {other}"),
     }
 }
@@ -106,6 +108,7 @@ fn hash_any(type_name: &str) -> String {
         t if t == Command::ROS_TYPE => type_hash_of::<Command>(),
         t if t == Reference::ROS_TYPE => type_hash_of::<Reference>(),
         t if t == SimStatus::ROS_TYPE => type_hash_of::<SimStatus>(),
+        t if t == FaultStatus::ROS_TYPE => type_hash_of::<FaultStatus>(),
         other => panic!("no fracsim type {other}"),
     };
     hash.unwrap()
@@ -176,7 +179,9 @@ fn check_scenario(scenario: &str) {
             t["messages"].as_array().unwrap().iter().map(|m| m["msg"]["seq"].as_u64().unwrap()).collect();
         assert!(!seqs.is_empty(), "{scenario}: {topic} empty");
         let (first, last) = (seqs.iter().min().unwrap(), seqs.iter().max().unwrap());
-        assert_eq!(seqs.len() as u64, last - first + 1, "{scenario}: {topic} has gaps");
+        // The fault counts go out with each status (every 100 ticks at the default 10 Hz).
+        let stride = if topic == FaultStatus::TOPIC { seqs[1] - seqs[0] } else { 1 };
+        assert_eq!(seqs.len() as u64, (last - first) / stride + 1, "{scenario}: {topic} has gaps");
     }
     let expected = run.dir.join("expected.json");
     std::fs::write(&expected, serde_json::to_vec(&json!({"topics": topics})).unwrap()).unwrap();
@@ -252,16 +257,21 @@ fn quarter_car_active() {
 }
 
 #[test]
-fn quarter_car_passive() {
+fn quarter_car_faults() {
     check_scenario(SCENARIOS[6]);
 }
 
 #[test]
-fn third_order() {
+fn quarter_car_passive() {
     check_scenario(SCENARIOS[7]);
 }
 
 #[test]
-fn vdp() {
+fn third_order() {
     check_scenario(SCENARIOS[8]);
+}
+
+#[test]
+fn vdp() {
+    check_scenario(SCENARIOS[9]);
 }

@@ -22,8 +22,8 @@ use std::{
 };
 
 use fracsim_msgs::{
-    Command, DacOutput, HalfCarState, Message, MsdState, QuarterCarState, Reference, RoadInput, RosMessage,
-    SimStatus, ThirdOrderState, VdpState,
+    Command, DacOutput, FaultStatus, HalfCarState, Message, MsdState, QuarterCarState, Reference, RoadInput,
+    RosMessage, SimStatus, ThirdOrderState, VdpState,
 };
 use fracsim_tests::ros2_pattern::Pattern;
 use fracsim_transport::ros2::{Delivery, Ros2Node, TopicQos};
@@ -151,6 +151,7 @@ fn cyclone_receives_and_decodes_every_type_and_clock() {
         topic_arg::<Command>(),
         topic_arg::<Reference>(),
         topic_arg::<SimStatus>(),
+        topic_arg::<FaultStatus>(),
     ];
     let mut args = vec![
         "--domain".to_string(),

@@ -6,8 +6,8 @@ use std::time::Duration;
 
 use crate::common::{payload, write_mcap, ChannelSpec};
 use fracsim_msgs::{
-    Clock, Command, DacOutput, HalfCarState, Message, MsdState, QuarterCarState, Reference, RoadInput,
-    RosMessage, SimStatus, ThirdOrderState, Time, VdpState, CLOCK_TOPIC,
+    Clock, Command, DacOutput, FaultStatus, HalfCarState, Message, MsdState, QuarterCarState, Reference,
+    RoadInput, RosMessage, SimStatus, ThirdOrderState, Time, VdpState, CLOCK_TOPIC,
 };
 use fracsim_replay::outlets::PLAYABLE_TYPES;
 use fracsim_replay::recording::decode_cdr;
@@ -41,6 +41,7 @@ struct Samples {
     reference: Reference,
     command: Command,
     status: SimStatus,
+    faults: FaultStatus,
 }
 
 fn samples() -> Samples {
@@ -122,6 +123,20 @@ fn samples() -> Samples {
             reference_lost: 36,
             reference_resumed: 37,
         },
+        faults: FaultStatus {
+            stamp: stamp(11),
+            seq: 11,
+            road_dropped: 41,
+            road_delayed: 42,
+            road_stuck: 43,
+            road_noisy: 44,
+            command_dropped: 45,
+            command_delayed: 46,
+            command_stuck: 47,
+            command_noisy: 48,
+            command_saturated: 49,
+            command_rate_limited: 50,
+        },
     }
 }
 
@@ -146,6 +161,7 @@ fn every_type_is_decoded_and_published_typed_on_its_topic() {
         ChannelSpec::of::<Reference>(Reference::TOPIC),
         ChannelSpec::of::<Command>(Command::TOPIC),
         ChannelSpec::of::<SimStatus>(SimStatus::TOPIC),
+        ChannelSpec::of::<FaultStatus>(FaultStatus::TOPIC),
         ChannelSpec::of::<Clock>(CLOCK_TOPIC),
     ];
     let messages = vec![
@@ -159,7 +175,8 @@ fn every_type_is_decoded_and_published_typed_on_its_topic() {
         (7, 8_000, payload(&s.reference)),
         (8, 9_000, payload(&s.command)),
         (9, 10_000, payload(&s.status)),
-        (10, 11_000, payload(&clock)),
+        (10, 10_500, payload(&s.faults)),
+        (11, 11_000, payload(&clock)),
     ];
     // Every playable schema name is covered by this file.
     assert_eq!(channels.len(), PLAYABLE_TYPES.len());
@@ -179,15 +196,16 @@ fn every_type_is_decoded_and_published_typed_on_its_topic() {
     let mut reference = bus.subscriber::<Reference>(Reference::TOPIC).unwrap();
     let mut command = bus.subscriber::<Command>(Command::TOPIC).unwrap();
     let mut status = bus.subscriber::<SimStatus>(SimStatus::TOPIC).unwrap();
+    let mut faults = bus.subscriber::<FaultStatus>(FaultStatus::TOPIC).unwrap();
 
     let options = ReplayOptions { rate: Rate::Max, ..ReplayOptions::default() };
     let replay = Replay::open(&path, options, &transports).unwrap();
-    assert_eq!(replay.recording().messages, 11);
-    // Without ROS 2 the recorded /clock has nowhere to go: 10 typed topics are played.
-    assert_eq!(replay.topics().len(), 10, "{:?}", replay.topics());
+    assert_eq!(replay.recording().messages, 12);
+    // Without ROS 2 the recorded /clock has nowhere to go: 11 typed topics are played.
+    assert_eq!(replay.topics().len(), 11, "{:?}", replay.topics());
     let summary = replay.run_with_clock(&MockClock::new(), &Shutdown::manual()).unwrap();
     assert_eq!(summary.stop, StopReason::Finished);
-    assert_eq!(summary.total_published(), 10);
+    assert_eq!(summary.total_published(), 11);
     assert!(summary.topic(CLOCK_TOPIC).is_none());
 
     expect_one(&mut half_car, &s.half_car);
@@ -200,6 +218,7 @@ fn every_type_is_decoded_and_published_typed_on_its_topic() {
     expect_one(&mut reference, &s.reference);
     expect_one(&mut command, &s.command);
     expect_one(&mut status, &s.status);
+    expect_one(&mut faults, &s.faults);
     // The clock payload in the file decodes to what was written (ROS 2 would publish it).
     let rec = Recording::open(&path).unwrap();
     let clock_channel = rec.channels.values().find(|c| c.topic == CLOCK_TOPIC).unwrap().id;

@@ -1,0 +1,17 @@
+# What the sim's fault injection ([faults] in the scenario) has done since the run started,
+# published with each SimStatus while faults are set. Per input: samples discarded by the
+# dropout (an earlier one held), ticks applied from an earlier sample by the delay, ticks
+# stuck, samples with noise added; for commands also ticks clamped by the saturation and
+# ticks slowed by the rate limit.
+builtin_interfaces/Time stamp
+uint64 seq
+uint64 road_dropped
+uint64 road_delayed
+uint64 road_stuck
+uint64 road_noisy
+uint64 command_dropped
+uint64 command_delayed
+uint64 command_stuck
+uint64 command_noisy
+uint64 command_saturated
+uint64 command_rate_limited
