@@ -7,7 +7,7 @@ use fracsim_msgs::{
     Command, DacOutput, FaultStatus, HalfCarState, Message, MsdState, QuarterCarState, Reference, RoadInput,
     SimStatus, ThirdOrderState, VdpState, CLOCK_TOPIC,
 };
-use fracsim_transport::config::{TransportConfig, TransportKind};
+use fracsim_transport::config::TransportKind;
 use fracsim_transport::matching::{self, Awaited, MatchCount};
 use fracsim_transport::ros2::ros_topic_name;
 use fracsim_transport::TransportError;
@@ -101,23 +101,15 @@ pub fn subscribers_of(scenario: &Scenario, topic: &str) -> Vec<NodeKind> {
     nodes.into_iter().filter(|&n| reads(n)).collect()
 }
 
-/// Whether the graph's nodes talk to each other over ROS 2: ros2 is their fastest transport
-/// (no iceoryx2, no crossbeam selected). Otherwise ROS 2 only serves outside tools (and
-/// `/clock`, which is ROS 2 only).
-pub fn ros2_between_nodes(transport: &TransportConfig) -> bool {
-    transport.uses(TransportKind::Ros2)
-        && !transport.uses(TransportKind::Iceoryx2)
-        && !transport.uses(TransportKind::Crossbeam)
-}
-
 /// The nodes of the graph that read `topic` over ROS 2 — the ones its publisher must see
 /// matched before the first sample, since DDS topics are volatile: every subscriber when ROS 2
-/// carries the graph ([`ros2_between_nodes`]), the recorder's `/clock` always, else none.
+/// carries the graph (`TransportConfig::between_nodes`), the recorder's `/clock` always, else
+/// none (ROS 2 then only serves outside tools, and `/clock`, which is ROS 2 only).
 pub fn ros2_subscribers_of(scenario: &Scenario, topic: &str) -> Vec<NodeKind> {
     if !scenario.transport.uses(TransportKind::Ros2) {
         return Vec::new();
     }
-    if topic == CLOCK_TOPIC || ros2_between_nodes(&scenario.transport) {
+    if topic == CLOCK_TOPIC || scenario.transport.between_nodes() == Some(TransportKind::Ros2) {
         subscribers_of(scenario, topic)
     } else {
         Vec::new()

@@ -12,6 +12,7 @@
 use std::collections::VecDeque;
 
 use fracsim_dynamics::road::SplitMix64;
+use fracsim_msgs::{FaultStatus, Time};
 use fracsim_scenario::{CommandFaults, InputFaults};
 
 /// Stream constants mixed into `faults.seed`, one per input, so inputs draw independently.
@@ -199,6 +200,25 @@ impl Faults {
     /// The road's and the command's counts.
     pub fn counts(&self) -> (FaultCounts, FaultCounts) {
         (self.road.counts(), self.command.counts())
+    }
+
+    /// The counts so far as published beside the status of tick `seq`.
+    pub fn status(&self, seq: u64, stamp: Time) -> FaultStatus {
+        let (road, command) = self.counts();
+        FaultStatus {
+            stamp,
+            seq,
+            road_dropped: road.dropped,
+            road_delayed: road.delayed,
+            road_stuck: road.stuck,
+            road_noisy: road.noisy,
+            command_dropped: command.dropped,
+            command_delayed: command.delayed,
+            command_stuck: command.stuck,
+            command_noisy: command.noisy,
+            command_saturated: command.saturated,
+            command_rate_limited: command.rate_limited,
+        }
     }
 }
 

@@ -12,7 +12,7 @@ use fracsim_transport::ports::{MergedSubscriber, PortOpener, Transports};
 use fracsim_transport::shutdown::Shutdown;
 use fracsim_transport::TransportError;
 
-use crate::faults::{FaultCounts, Faults};
+use crate::faults::Faults;
 use crate::input_account::{InputAccount, InputSummary};
 use crate::model::{road_points, StepInputs};
 
@@ -105,9 +105,9 @@ impl LockstepInputs {
         self.held
     }
 
-    /// What the injected faults did so far: road, command.
-    pub fn fault_counts(&self) -> (FaultCounts, FaultCounts) {
-        self.faults.counts()
+    /// The injected faults (what they did so far).
+    pub fn faults(&self) -> &Faults {
+        &self.faults
     }
 
     /// Per-input accounting so far.

@@ -16,7 +16,7 @@ use fracsim_transport::ros2::{open_clock, ClockOpener, Ros2Publisher};
 use fracsim_transport::shutdown::Shutdown;
 use fracsim_transport::{Publisher, TransportError};
 
-use crate::faults::{FaultCounts, Faults};
+use crate::faults::Faults;
 use crate::inputs::{InputPorts, InputSet, InputSummaries, LockstepInputs};
 use crate::model::SimModel;
 use crate::realtime_inputs::RealtimeInputs;
@@ -51,24 +51,6 @@ impl Outputs {
             + self.status.dropped()
             + self.faults.as_ref().map_or(0, |p| p.dropped())
             + self.clock.as_ref().map_or(0, Ros2Publisher::lost)
-    }
-}
-
-/// The fault counts of tick `seq` as published.
-fn fault_status(seq: u64, stamp: Time, (road, command): (FaultCounts, FaultCounts)) -> FaultStatus {
-    FaultStatus {
-        stamp,
-        seq,
-        road_dropped: road.dropped,
-        road_delayed: road.delayed,
-        road_stuck: road.stuck,
-        road_noisy: road.noisy,
-        command_dropped: command.dropped,
-        command_delayed: command.delayed,
-        command_stuck: command.stuck,
-        command_noisy: command.noisy,
-        command_saturated: command.saturated,
-        command_rate_limited: command.rate_limited,
     }
 }
 
@@ -274,7 +256,7 @@ impl<C: MonotonicClock> SimLoop<C> {
         let msg = self.account.status(k, stamp, &lateness, dropped, flags, &inputs);
         self.out.status.publish(&msg)?;
         if let (Some(port), ModeInputs::Lockstep(li)) = (&mut self.out.faults, &self.inputs) {
-            port.publish(&fault_status(k, stamp, li.fault_counts()))?;
+            port.publish(&li.faults().status(k, stamp))?;
         }
         Ok(())
     }
@@ -326,7 +308,7 @@ impl<C: MonotonicClock> SimLoop<C> {
             inputs: self.inputs.summaries(),
             dropped: self.out.dropped(),
             faults: match &self.inputs {
-                ModeInputs::Lockstep(li) => li.fault_counts(),
+                ModeInputs::Lockstep(li) => li.faults().counts(),
                 ModeInputs::Realtime(_) => Default::default(),
             },
         })

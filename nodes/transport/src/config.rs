@@ -271,6 +271,14 @@ impl TransportConfig {
         self.transports.contains(&kind)
     }
 
+    /// The transport the nodes of one graph read each other over: the fastest selected
+    /// (iceoryx2, else crossbeam, else ROS 2); the others serve outside consumers.
+    pub fn between_nodes(&self) -> Option<TransportKind> {
+        [TransportKind::Iceoryx2, TransportKind::Crossbeam, TransportKind::Ros2]
+            .into_iter()
+            .find(|&k| self.uses(k))
+    }
+
     /// Checks every setting; the error names the field.
     pub fn validate(&self) -> Result<(), TransportError> {
         if self.transports.is_empty() {

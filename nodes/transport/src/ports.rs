@@ -200,21 +200,16 @@ impl<R: PortOpener> Transports<R> {
         Ok(FanoutPublisher { ports })
     }
 
-    /// A subscriber of `M` on `topic` over the fastest selected transport only (iceoryx2, else
-    /// crossbeam, else ROS 2): what nodes of one graph use between themselves, while they
-    /// publish on every selected transport for outside consumers.
+    /// A subscriber of `M` on `topic` over the fastest selected transport only
+    /// ([`TransportConfig::between_nodes`]): what nodes of one graph use between themselves,
+    /// while they publish on every selected transport for outside consumers.
     pub fn fastest_subscriber<M: PortMessage>(
         &self,
         topic: &str,
     ) -> Result<MergedSubscriber<M>, TransportError> {
         let mut ports = self.each(topic, |o| o.subscriber::<M>(topic))?;
-        let rank = |k: &TransportKind| match k {
-            TransportKind::Iceoryx2 => 0,
-            TransportKind::Crossbeam => 1,
-            TransportKind::Ros2 => 2,
-        };
-        ports.sort_by_key(|(k, _)| rank(k));
-        ports.truncate(1);
+        let fastest = self.config.between_nodes();
+        ports.retain(|(k, _)| Some(*k) == fastest);
         Ok(MergedSubscriber { ports, next: 0, last_seq: None, gaps: SeqGapCounter::new(), duplicates: 0 })
     }
 
