@@ -8,9 +8,11 @@
 #![forbid(unsafe_code)]
 #![cfg_attr(not(test), deny(clippy::unwrap_used, clippy::expect_used, clippy::panic))]
 
+mod controlled;
 mod time;
 mod types;
 
+pub use controlled::ControlledState;
 pub use time::{Clock, Time, NANOS_PER_SECOND};
 pub use types::*;
 
@@ -83,6 +85,27 @@ pub const TOPICS: [&str; 11] = for_each_message_type!(topics_of);
 /// Topics the sim publishes once per status period (`sim.status_rate_hz`), not every tick: their
 /// seq advances by the status period, and they start at it.
 pub const STATUS_PERIOD_TOPICS: [&str; 2] = [SimStatus::TOPIC, FaultStatus::TOPIC];
+
+/// The state topics a controller can read, each with the topic of its *measured* state: the
+/// state as the controller's sensors report it, published beside the true state (same type,
+/// same seq) when `[faults.state]` spoils it, so the recording keeps both.
+pub const MEASURED_STATE_TOPICS: [(&str, &str); 3] = [
+    (HalfCarState::TOPIC, "/fracsim/half_car/measured_state"),
+    (QuarterCarState::TOPIC, "/fracsim/quarter_car/measured_state"),
+    (MsdState::TOPIC, "/fracsim/msd/measured_state"),
+];
+
+/// The measured-state topic of `state_topic` ([`MEASURED_STATE_TOPICS`]), if a controller can
+/// read that state.
+pub fn measured_topic_of(state_topic: &str) -> Option<&'static str> {
+    MEASURED_STATE_TOPICS.iter().find(|(s, _)| *s == state_topic).map(|(_, m)| *m)
+}
+
+/// The topic whose message type `topic` carries: the state topic for a measured-state topic,
+/// else `topic` itself.
+pub fn typed_topic_of(topic: &str) -> &str {
+    MEASURED_STATE_TOPICS.iter().find(|(_, m)| *m == topic).map_or(topic, |(s, _)| *s)
+}
 
 /// ROS 2 topic name of the simulation clock.
 pub const CLOCK_TOPIC: &str = "/clock";

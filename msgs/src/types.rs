@@ -307,6 +307,14 @@ pub struct FaultStatus {
     pub command_saturated: u64,
     /// Ticks the rate limit slowed a force.
     pub command_rate_limited: u64,
+    /// Measured states discarded by the dropout (an earlier one held).
+    pub state_dropped: u64,
+    /// Ticks whose measured state came from an earlier tick by the delay.
+    pub state_delayed: u64,
+    /// Ticks the measured state was stuck.
+    pub state_stuck: u64,
+    /// Measured states with noise added.
+    pub state_noisy: u64,
 }
 
 impl RosMessage for FaultStatus {

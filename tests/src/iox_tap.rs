@@ -9,6 +9,7 @@ use std::thread::JoinHandle;
 use std::time::{Duration, Instant};
 
 use anyhow::{anyhow, Context, Result};
+use fracsim_msgs::{HalfCarState, MsdState, QuarterCarState};
 use fracsim_transport::config::{Iceoryx2Config, IoxDelivery};
 use fracsim_transport::iox::IoxNode;
 use fracsim_transport::ports::PortMessage;
@@ -23,12 +24,24 @@ pub type Received = BTreeMap<String, Vec<Value>>;
 type Poll = Box<dyn FnMut() -> Result<Option<Value>> + Send>;
 
 fn poll_of<M: PortMessage>(node: &IoxNode) -> Result<(String, Poll)> {
-    let mut sub = M::iox_subscriber(node, M::TOPIC)?;
+    poll_on::<M>(node, M::TOPIC)
+}
+
+/// A poll of `topic`, which carries `M`.
+fn poll_on<M: PortMessage>(node: &IoxNode, topic: &str) -> Result<(String, Poll)> {
+    let mut sub = M::iox_subscriber(node, topic)?;
     let poll: Poll = Box::new(move || match sub.try_recv()? {
         Some(m) => Ok(Some(serde_json::to_value(m)?)),
         None => Ok(None),
     });
-    Ok((M::TOPIC.to_string(), poll))
+    Ok((topic.to_string(), poll))
+}
+
+/// A poll of the measured-state topic of `M` (`[faults.state]`).
+fn poll_measured<M: PortMessage>(node: &IoxNode) -> Result<(String, Poll)> {
+    let topic = fracsim_msgs::measured_topic_of(M::TOPIC)
+        .ok_or_else(|| anyhow!("{}: no measured state", M::TOPIC))?;
+    poll_on::<M>(node, topic)
 }
 
 fn open_all(node: &IoxNode) -> Result<Vec<(String, Poll)>> {
@@ -37,7 +50,13 @@ fn open_all(node: &IoxNode) -> Result<Vec<(String, Poll)>> {
             vec![$(poll_of::<$t>(node)?),*]
         };
     }
-    Ok(fracsim_msgs::for_each_message_type!(polls_of))
+    let mut polls = fracsim_msgs::for_each_message_type!(polls_of);
+    polls.extend([
+        poll_measured::<HalfCarState>(node)?,
+        poll_measured::<QuarterCarState>(node)?,
+        poll_measured::<MsdState>(node)?,
+    ]);
+    Ok(polls)
 }
 
 /// A thread subscribed to every fracsim topic of one [`GraphRun`] (its namespace and iceoryx2

@@ -151,6 +151,10 @@ impl Pattern for FaultStatus {
             command_noisy: u64_field(seq, 8),
             command_saturated: u64_field(seq, 9),
             command_rate_limited: u64_field(seq, 10),
+            state_dropped: u64_field(seq, 11),
+            state_delayed: u64_field(seq, 12),
+            state_stuck: u64_field(seq, 13),
+            state_noisy: u64_field(seq, 14),
         }
     }
 }

@@ -190,7 +190,8 @@ impl Loop<'_> {
         shutdown: &Shutdown,
         on_ready: impl FnOnce(),
     ) -> Result<ControllerSummary, NodeError> {
-        let mut states = transports.fastest_subscriber::<M>(M::TOPIC)?;
+        // The measured state when `[faults.state]` spoils what the sensors report.
+        let mut states = transports.fastest_subscriber::<M>(graph::controller_state_topic(self.scenario))?;
         let mut status = transports.fastest_subscriber::<SimStatus>(SimStatus::TOPIC)?;
         let mut references = transports.publisher::<Reference>(Reference::TOPIC)?;
         let mut commands = transports.publisher::<Command>(Command::TOPIC)?;

@@ -1,7 +1,7 @@
 //! The state vector x of each controllable model's state message, in the order of the model's
 //! state space (the order the gains K are designed in).
 
-use fracsim_msgs::{HalfCarState, MsdState, QuarterCarState};
+use fracsim_msgs::{ControlledState, HalfCarState, MsdState, QuarterCarState};
 use fracsim_transport::ports::PortMessage;
 
 /// Most states any controllable model has (the half-car's 8).
@@ -32,23 +32,25 @@ pub trait PlantState: PortMessage {
     fn state_vector(&self) -> StateVector;
 }
 
-impl PlantState for MsdState {
-    /// [y, ẏ].
-    fn state_vector(&self) -> StateVector {
-        StateVector::new([self.y, self.dy, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0], 2)
+impl StateVector {
+    /// x of a controlled state message (N ≤ [`MAX_STATES`]).
+    pub fn of<const N: usize>(x: [f64; N]) -> Self {
+        let mut values = [0.0; MAX_STATES];
+        let n = N.min(MAX_STATES);
+        values[..n].copy_from_slice(&x[..n]);
+        Self::new(values, n)
     }
 }
 
-impl PlantState for QuarterCarState {
-    /// [z_s, z_u, ż_s, ż_u].
-    fn state_vector(&self) -> StateVector {
-        StateVector::new([self.z_s, self.z_u, self.dz_s, self.dz_u, 0.0, 0.0, 0.0, 0.0], 4)
-    }
+/// The controllable models' state messages, x from [`ControlledState`].
+macro_rules! plant_states {
+    ($($t:ty),*) => {$(
+        impl PlantState for $t {
+            fn state_vector(&self) -> StateVector {
+                StateVector::of(self.x())
+            }
+        }
+    )*};
 }
 
-impl PlantState for HalfCarState {
-    /// [y_C, φ, y₁, y₂, ẏ_C, φ̇, ẏ₁, ẏ₂].
-    fn state_vector(&self) -> StateVector {
-        StateVector::new([self.y_c, self.phi, self.y1, self.y2, self.dy_c, self.dphi, self.dy1, self.dy2], 8)
-    }
-}
+plant_states!(MsdState, QuarterCarState, HalfCarState);

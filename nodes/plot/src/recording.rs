@@ -190,17 +190,23 @@ impl Recording {
 
     /// The messages of `M::TOPIC` decoded as `M` (empty if the topic was not recorded).
     pub fn decode<M: Message + DeserializeOwned>(&self) -> Result<Vec<M>, RecordingError> {
-        let Some(topic) = self.topics.get(M::TOPIC) else {
+        self.decode_topic(M::TOPIC)
+    }
+
+    /// Every message of `topic`, which carries `M` (a measured-state topic carries its state's
+    /// type), decoded, in file order; empty if the topic was not recorded.
+    pub fn decode_topic<M: Message + DeserializeOwned>(&self, topic: &str) -> Result<Vec<M>, RecordingError> {
+        let Some(recorded) = self.topics.get(topic) else {
             return Ok(Vec::new());
         };
-        topic
+        recorded
             .messages
             .iter()
             .enumerate()
             .map(|(index, m)| {
                 decode_cdr::<M>(&m.data).map_err(|message| RecordingError::Decode {
                     path: self.path.clone(),
-                    topic: M::TOPIC.to_string(),
+                    topic: topic.to_string(),
                     index,
                     ros_type: M::ROS_TYPE.to_string(),
                     message,

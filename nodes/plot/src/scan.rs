@@ -12,7 +12,7 @@ use std::collections::{BTreeMap, HashMap};
 use std::hash::{DefaultHasher, Hash, Hasher};
 use std::path::Path;
 
-use fracsim_msgs::{Message, Reference, RosMessage, SimStatus, STATUS_FLAGS_FINAL};
+use fracsim_msgs::{FaultStatus, Message, Reference, RosMessage, SimStatus, STATUS_FLAGS_FINAL};
 
 use crate::metrics::{Crossings, StepFinder};
 use crate::recording::{decode_cdr, stream_messages, RecordingError, RecordingInfo};
@@ -116,6 +116,7 @@ pub struct Scan {
     states: BTreeMap<&'static str, (RecordedModel, SeriesShape, Vec<Row>)>,
     references: (SeriesShape, Vec<Row>),
     last_status: Option<SimStatus>,
+    last_faults: Option<FaultStatus>,
     /// (record seq, final) of the last two statuses, the last one last.
     status_tail: [Option<(u32, bool)>; 2],
 }
@@ -153,6 +154,11 @@ impl Scan {
                 self.last_status = Some(s);
             }
             self.status_tail = [self.status_tail[1], Some((seq, s.flags & STATUS_FLAGS_FINAL != 0))];
+        } else if topic == FaultStatus::TOPIC {
+            let s = decode_cdr::<FaultStatus>(data).map_err(failure(FaultStatus::ROS_TYPE))?;
+            if self.last_faults.is_none_or(|l| s.seq >= l.seq) {
+                self.last_faults = Some(s);
+            }
         } else if topic == Reference::TOPIC {
             let row = reference_row(data).map_err(failure(Reference::ROS_TYPE))?;
             self.references.0.add(&row, None, Some(0));
@@ -197,6 +203,7 @@ impl Scan {
             states,
             references: TickSeries::by_tick(reference_rows),
             last_status: self.last_status,
+            last_faults: self.last_faults,
         }
     }
 }
@@ -218,6 +225,8 @@ pub struct ScanResult {
     pub references: TickSeries,
     /// The sim's last status: the latest tick, the last received of that tick.
     pub last_status: Option<SimStatus>,
+    /// The fault counts of the latest tick (`/fracsim/faults`), if faults were injected.
+    pub last_faults: Option<FaultStatus>,
 }
 
 impl ScanResult {

@@ -159,7 +159,15 @@ fn last_received_by_tick<T>(mut items: Vec<T>, tick: impl Fn(&T) -> u64) -> Vec<
 /// Every message of `M::TOPIC` in an in-memory [`Recording`], decoded, sorted by tick, one per
 /// tick as [`TickSeries::by_tick`] keeps them.
 pub fn by_tick<M: Message + DeserializeOwned>(rec: &Recording) -> Result<Vec<M>, RecordingError> {
-    Ok(last_received_by_tick(rec.decode::<M>()?, M::seq))
+    by_tick_on(rec, M::TOPIC)
+}
+
+/// [`by_tick`] for `topic`, which carries `M` (a measured-state topic).
+pub fn by_tick_on<M: Message + DeserializeOwned>(
+    rec: &Recording,
+    topic: &str,
+) -> Result<Vec<M>, RecordingError> {
+    Ok(last_received_by_tick(rec.decode_topic::<M>(topic)?, M::seq))
 }
 
 /// One sampled signal.

@@ -8,9 +8,9 @@ use std::fmt;
 use std::path::Path;
 
 use fracsim_msgs::{
-    Command, Message, Reference, RoadInput, SimStatus, STATUS_FLAGS_FINAL, STATUS_FLAG_COMMAND_TIMEOUT,
-    STATUS_FLAG_DIVERGED, STATUS_FLAG_FAILED, STATUS_FLAG_FINISHED, STATUS_FLAG_INPUT_HELD,
-    STATUS_FLAG_INPUT_LOST, STATUS_FLAG_STOPPED, STATUS_PERIOD_TOPICS,
+    Command, FaultStatus, Message, Reference, RoadInput, SimStatus, STATUS_FLAGS_FINAL,
+    STATUS_FLAG_COMMAND_TIMEOUT, STATUS_FLAG_DIVERGED, STATUS_FLAG_FAILED, STATUS_FLAG_FINISHED,
+    STATUS_FLAG_INPUT_HELD, STATUS_FLAG_INPUT_LOST, STATUS_FLAG_STOPPED, STATUS_PERIOD_TOPICS,
 };
 use fracsim_scenario::{RoadProfileKind, Scenario};
 
@@ -101,6 +101,8 @@ pub struct Summary {
     pub metrics: Option<ModelMetrics>,
     /// The sim's last status message.
     pub last_status: Option<SimStatus>,
+    /// The last fault counts (`/fracsim/faults`), if faults were injected.
+    pub last_faults: Option<FaultStatus>,
     /// Input topics the recording carries (road, command, reference), for the input lines.
     pub input_topics: Vec<&'static str>,
     /// Why the run is not complete, if it is not (then no metrics are shown).
@@ -272,6 +274,7 @@ pub fn summarize(path: &Path, scenario: Option<&Scenario>) -> Result<Summary, Su
         model: scan.model,
         metrics,
         last_status,
+        last_faults: scan.last_faults,
         input_topics,
         incomplete,
     })
@@ -374,6 +377,7 @@ impl fmt::Display for Summary {
         if let Some(t) = &self.truncated {
             writeln!(f, "  read stopped early: {t}")?;
         }
+        let width = self.topics.iter().map(|t| t.topic.len()).max().unwrap_or(0).max(28);
         for t in &self.topics {
             let range = t.seq_range.map_or("-".to_string(), |(a, b)| format!("seq {a}..={b}"));
             let conflicting = if t.duplicates > 0 {
@@ -389,7 +393,7 @@ impl fmt::Display for Summary {
             };
             writeln!(
                 f,
-                "  {:<28} {:>7} msgs  {:<18} missing {:<5} {}{conflicting}{ends}",
+                "  {:<width$} {:>7} msgs  {:<18} missing {:<5} {}{conflicting}{ends}",
                 t.topic, t.count, range, t.missing, t.schema_name
             )?;
         }
@@ -427,11 +431,57 @@ impl fmt::Display for Summary {
                 for topic in &self.input_topics {
                     writeln!(f, "  {}", input_line(topic, s))?;
                 }
+                if let Some(faults) = &self.last_faults {
+                    writeln!(f, "{}", faults_line(faults))?;
+                }
                 Ok(())
             }
             None => writeln!(f, "sim status: none recorded"),
         }
     }
+}
+
+/// What the fault injection did, from the last `/fracsim/faults`: the non-zero counts per input.
+pub fn faults_line(s: &FaultStatus) -> String {
+    let part = |name: &str, counts: &[(&str, u64)]| {
+        let set: Vec<String> =
+            counts.iter().filter(|(_, n)| *n > 0).map(|(what, n)| format!("{what} {n}")).collect();
+        (!set.is_empty()).then(|| format!("{name} {}", set.join(", ")))
+    };
+    let inputs = [
+        part(
+            "road",
+            &[
+                ("dropped", s.road_dropped),
+                ("delayed", s.road_delayed),
+                ("stuck", s.road_stuck),
+                ("noisy", s.road_noisy),
+            ],
+        ),
+        part(
+            "command",
+            &[
+                ("dropped", s.command_dropped),
+                ("delayed", s.command_delayed),
+                ("stuck", s.command_stuck),
+                ("noisy", s.command_noisy),
+                ("saturated", s.command_saturated),
+                ("rate-limited", s.command_rate_limited),
+            ],
+        ),
+        part(
+            "measured state",
+            &[
+                ("dropped", s.state_dropped),
+                ("delayed", s.state_delayed),
+                ("stuck", s.state_stuck),
+                ("noisy", s.state_noisy),
+            ],
+        ),
+    ];
+    let done: Vec<String> = inputs.into_iter().flatten().collect();
+    let what = if done.is_empty() { "none fired".to_string() } else { done.join("; ") };
+    format!("faults injected (ticks, to tick {}): {what}", s.seq)
 }
 
 /// One input's accounting from a status, as the summary prints it.

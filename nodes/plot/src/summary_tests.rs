@@ -106,6 +106,7 @@ fn ticks_lost_at_the_ends_of_a_finished_run_are_counted_and_shown() {
         model: None,
         metrics: None,
         last_status: None,
+        last_faults: None,
         input_topics: Vec::new(),
         incomplete: None,
     };

@@ -136,19 +136,20 @@ pub fn open_tap<R: PortOpener + ClockSubscriberOpener>(
     topic: &'static str,
     step_ns: u64,
 ) -> Result<Box<dyn Tap>, NodeError> {
-    match topic {
+    // A measured-state topic carries its state topic's type.
+    match fracsim_msgs::typed_topic_of(topic) {
         CLOCK_TOPIC => Ok(Box::new(ClockTap::open(transports, step_ns)?)),
-        t if t == HalfCarState::TOPIC => tap::<HalfCarState, R>(transports, t, never),
-        t if t == QuarterCarState::TOPIC => tap::<QuarterCarState, R>(transports, t, never),
-        t if t == MsdState::TOPIC => tap::<MsdState, R>(transports, t, never),
-        t if t == VdpState::TOPIC => tap::<VdpState, R>(transports, t, never),
-        t if t == DacOutput::TOPIC => tap::<DacOutput, R>(transports, t, never),
-        t if t == ThirdOrderState::TOPIC => tap::<ThirdOrderState, R>(transports, t, never),
-        t if t == RoadInput::TOPIC => tap::<RoadInput, R>(transports, t, never),
-        t if t == Reference::TOPIC => tap::<Reference, R>(transports, t, never),
-        t if t == Command::TOPIC => tap::<Command, R>(transports, t, never),
-        t if t == SimStatus::TOPIC => tap::<SimStatus, R>(transports, t, final_status),
-        t if t == FaultStatus::TOPIC => tap::<FaultStatus, R>(transports, t, never),
+        ty if ty == HalfCarState::TOPIC => tap::<HalfCarState, R>(transports, topic, never),
+        ty if ty == QuarterCarState::TOPIC => tap::<QuarterCarState, R>(transports, topic, never),
+        ty if ty == MsdState::TOPIC => tap::<MsdState, R>(transports, topic, never),
+        ty if ty == VdpState::TOPIC => tap::<VdpState, R>(transports, topic, never),
+        ty if ty == DacOutput::TOPIC => tap::<DacOutput, R>(transports, topic, never),
+        ty if ty == ThirdOrderState::TOPIC => tap::<ThirdOrderState, R>(transports, topic, never),
+        ty if ty == RoadInput::TOPIC => tap::<RoadInput, R>(transports, topic, never),
+        ty if ty == Reference::TOPIC => tap::<Reference, R>(transports, topic, never),
+        ty if ty == Command::TOPIC => tap::<Command, R>(transports, topic, never),
+        ty if ty == SimStatus::TOPIC => tap::<SimStatus, R>(transports, topic, final_status),
+        ty if ty == FaultStatus::TOPIC => tap::<FaultStatus, R>(transports, topic, never),
         other => {
             Err(ScenarioError::invalid("recorder", "topics", other, "no message type for this topic").into())
         }

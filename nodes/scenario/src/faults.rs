@@ -1,6 +1,6 @@
-//! The `[faults]` section: faults the sim injects into the inputs it applies, for HIL tests of
-//! a controller (and of the rig): a noisy or dropping road sensor, a slow, stuck, saturating or
-//! rate-limited actuator.
+//! The `[faults]` section: faults the sim injects for HIL tests of a controller (and of the
+//! rig): a noisy or dropping road sensor, a slow, stuck, saturating or rate-limited actuator,
+//! and a noisy, dropping, late or stuck state sensor.
 //!
 //! ```toml
 //! [faults]
@@ -11,13 +11,16 @@
 //! delay_ticks = 5        # command k reaches the plant at tick k + 5
 //! saturation_n = 800.0   # |force| ≤ 800 N
 //! rate_limit_n_per_s = 2e5
+//! [faults.state]
+//! noise_std = 1e-4       # the controller reads the state with this noise (its own topic)
 //! ```
 //!
 //! Each input's samples go through, in tick order: the delay, the dropout (a discarded sample
 //! holds the last applied one), stuck-at, the noise, then (commands) saturation and rate limit.
-//! Randomness comes from `seed`, drawn in tick order, so a lockstep run with faults is as
-//! deterministic as one without. Real time is not offered yet: there the samples of a tick
-//! depend on arrival, and the faults' accounting would mix with the transport's.
+//! The state goes through the same four on its way to the controller: the sim publishes it as
+//! the measured state beside the true one. Randomness comes from `seed`, drawn in tick order,
+//! so a lockstep run with faults is as deterministic as one without. In real time the faults
+//! act on the sample the transport delivered for the tick.
 
 use fracsim_dynamics::error::number_text;
 use serde::{Deserialize, Serialize};
@@ -148,20 +151,23 @@ pub struct FaultsSection {
     pub road: InputFaults,
     /// Faults on the commands (graphs with a controller).
     pub command: CommandFaults,
+    /// Faults on the state the controller reads (graphs with a controller): the sim publishes
+    /// it on the model's measured-state topic, the true state staying on the state topic.
+    pub state: InputFaults,
 }
 
 impl FaultsSection {
     /// Whether any fault is set.
     pub fn any(&self) -> bool {
-        self.road.any() || self.command.any()
+        self.road.any() || self.command.any() || self.state.any()
     }
 
-    /// Checks every value; `has_road` / `has_command` say whether the graph has those inputs
-    /// (faults on an input it lacks would do nothing, so they are refused), `lockstep` whether
-    /// the sim runs in lockstep (the only mode faults are offered in).
-    pub fn validate(&self, has_road: bool, has_command: bool, lockstep: bool) -> Result<(), ScenarioError> {
+    /// Checks every value; `has_road` / `has_controller` say whether the graph has a road node
+    /// and a controller (faults on an input it lacks would do nothing, so they are refused).
+    pub fn validate(&self, has_road: bool, has_controller: bool) -> Result<(), ScenarioError> {
         self.road.validate("faults.road")?;
         self.command.input().validate("faults.command")?;
+        self.state.validate("faults.state")?;
         let positive = |field: &str, v: Option<f64>, max: f64| match v {
             Some(v) if !(v.is_finite() && v > 0.0 && v <= max) => Err(ScenarioError::invalid(
                 "faults.command",
@@ -175,9 +181,10 @@ impl FaultsSection {
         positive("rate_limit_n_per_s", self.command.rate_limit_n_per_s, MAX_RATE_LIMIT_N_PER_S)?;
         let set = [
             ("faults.road", self.road.first_set(), has_road, "a road node (vehicle models)"),
-            ("faults.command", self.command.first_set(), has_command, "a controller"),
+            ("faults.command", self.command.first_set(), has_controller, "a controller"),
+            ("faults.state", self.state.first_set(), has_controller, "a controller to read the state"),
         ];
-        for (section, first, present, what) in &set {
+        for (section, first, present, what) in set {
             if let (Some((field, value)), false) = (first, present) {
                 return Err(ScenarioError::invalid(
                     section,
@@ -186,16 +193,6 @@ impl FaultsSection {
                     format!("this graph has no such input: needs {what}"),
                 ));
             }
-        }
-        if let (Some((section, Some((field, value)), ..)), false) =
-            (set.iter().find(|s| s.1.is_some()), lockstep)
-        {
-            return Err(ScenarioError::invalid(
-                section,
-                field,
-                value,
-                "fault injection runs in lockstep only (sim.mode = \"lockstep\"), where it is deterministic",
-            ));
         }
         Ok(())
     }
@@ -229,6 +226,8 @@ mod tests {
             ("[faults.command]\nrate_limit_n_per_s = 1e300", "[faults.command] rate_limit_n_per_s"),
             ("[faults.command]\nstuck_at_s = -1.0", "[faults.command] stuck_at_s = -1"),
             ("[faults.command]\nbogus = 1", "bogus"),
+            ("[faults.state]\nnoise_std = -1.0", "[faults.state] noise_std = -1"),
+            ("[faults.state]\nsaturation_n = 1.0", "saturation_n"),
         ] {
             let e = load(lines).unwrap_err();
             assert!(e.contains(want), "{lines}: {e}");
@@ -236,15 +235,17 @@ mod tests {
     }
 
     #[test]
-    fn faults_need_their_input_and_lockstep() {
+    fn faults_need_their_input() {
         let text = "[scenario]\nname = \"f\"\nduration_s = 1.0\n[sim]\nmodel = \"vdp\"\n[faults.road]\ndropout = 0.1\n";
         let e = Scenario::from_toml_str(text, Path::new("f.toml"), &[]).unwrap_err().to_string();
         assert!(e.contains("[faults.road] dropout = 0.1") && e.contains("needs a road node"), "{e}");
+        let text = "[scenario]\nname = \"f\"\nduration_s = 1.0\n[sim]\nmodel = \"half_car\"\n[faults.state]\nnoise_std = 0.1\n";
+        let e = Scenario::from_toml_str(text, Path::new("f.toml"), &[]).unwrap_err().to_string();
+        assert!(e.contains("[faults.state] noise_std = 0.1") && e.contains("needs a controller"), "{e}");
+        // Real time takes faults too.
         let text = "[scenario]\nname = \"f\"\nduration_s = 1.0\n[sim]\nmodel = \"quarter_car\"\n\
-                    [controller]\nmode = \"passive\"\n[faults.command]\ndelay_ticks = 1\n";
-        let e = Scenario::from_toml_str(text, Path::new("f.toml"), &["sim.mode=realtime".into()])
-            .unwrap_err()
-            .to_string();
-        assert!(e.contains("[faults.command] delay_ticks = 1") && e.contains("lockstep only"), "{e}");
+                    [controller]\nmode = \"passive\"\n[faults.state]\ndelay_ticks = 1\n";
+        let sc = Scenario::from_toml_str(text, Path::new("f.toml"), &["sim.mode=realtime".into()]).unwrap();
+        assert_eq!(sc.faults.state.delay_ticks, 1);
     }
 }

@@ -25,13 +25,31 @@ pub fn state_topic(model: ModelKind) -> &'static str {
     }
 }
 
-/// Every topic of the scenario's graph, in recording (channel) order: the model's state (and the
-/// DAC output for vdp), the road if the road node runs, reference and command if the controller
-/// runs, the sim status, the fault counts when `[faults]` sets any, and `/clock` when ros2 is among `[transport] transports` (the sim
+/// The measured-state topic the sim publishes when `[faults.state]` sets a fault (the state as
+/// the controller's sensors report it; see [`fracsim_msgs::MEASURED_STATE_TOPICS`]), else none.
+pub fn measured_state_topic(scenario: &Scenario) -> Option<&'static str> {
+    if scenario.faults.state.any() {
+        fracsim_msgs::measured_topic_of(state_topic(scenario.sim.model))
+    } else {
+        None
+    }
+}
+
+/// The topic the controller reads the plant's state from: the measured state with
+/// `[faults.state]`, else the state.
+pub fn controller_state_topic(scenario: &Scenario) -> &'static str {
+    measured_state_topic(scenario).unwrap_or_else(|| state_topic(scenario.sim.model))
+}
+
+/// Every topic of the scenario's graph, in recording (channel) order: the model's state (and
+/// its measured state with `[faults.state]`, the DAC output for vdp), the road if the road node
+/// runs, reference and command if the controller runs, the sim status, the fault counts when
+/// `[faults]` sets any, and `/clock` when ros2 is among `[transport] transports` (the sim
 /// publishes it on ROS 2 only).
 pub fn graph_topics(scenario: &Scenario) -> Vec<&'static str> {
     let nodes = scenario.nodes();
     let mut topics = vec![state_topic(scenario.sim.model)];
+    topics.extend(measured_state_topic(scenario));
     if scenario.sim.model == ModelKind::Vdp {
         topics.push(DacOutput::TOPIC);
     }
@@ -83,9 +101,9 @@ pub fn recorded_topics(scenario: &Scenario) -> Result<Vec<&'static str>, Scenari
     Ok(graph.into_iter().filter(|t| wanted.iter().any(|w| w == t)).collect())
 }
 
-/// The nodes of the graph that subscribe to `topic`: the road and the controller to the model's
-/// state and the status, the sim to the road, the command and (MSD) the reference, the recorder
-/// to what it records ([`recorded_topics`]).
+/// The nodes of the graph that subscribe to `topic`: the road to the model's state and the
+/// status, the controller to [`controller_state_topic`] and the status, the sim to the road,
+/// the command and (MSD) the reference, the recorder to what it records ([`recorded_topics`]).
 pub fn subscribers_of(scenario: &Scenario, topic: &str) -> Vec<NodeKind> {
     let nodes = scenario.nodes();
     let state = state_topic(scenario.sim.model);
@@ -95,7 +113,8 @@ pub fn subscribers_of(scenario: &Scenario, topic: &str) -> Vec<NodeKind> {
                 || topic == Command::TOPIC
                 || (topic == Reference::TOPIC && scenario.sim.model == ModelKind::Msd)
         }
-        NodeKind::Road | NodeKind::Controller => topic == state || topic == SimStatus::TOPIC,
+        NodeKind::Road => topic == state || topic == SimStatus::TOPIC,
+        NodeKind::Controller => topic == controller_state_topic(scenario) || topic == SimStatus::TOPIC,
         NodeKind::Recorder => recorded_topics(scenario).is_ok_and(|r| r.contains(&topic)),
     };
     nodes.into_iter().filter(|&n| reads(n)).collect()
@@ -193,6 +212,13 @@ mod tests {
         // Over iceoryx2 (+ ROS 2 for tools), only the recorder's /clock is read over ROS 2.
         assert!(ros2_subscribers_of(&msd, MsdState::TOPIC).is_empty());
         assert!(ros2_subscribers_of(&msd, CLOCK_TOPIC).is_empty(), "not recorded");
+        // With a state fault the controller reads the measured state, the road the true one.
+        let noisy =
+            scenario("quarter_car", "[controller]\nmode = \"passive\"\n[faults.state]\nnoise_std = 0.1\n");
+        let measured = "/fracsim/quarter_car/measured_state";
+        assert_eq!(graph_topics(&noisy)[..2], [QuarterCarState::TOPIC, measured]);
+        assert_eq!(subscribers_of(&noisy, QuarterCarState::TOPIC), [Road, Recorder]);
+        assert_eq!(subscribers_of(&noisy, measured), [Controller, Recorder]);
         let vdp = scenario("vdp", "");
         assert_eq!(subscribers_of(&vdp, DacOutput::TOPIC), [Recorder]);
         assert_eq!(ros2_subscribers_of(&vdp, CLOCK_TOPIC), [Recorder]);

@@ -161,11 +161,7 @@ impl Scenario {
         self.controller.validate(self.sim.model)?;
         self.recorder.validate()?;
         let nodes = self.nodes();
-        self.faults.validate(
-            nodes.contains(&NodeKind::Road),
-            nodes.contains(&NodeKind::Controller),
-            self.sim.mode == Mode::Lockstep,
-        )?;
+        self.faults.validate(nodes.contains(&NodeKind::Road), nodes.contains(&NodeKind::Controller))?;
         self.transport.validate().map_err(|e| ScenarioError::Transport(e.to_string()))?;
         Ok(())
     }

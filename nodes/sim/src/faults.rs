@@ -1,9 +1,12 @@
 //! Fault injection (`[faults]`, see [`fracsim_scenario::FaultsSection`]): each input's samples,
 //! in tick order, go through the delay, the dropout, stuck-at and the noise, and commands then
 //! through the actuator's saturation and rate limit. What reaches the plant is what the state
-//! messages show (the MSD's `u`, the vehicles' forces and road); each applied sample's age (tick
-//! − the seq it came from) and whether it is an earlier sample held goes to the input's account,
-//! so delays, dropouts and stuck inputs show in the status as ages and held ticks.
+//! messages show (the MSD's `u`, the vehicles' forces and road). In lockstep each applied
+//! sample's age (tick − the seq it came from) and whether it is an earlier sample held goes to
+//! the input's account, so delays, dropouts and stuck inputs show in the status as ages and held
+//! ticks; in real time the faults act on what the transport delivered for the tick, and the
+//! status's ages stay the transport's. The state the controller reads goes through the same
+//! four faults in [`crate::measured`].
 //!
 //! Randomness is one SplitMix64 stream per input, seeded from `faults.seed`, drawn once per tick
 //! whether or not the fault fires: a lockstep run with faults is deterministic. Nothing here
@@ -197,14 +200,15 @@ impl Faults {
         }
     }
 
-    /// The road's and the command's counts.
-    pub fn counts(&self) -> (FaultCounts, FaultCounts) {
-        (self.road.counts(), self.command.counts())
+    /// The road's and the command's counts, with the measured state's `state`.
+    pub fn totals(&self, state: FaultCounts) -> FaultTotals {
+        FaultTotals { road: self.road.counts(), command: self.command.counts(), state }
     }
 
-    /// The counts so far as published beside the status of tick `seq`.
-    pub fn status(&self, seq: u64, stamp: Time) -> FaultStatus {
-        let (road, command) = self.counts();
+    /// The counts so far, with the measured state's `state`, as published beside the status of
+    /// tick `seq`.
+    pub fn status(&self, seq: u64, stamp: Time, state: FaultCounts) -> FaultStatus {
+        let FaultTotals { road, command, .. } = self.totals(state);
         FaultStatus {
             stamp,
             seq,
@@ -218,7 +222,29 @@ impl Faults {
             command_noisy: command.noisy,
             command_saturated: command.saturated,
             command_rate_limited: command.rate_limited,
+            state_dropped: state.dropped,
+            state_delayed: state.delayed,
+            state_stuck: state.stuck,
+            state_noisy: state.noisy,
         }
+    }
+}
+
+/// What the faults did to each input and to the measured state.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+pub struct FaultTotals {
+    /// The road.
+    pub road: FaultCounts,
+    /// The command (the actuator).
+    pub command: FaultCounts,
+    /// The state the controller reads.
+    pub state: FaultCounts,
+}
+
+impl FaultTotals {
+    /// Whether any fault fired.
+    pub fn any(&self) -> bool {
+        *self != Self::default()
     }
 }
 
@@ -315,6 +341,6 @@ mod tests {
         );
         assert_eq!(f.command.apply(3, [1.5, -2.0]), Applied { value: [1.5, -2.0], age: 0 });
         assert_eq!(f.road.apply(3, [1.0, 2.0, 3.0, 4.0]).value, [1.0, 2.0, 3.0, 4.0]);
-        assert_eq!(f.counts(), (FaultCounts::default(), FaultCounts::default()));
+        assert!(!f.totals(FaultCounts::default()).any());
     }
 }

@@ -80,14 +80,13 @@ pub struct LockstepInputs {
     timeout: Duration,
     road_prev: [RoadPoint; 2],
     accounts: [InputAccount; 3],
-    faults: Faults,
     /// Whether the last step applied an earlier sample on some input (a fault held it).
     held: bool,
 }
 
 impl LockstepInputs {
-    /// Wraps the ports; each wait fails after `timeout`; `faults` act on what is applied.
-    pub fn new(ports: InputPorts, timeout: Duration, faults: Faults) -> Self {
+    /// Wraps the ports; each wait fails after `timeout`.
+    pub fn new(ports: InputPorts, timeout: Duration) -> Self {
         Self {
             road: ports.road.map(|s| LockstepInput::new(RoadInput::TOPIC, s)),
             command: ports.command.map(|s| LockstepInput::new(Command::TOPIC, s)),
@@ -95,7 +94,6 @@ impl LockstepInputs {
             timeout,
             road_prev: [RoadPoint::default(); 2],
             accounts: [InputAccount::new(), InputAccount::new(), InputAccount::new()],
-            faults,
             held: false,
         }
     }
@@ -105,11 +103,6 @@ impl LockstepInputs {
         self.held
     }
 
-    /// The injected faults (what they did so far).
-    pub fn faults(&self) -> &Faults {
-        &self.faults
-    }
-
     /// Per-input accounting so far.
     pub fn summaries(&self) -> InputSummaries {
         let [road, command, reference] = &self.accounts;
@@ -117,15 +110,20 @@ impl LockstepInputs {
     }
 
     /// Inputs of step k → k+1: Command k (and Reference k), RoadInput k+1 (and RoadInput 0
-    /// before k = 0). A missing sample is a [`TransportError::Timeout`] naming topic and tick;
-    /// `None` when `shutdown` was requested while waiting.
-    pub fn wait(&mut self, k: u64, shutdown: &Shutdown) -> Result<Option<StepInputs>, TransportError> {
+    /// before k = 0), through `faults`. A missing sample is a [`TransportError::Timeout`]
+    /// naming topic and tick; `None` when `shutdown` was requested while waiting.
+    pub fn wait(
+        &mut self,
+        k: u64,
+        shutdown: &Shutdown,
+        faults: &mut Faults,
+    ) -> Result<Option<StepInputs>, TransportError> {
         let mut inputs = StepInputs::default();
         let timeout = self.timeout;
         self.held = false;
         if let Some(c) = &mut self.command {
             let Some(cmd) = wait_sliced(c, k, timeout, shutdown)? else { return Ok(None) };
-            let applied = self.faults.command.apply(k, [cmd.u1, cmd.u2]);
+            let applied = faults.command.apply(k, [cmd.u1, cmd.u2]);
             inputs.forces = applied.value;
             self.accounts[1].record(applied.age, applied.age > 0);
             self.held |= applied.age > 0;
@@ -138,10 +136,10 @@ impl LockstepInputs {
         if let Some(road) = &mut self.road {
             if k == 0 {
                 let Some(first) = wait_sliced(road, 0, timeout, shutdown)? else { return Ok(None) };
-                self.road_prev = faulted_road(&mut self.faults, 0, &first).0;
+                self.road_prev = faulted_road(faults, 0, &first).0;
             }
             let Some(next) = wait_sliced(road, k + 1, timeout, shutdown)? else { return Ok(None) };
-            let (end, age) = faulted_road(&mut self.faults, k + 1, &next);
+            let (end, age) = faulted_road(faults, k + 1, &next);
             inputs.road_start = self.road_prev;
             inputs.road_end = end;
             self.road_prev = end;
@@ -153,7 +151,7 @@ impl LockstepInputs {
 }
 
 /// The road points the plant gets at `tick` from `sample` after the faults, with their age.
-fn faulted_road(faults: &mut Faults, tick: u64, sample: &RoadInput) -> ([RoadPoint; 2], i64) {
+pub fn faulted_road(faults: &mut Faults, tick: u64, sample: &RoadInput) -> ([RoadPoint; 2], i64) {
     let [front, rear] = road_points(sample);
     let a = faults.road.apply(tick, [front.u, front.du, rear.u, rear.du]);
     let [u1, du1, u2, du2] = a.value;

@@ -21,6 +21,7 @@ pub mod faults;
 pub mod held_input;
 pub mod input_account;
 pub mod inputs;
+pub mod measured;
 pub mod model;
 pub mod realtime_inputs;
 pub mod status;
@@ -195,8 +196,8 @@ pub struct Summary {
     pub inputs: InputSummaries,
     /// Samples dropped by our publishers.
     pub dropped: u64,
-    /// What the injected faults (`[faults]`) did: road, command.
-    pub faults: (faults::FaultCounts, faults::FaultCounts),
+    /// What the injected faults (`[faults]`) did.
+    pub faults: faults::FaultTotals,
 }
 
 /// The real-time knobs of the scenario's `[sim]` section.

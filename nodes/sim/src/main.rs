@@ -65,9 +65,9 @@ fn main() -> ExitCode {
                 dropped = summary.dropped,
                 "fracsim-sim done"
             );
-            let (road, command) = summary.faults;
-            if road != Default::default() || command != Default::default() {
-                tracing::info!(?road, ?command, "faults injected");
+            let f = summary.faults;
+            if f.any() {
+                tracing::info!(road = ?f.road, command = ?f.command, state = ?f.state, "faults injected");
             }
             match summary.final_status.exit_code() {
                 0 => ExitCode::SUCCESS,

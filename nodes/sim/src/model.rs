@@ -8,11 +8,15 @@ use fracsim_dynamics::models::vdp::{Vdp, VdpSolverKind};
 use fracsim_dynamics::models::{HalfCar, Msd, QuarterCar, RoadPoint, ThirdOrder};
 use fracsim_dynamics::ParamError;
 use fracsim_msgs::{
-    DacOutput, HalfCarState, Message, MsdState, QuarterCarState, RoadInput, ThirdOrderState, Time, VdpState,
+    ControlledState, DacOutput, HalfCarState, Message, MsdState, QuarterCarState, RoadInput, ThirdOrderState,
+    Time, VdpState,
 };
-use fracsim_scenario::{ModelKind, Scenario, ScenarioError};
+use fracsim_scenario::{graph, ModelKind, Scenario, ScenarioError};
 use fracsim_transport::matching::MatchCount;
-use fracsim_transport::ports::{FanoutPublisher, PortOpener, Transports};
+use fracsim_transport::ports::{FanoutPublisher, PortMessage, PortOpener, Transports};
+
+use crate::faults::FaultCounts;
+use crate::measured::MeasuredState;
 use fracsim_transport::{Publisher, TransportError};
 
 /// Everything one step k → k+1 needs from the other nodes.
@@ -33,14 +37,19 @@ pub fn road_points(sample: &RoadInput) -> [RoadPoint; 2] {
     [RoadPoint { u: sample.u1, du: sample.du1 }, RoadPoint { u: sample.u2, du: sample.du2 }]
 }
 
-/// A model with the publisher(s) of its state topic.
+/// The measured state of a controlled model, when `[faults.state]` sets a fault (boxed: built
+/// once at start, and it keeps the delay window).
+type Measured<M, const N: usize> = Option<Box<MeasuredState<M, N>>>;
+
+/// A model with the publisher(s) of its state topic (and, for the models a controller reads,
+/// of the measured state).
 pub enum SimModel {
     /// Half-car (seed 000).
-    HalfCar(HalfCar, FanoutPublisher<HalfCarState>),
+    HalfCar(HalfCar, FanoutPublisher<HalfCarState>, Measured<HalfCarState, 8>),
     /// Quarter-car.
-    QuarterCar(QuarterCar, FanoutPublisher<QuarterCarState>),
+    QuarterCar(QuarterCar, FanoutPublisher<QuarterCarState>, Measured<QuarterCarState, 4>),
     /// Mass–spring–damper (seed 001); the last reference is kept for the state message.
-    Msd(Msd, FanoutPublisher<MsdState>, f64),
+    Msd(Msd, FanoutPublisher<MsdState>, Measured<MsdState, 2>, f64),
     /// Fractional Van der Pol (seed 002) with its DAC output.
     Vdp(Vdp, FanoutPublisher<VdpState>, Dac, FanoutPublisher<DacOutput>),
     /// Third-order parametric oscillator (seed 003).
@@ -64,7 +73,8 @@ fn param(model: ModelKind) -> impl Fn(ParamError) -> ScenarioError {
 
 impl SimModel {
     /// Builds the scenario's model (operator from `sim.operator` / `sim.soe`) and opens its
-    /// state publisher(s) on every configured transport.
+    /// state publisher(s) on every configured transport, with the measured state's when
+    /// `[faults.state]` sets a fault.
     pub fn build<R: PortOpener>(scenario: &Scenario, transports: &Transports<R>) -> Result<Self, BuildError> {
         let sim = &scenario.sim;
         let h = scenario.step_s();
@@ -75,14 +85,19 @@ impl SimModel {
             ModelKind::HalfCar => Self::HalfCar(
                 HalfCar::new(sim.half_car, h, op).map_err(e)?,
                 transports.publisher(HalfCarState::TOPIC)?,
+                measured(scenario, transports)?,
             ),
             ModelKind::QuarterCar => Self::QuarterCar(
                 QuarterCar::new(sim.quarter_car, h, op).map_err(e)?,
                 transports.publisher(QuarterCarState::TOPIC)?,
+                measured(scenario, transports)?,
             ),
-            ModelKind::Msd => {
-                Self::Msd(Msd::new(sim.msd, h).map_err(e)?, transports.publisher(MsdState::TOPIC)?, 0.0)
-            }
+            ModelKind::Msd => Self::Msd(
+                Msd::new(sim.msd, h).map_err(e)?,
+                transports.publisher(MsdState::TOPIC)?,
+                measured(scenario, transports)?,
+                0.0,
+            ),
             ModelKind::Vdp => Self::Vdp(
                 Vdp::with_soe(sim.vdp, &sim.soe).map_err(e)?,
                 transports.publisher(VdpState::TOPIC)?,
@@ -115,9 +130,9 @@ impl SimModel {
             }
         }
         match self {
-            Self::HalfCar(m, _) => m.step(inputs.road_start, inputs.road_end, inputs.forces),
-            Self::QuarterCar(m, _) => m.step(inputs.road_start[0], inputs.road_end[0], inputs.forces[0]),
-            Self::Msd(m, _, r) => {
+            Self::HalfCar(m, ..) => m.step(inputs.road_start, inputs.road_end, inputs.forces),
+            Self::QuarterCar(m, ..) => m.step(inputs.road_start[0], inputs.road_end[0], inputs.forces[0]),
+            Self::Msd(m, _, _, r) => {
                 m.step(inputs.forces[0])?;
                 *r = inputs.reference;
             }
@@ -138,24 +153,25 @@ impl SimModel {
                 .map(|(n, v)| (*n, *v))
         };
         match self {
-            Self::HalfCar(m, _) => {
+            Self::HalfCar(m, ..) => {
                 check(&["y_c", "phi", "y1", "y2", "dy_c", "dphi", "dy1", "dy2"], &m.state())
             }
-            Self::QuarterCar(m, _) => check(&["z_s", "z_u", "dz_s", "dz_u"], &m.state()),
+            Self::QuarterCar(m, ..) => check(&["z_s", "z_u", "dz_s", "dz_u"], &m.state()),
             Self::Msd(m, ..) => check(&["y", "dy"], &m.state()),
             Self::Vdp(m, ..) => check(&["x", "y"], &m.state()),
             Self::ThirdOrder(m, _) => check(&["x", "dx", "ddx"], &m.state()),
         }
     }
 
-    /// Publishes the state of tick `seq` (and the DAC output of the VdP).
+    /// Publishes the state of tick `seq` (then the measured state, or the DAC output of the
+    /// VdP).
     pub fn publish(&mut self, seq: u64, stamp: Time) -> Result<(), TransportError> {
         match self {
-            Self::HalfCar(m, p) => {
+            Self::HalfCar(m, p, measured) => {
                 let [y_c, phi, y1, y2, dy_c, dphi, dy1, dy2] = m.state();
                 let [front, rear] = m.road();
                 let [f1, f2] = m.forces();
-                p.publish(&HalfCarState {
+                let state = HalfCarState {
                     stamp,
                     seq,
                     y_c,
@@ -171,11 +187,12 @@ impl SimModel {
                     u2: rear.u,
                     f1,
                     f2,
-                })
+                };
+                publish_with_measured(p, measured, &state)
             }
-            Self::QuarterCar(m, p) => {
+            Self::QuarterCar(m, p, measured) => {
                 let [z_s, z_u, dz_s, dz_u] = m.state();
-                p.publish(&QuarterCarState {
+                let state = QuarterCarState {
                     stamp,
                     seq,
                     z_s,
@@ -185,10 +202,12 @@ impl SimModel {
                     ddz_s: m.sprung_accel(),
                     u: m.road().u,
                     f: m.force(),
-                })
+                };
+                publish_with_measured(p, measured, &state)
             }
-            Self::Msd(m, p, r) => {
-                p.publish(&MsdState { stamp, seq, y: m.y(), dy: m.dy(), u: m.input(), r: *r })
+            Self::Msd(m, p, measured, r) => {
+                let state = MsdState { stamp, seq, y: m.y(), dy: m.dy(), u: m.input(), r: *r };
+                publish_with_measured(p, measured, &state)
             }
             Self::Vdp(m, p, dac, dac_pub) => {
                 let [x, y] = m.state();
@@ -211,12 +230,12 @@ impl SimModel {
         }
     }
 
-    /// Samples dropped by the state (and DAC) publishers.
+    /// Samples dropped by the state (and measured state, DAC) publishers.
     pub fn dropped(&self) -> u64 {
         match self {
-            Self::HalfCar(_, p) => p.dropped(),
-            Self::QuarterCar(_, p) => p.dropped(),
-            Self::Msd(_, p, _) => p.dropped(),
+            Self::HalfCar(_, p, s) => p.dropped() + s.as_ref().map_or(0, |m| m.dropped()),
+            Self::QuarterCar(_, p, s) => p.dropped() + s.as_ref().map_or(0, |m| m.dropped()),
+            Self::Msd(_, p, s, _) => p.dropped() + s.as_ref().map_or(0, |m| m.dropped()),
             Self::Vdp(_, p, _, d) => p.dropped() + d.dropped(),
             Self::ThirdOrder(_, p) => p.dropped(),
         }
@@ -224,17 +243,60 @@ impl SimModel {
 }
 
 impl SimModel {
+    /// What the state's faults did so far (none without `[faults.state]`).
+    pub fn measured_counts(&self) -> FaultCounts {
+        match self {
+            Self::HalfCar(_, _, Some(s)) => s.counts(),
+            Self::QuarterCar(_, _, Some(s)) => s.counts(),
+            Self::Msd(_, _, Some(s), _) => s.counts(),
+            _ => FaultCounts::default(),
+        }
+    }
+
     /// The state publisher(s) with their topics (for the wait for matched subscribers).
     pub fn publishers(&self) -> Vec<(&'static str, &dyn MatchCount)> {
         let topic = self.state_topic();
-        match self {
-            Self::HalfCar(_, p) => vec![(topic, p)],
-            Self::QuarterCar(_, p) => vec![(topic, p)],
-            Self::Msd(_, p, _) => vec![(topic, p)],
+        let mut ports: Vec<(&'static str, &dyn MatchCount)> = match self {
+            Self::HalfCar(_, p, _) => vec![(topic, p)],
+            Self::QuarterCar(_, p, _) => vec![(topic, p)],
+            Self::Msd(_, p, ..) => vec![(topic, p)],
             Self::Vdp(_, p, _, d) => vec![(topic, p), (DacOutput::TOPIC, d)],
             Self::ThirdOrder(_, p) => vec![(topic, p)],
-        }
+        };
+        ports.extend(match self {
+            Self::HalfCar(_, _, Some(s)) => Some(port_of(s.port())),
+            Self::QuarterCar(_, _, Some(s)) => Some(port_of(s.port())),
+            Self::Msd(_, _, Some(s), _) => Some(port_of(s.port())),
+            _ => None,
+        });
+        ports
     }
+}
+
+fn port_of<'a, M: PortMessage>(
+    (topic, port): (&'static str, &'a FanoutPublisher<M>),
+) -> (&'static str, &'a dyn MatchCount) {
+    (topic, port)
+}
+
+/// The measured state of the scenario's model, when `[faults.state]` sets a fault.
+fn measured<M: PortMessage + ControlledState<N>, const N: usize, R: PortOpener>(
+    scenario: &Scenario,
+    transports: &Transports<R>,
+) -> Result<Measured<M, N>, TransportError> {
+    let Some(topic) = graph::measured_state_topic(scenario) else { return Ok(None) };
+    let f = &scenario.faults;
+    Ok(Some(Box::new(MeasuredState::open(transports, topic, f.state, scenario.step_s(), f.seed)?)))
+}
+
+/// Publishes `state`, then its measured state when there is one.
+fn publish_with_measured<M: PortMessage + ControlledState<N>, const N: usize>(
+    port: &mut FanoutPublisher<M>,
+    measured: &mut Measured<M, N>,
+    state: &M,
+) -> Result<(), TransportError> {
+    port.publish(state)?;
+    measured.as_mut().map_or(Ok(()), |m| m.publish(state))
 }
 
 fn param_dac(e: ParamError) -> ScenarioError {

@@ -15,9 +15,10 @@ use fracsim_msgs::{Command, Message, Reference, RoadInput};
 use fracsim_transport::ports::MergedSubscriber;
 use fracsim_transport::{Subscriber, TransportError};
 
+use crate::faults::Faults;
 use crate::held_input::{HeldInput, InputEvent};
-use crate::inputs::{InputPorts, InputSummaries};
-use crate::model::{road_points, StepInputs};
+use crate::inputs::{faulted_road, InputPorts, InputSummaries};
+use crate::model::StepInputs;
 
 /// Input events queued for the logger thread before new ones are dropped.
 pub const EVENT_QUEUE: usize = 64;
@@ -145,8 +146,14 @@ impl RealtimeInputs {
         Ok(())
     }
 
-    /// Drains every subscriber and builds the inputs of step k → k+1 at loop time `now`.
-    pub fn poll(&mut self, k: u64, now: Duration) -> Result<RealtimeTick, TransportError> {
+    /// Drains every subscriber and builds the inputs of step k → k+1 at loop time `now`, the
+    /// samples picked going through `faults` (the ages and holds counted are the transport's).
+    pub fn poll(
+        &mut self,
+        k: u64,
+        now: Duration,
+        faults: &mut Faults,
+    ) -> Result<RealtimeTick, TransportError> {
         self.drain(k, now)?;
         let mut tick = RealtimeTick::default();
         let events = &mut self.events;
@@ -157,6 +164,8 @@ impl RealtimeInputs {
             if let (false, Some(c)) = (tick.command_timeout, picked.sample) {
                 tick.inputs.forces = [c.u1, c.u2];
             }
+            // The actuator's limits act on every tick's force, 0 N after a timeout too.
+            tick.inputs.forces = faults.command.apply(k, tick.inputs.forces).value;
         }
         if let Some(p) = &mut self.reference {
             let picked = p.input.pick(k, now, &mut |e| events.send(e));
@@ -166,12 +175,12 @@ impl RealtimeInputs {
         if let Some(p) = &mut self.road {
             if k == 0 {
                 if let Some(first) = p.input.exact(0) {
-                    self.road_prev = road_points(&first);
+                    self.road_prev = faulted_road(faults, 0, &first).0;
                 }
             }
             let picked = p.input.pick(k + 1, now, &mut |e| events.send(e));
             tick.held |= picked.held;
-            let end = picked.sample.map_or(self.road_prev, |s| road_points(&s));
+            let end = picked.sample.map_or(self.road_prev, |s| faulted_road(faults, k + 1, &s).0);
             tick.inputs.road_start = self.road_prev;
             tick.inputs.road_end = end;
             self.road_prev = end;

@@ -73,6 +73,7 @@ impl ModeInputs {
 pub struct SimLoop<C: MonotonicClock> {
     out: Outputs,
     inputs: ModeInputs,
+    faults: Faults,
     pacer: Option<FixedRateClock<C>>,
     account: StatusAccount,
     k: u64,
@@ -106,7 +107,6 @@ impl<C: MonotonicClock> SimLoop<C> {
             Mode::Lockstep => ModeInputs::Lockstep(Box::new(LockstepInputs::new(
                 ports,
                 Duration::from_millis(sim.input_timeout_ms),
-                Faults::of(scenario),
             ))),
             Mode::Realtime => ModeInputs::Realtime(Box::new(RealtimeInputs::new(
                 ports,
@@ -124,6 +124,7 @@ impl<C: MonotonicClock> SimLoop<C> {
         Ok(Self {
             out,
             inputs,
+            faults: Faults::of(scenario),
             pacer,
             account: StatusAccount::new(scenario.step_s()),
             k: 0,
@@ -198,7 +199,7 @@ impl<C: MonotonicClock> SimLoop<C> {
         let k = self.k;
         let step_inputs = match &mut self.inputs {
             ModeInputs::Lockstep(li) => {
-                let i = li.wait(k, shutdown)?;
+                let i = li.wait(k, shutdown, &mut self.faults)?;
                 self.account.record_inputs(li.held(), false);
                 if let Some(c) = &mut self.pacer {
                     c.wait();
@@ -216,7 +217,7 @@ impl<C: MonotonicClock> SimLoop<C> {
                     }
                     None => Duration::ZERO,
                 };
-                let tick = ri.poll(k, now)?;
+                let tick = ri.poll(k, now, &mut self.faults)?;
                 self.account.record_inputs(tick.held, tick.command_timeout);
                 tick.inputs
             }
@@ -255,8 +256,8 @@ impl<C: MonotonicClock> SimLoop<C> {
         let stamp = Time::from_tick(k, self.out.step_ns);
         let msg = self.account.status(k, stamp, &lateness, dropped, flags, &inputs);
         self.out.status.publish(&msg)?;
-        if let (Some(port), ModeInputs::Lockstep(li)) = (&mut self.out.faults, &self.inputs) {
-            port.publish(&li.faults().status(k, stamp))?;
+        if let Some(port) = &mut self.out.faults {
+            port.publish(&self.faults.status(k, stamp, self.out.model.measured_counts()))?;
         }
         Ok(())
     }
@@ -307,10 +308,7 @@ impl<C: MonotonicClock> SimLoop<C> {
             command_timeout_ticks: self.account.timeout_ticks(),
             inputs: self.inputs.summaries(),
             dropped: self.out.dropped(),
-            faults: match &self.inputs {
-                ModeInputs::Lockstep(li) => li.faults().counts(),
-                ModeInputs::Realtime(_) => Default::default(),
-            },
+            faults: self.faults.totals(self.out.model.measured_counts()),
         })
     }
 }

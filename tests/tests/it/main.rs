@@ -19,6 +19,7 @@ mod graph_replay;
 mod graph_restart;
 mod graph_ros2_only;
 mod graph_shutdown;
+mod graph_state_faults;
 mod graph_supervision;
 mod graph_two_hosts;
 mod graph_vdp;

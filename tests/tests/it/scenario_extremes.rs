@@ -81,16 +81,12 @@ pub(crate) fn in_use(tree: &Value, field: &str) -> bool {
             vehicle && (rest.len() < 2 || rest[0] == profile)
         }
         ["controller", "pid", ..] => at(&["controller", "mode"]) == "pid",
-        // Faults act on an input the graph has, in lockstep.
-        ["faults", input, ..] => {
-            let lockstep = at(&["sim", "mode"]) != "realtime";
-            let has_input = match *input {
-                "road" => ["half_car", "quarter_car"].contains(&at(&["sim", "model"]).as_str()),
-                "command" => !["", "none"].contains(&at(&["controller", "mode"]).as_str()),
-                _ => true,
-            };
-            lockstep && has_input
-        }
+        // Faults act on an input the graph has (the state: one a controller reads).
+        ["faults", input, ..] => match *input {
+            "road" => ["half_car", "quarter_car"].contains(&at(&["sim", "model"]).as_str()),
+            "command" | "state" => !["", "none"].contains(&at(&["controller", "mode"]).as_str()),
+            _ => true,
+        },
         ["controller", "reference", "period_s"] => at(&["controller", "reference", "kind"]) == "square",
         _ => true,
     }

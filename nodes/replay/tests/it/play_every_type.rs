@@ -136,6 +136,10 @@ fn samples() -> Samples {
             command_noisy: 48,
             command_saturated: 49,
             command_rate_limited: 50,
+            state_dropped: 51,
+            state_delayed: 52,
+            state_stuck: 53,
+            state_noisy: 54,
         },
     }
 }
