@@ -110,10 +110,12 @@ fn lockstep_across_a_link_losing_5_percent_of_its_frames_still_gives_the_payload
     let reference = one_host("twolossref", 0.1);
     let rec = Recording::open(&run.recording).unwrap();
     // The reliable command and reference topics arrived whole, so the sim stepped exactly as on
-    // one host. (Reference 100, for a tick the sim never steps, may be lost after the run: the
-    // controller cannot wait for its acknowledgment through ros2-client.)
+    // one host. (Command and reference 100, for a tick the sim never steps, may be lost after the
+    // run: a frame of theirs lost on the link is resent only after the next heartbeat, up to 1 s
+    // later, and the controller cannot wait for its acknowledgment through ros2-client; seen
+    // once in a full test run.)
     same_as(&rec, &reference, MsdState::TOPIC, 100);
-    same_as(&rec, &reference, Command::TOPIC, 100);
+    same_as(&rec, &reference, Command::TOPIC, 99);
     same_as(&rec, &reference, Reference::TOPIC, 99);
     assert_eq!((last.command_held, last.dropped), (0, 0), "{last:?}");
 }
