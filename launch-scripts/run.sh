@@ -346,12 +346,15 @@ summarize() { # summarize FILE: exit 3 of fracsim-plot (run incomplete) is expec
     fi
 }
 rotated=()
-for f in "${out%.mcap}"_[0-9]*.mcap; do [ -f "$f" ] && rotated+=("$f"); done
+bag_dir="${out%.mcap}" # recorder.rotate_*: a rosbag2 bag directory of <stem>_N.mcap files
+for f in "$bag_dir/$(basename "$bag_dir")"_[0-9]*.mcap; do [ -f "$f" ] && rotated+=("$f"); done
 if [ -f "$out" ]; then
     echo
     summarize "$out"
 elif [ "${#rotated[@]}" -gt 0 ]; then
-    # recorder.rotate_*: one summary per file, in order.
+    # One summary per file, in order.
+    echo
+    echo "bag directory: $bag_dir (metadata.yaml and ${#rotated[@]} files)"
     mapfile -t rotated < <(printf '%s\n' "${rotated[@]}" | sort -V)
     for f in "${rotated[@]}"; do
         echo

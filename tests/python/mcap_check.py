@@ -156,7 +156,9 @@ def check_bag_metadata(meta, path, channels, expected, stats):
         tm = entry["topic_metadata"]
         require(tm["type"] == expected[topic]["type"], f"{topic}: metadata type")
         require(tm["serialization_format"] == "cdr", f"{topic}: serialization_format")
-        require(tm["offered_qos_profiles"] == channels[topic].metadata["offered_qos_profiles"], f"{topic}: qos")
+        # rosbag2 >= 9: the record holds the QoS sequence itself, the channel the same as YAML text.
+        qos = YAML(typ="safe").load(channels[topic].metadata["offered_qos_profiles"])
+        require(isinstance(tm["offered_qos_profiles"], list) and tm["offered_qos_profiles"] == qos, f"{topic}: qos")
         require(tm["type_description_hash"] == expected[topic]["type_hash"], f"{topic}: type_description_hash")
         count = len(expected[topic]["messages"])
         require(entry["message_count"] == count, f"{topic}: metadata count {entry['message_count']} vs {count}")

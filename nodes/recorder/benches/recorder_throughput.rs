@@ -56,6 +56,7 @@ fn sink_only(compression: Compression) -> Result<(), Box<dyn std::error::Error>>
         overwrite: true,
         status_every_ticks: 1,
         stream_delivery: fracsim_transport::ros2::Delivery::BestEffort,
+        history_depth: fracsim_transport::config::DEFAULT_ROS2_HISTORY_DEPTH,
     };
     let mut sink = McapSink::create(&out, &options)?;
     let hs = sink.add_topic::<HalfCarState>(HalfCarState::TOPIC)?;

@@ -15,7 +15,8 @@
 //!   pass, [`IDLE_SLEEP_US`]); [`recover::recover`] (`fracsim-recorder recover IN OUT`) rewrites
 //!   a cut file into a finalised one.
 //! - With `recorder.rotate_size_bytes` / `recorder.rotate_duration_s` the run is split into
-//!   complete files `<stem>_<index>.mcap` ([`rotation`]).
+//!   complete files `<stem>_<index>.mcap` of a rosbag2 bag directory `<stem>/` with its
+//!   `metadata.yaml` ([`rotation`]).
 //! - Finalised (summary, metadata record `fracsim_recorder`, footer) on the sim's final
 //!   SimStatus — FINISHED, STOPPED, DIVERGED or FAILED — (after draining
 //!   [`DRAIN_AFTER_FINAL_STATUS_MS`] more), on SIGINT / SIGTERM / SIGHUP (after waiting up to

@@ -25,7 +25,9 @@ use mcap::records::{op, Record};
 use mcap::sans_io::{LinearReadEvent, LinearReader, LinearReaderOptions};
 
 use crate::error::with_causes;
-use crate::rosbag2_metadata::{BagMetadata, BagTopic, ROSBAG2_METADATA_NAME, SERIALIZED_METADATA_KEY};
+use crate::rosbag2_metadata::{
+    parse_qos_profiles, BagMetadata, BagTopic, ROSBAG2_METADATA_NAME, SERIALIZED_METADATA_KEY,
+};
 use crate::sink::{QOS_METADATA_KEY, TYPE_HASH_METADATA_KEY};
 
 /// Exit code for a bad invocation: IN missing or not MCAP, OUT existing without `--force`.
@@ -331,7 +333,7 @@ impl Copier {
                     name: c.topic.clone(),
                     type_name: field(|t| &t.type_name),
                     serialization_format: field(|t| &t.message_encoding),
-                    offered_qos_profiles: field(|t| &t.qos),
+                    offered_qos_profiles: parse_qos_profiles(&field(|t| &t.qos)).unwrap_or_default(),
                     type_description_hash: field(|t| &t.type_hash),
                     message_count: c.messages,
                 }

@@ -1,11 +1,14 @@
 //! Rotation for long HIL runs: a [`RotatingSink`] wraps [`McapSink`] and, when
-//! `recorder.rotate_size_bytes` or `recorder.rotate_duration_s` is set, closes the current file
-//! and starts `<stem>_<index>.mcap` (index 0, 1, 2, … beside `recorder.out`). Every file is a
-//! complete MCAP file on its own (header, every schema and channel re-registered with the same
-//! ids, its own `fracsim_recorder` metadata record with its per-file counts, summary, footer),
-//! plus a [`ROTATION_METADATA_NAME`] record naming its index and neighbours. Sequence continuity
-//! and gaps are counted over the whole run, across file boundaries, in the [`RecordingSummary`]
-//! (which lists the files). Without rotation the recording is exactly `recorder.out`.
+//! `recorder.rotate_size_bytes` or `recorder.rotate_duration_s` is set, writes a rosbag2 bag
+//! directory: `recorder.out` without `.mcap` is the directory, holding `<stem>_<index>.mcap`
+//! (index 0, 1, 2, …) and a `metadata.yaml` listing every file closed so far (rewritten after
+//! each, so a crash leaves a bag of the closed files), which rosbag2 and rosbags open as one
+//! bag. Every file is a complete MCAP file on its own (header, every schema and channel
+//! re-registered with the same ids, its own `rosbag2` and `fracsim_recorder` metadata records
+//! with its per-file counts, summary, footer), plus a [`ROTATION_METADATA_NAME`] record naming
+//! its index and neighbours. Sequence continuity and gaps are counted over the whole run, across
+//! file boundaries, in the [`RecordingSummary`] (which lists the files). Without rotation the
+//! recording is exactly `recorder.out`.
 
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
@@ -14,6 +17,7 @@ use std::time::{Duration, Instant};
 use fracsim_msgs::{Message, RosMessage};
 use fracsim_scenario::RecorderSection;
 
+use crate::rosbag2_metadata::{metadata_file_yaml, BagMetadata, BAG_METADATA_FILE};
 use crate::sink::{prepare_output, McapSink, SinkOptions, TopicHandle};
 use crate::summary::{RecordedFile, RecordingSummary, StopReason, TickSource, TopicStats};
 use crate::NodeError;
@@ -45,13 +49,54 @@ impl RotationPolicy {
     }
 
     /// The path of file `index`: `base` itself without rotation, else `<stem>_<index>.mcap` in
-    /// `base`'s directory.
+    /// the bag directory ([`RotationPolicy::bag_dir`]).
     pub fn file_path(&self, base: &Path, index: usize) -> PathBuf {
         if !self.enabled() {
             return base.to_path_buf();
         }
-        let stem = base.file_stem().map_or_else(|| "recording".into(), |s| s.to_string_lossy().into_owned());
-        base.with_file_name(format!("{stem}_{index}.mcap"))
+        Self::bag_dir(base).join(format!("{}_{index}.mcap", stem_of(base)))
+    }
+
+    /// The bag directory of a rotated recording at `base`: `base` without its extension.
+    pub fn bag_dir(base: &Path) -> PathBuf {
+        base.with_file_name(stem_of(base))
+    }
+}
+
+/// The file stem of `base` (`recording` if it has none).
+fn stem_of(base: &Path) -> String {
+    base.file_stem().map_or_else(|| "recording".into(), |s| s.to_string_lossy().into_owned())
+}
+
+impl RotationPolicy {
+    /// Creates the bag directory of a rotated recording (refusing a non-empty one unless
+    /// `overwrite`, then emptying it of our files), before its first file.
+    fn create_bag_dir(&self, base: &Path, overwrite: bool) -> Result<(), NodeError> {
+        if !self.enabled() {
+            return Ok(());
+        }
+        let dir = Self::bag_dir(base);
+        let io = |source: std::io::Error| NodeError::Io { path: dir.clone(), source };
+        if dir.join(BAG_METADATA_FILE).exists() || self.file_path(base, 0).exists() {
+            if !overwrite {
+                return Err(fracsim_scenario::ScenarioError::invalid(
+                    "recorder",
+                    "out",
+                    dir.display(),
+                    "a bag directory of that name exists (choose another --out or set recorder.overwrite = true)",
+                )
+                .into());
+            }
+            for entry in std::fs::read_dir(&dir).map_err(io)? {
+                let path = entry.map_err(io)?.path();
+                let ours = path.extension().is_some_and(|e| e == "mcap")
+                    || path.file_name().is_some_and(|n| n == BAG_METADATA_FILE);
+                if ours {
+                    std::fs::remove_file(&path).map_err(io)?;
+                }
+            }
+        }
+        std::fs::create_dir_all(&dir).map_err(io)
     }
 }
 
@@ -68,12 +113,18 @@ pub struct RotatingSink {
     topics: Vec<(String, Register, TickSource)>,
     run_stats: Vec<TopicStats>,
     files: Vec<RecordedFile>,
+    /// The rosbag2 metadata of every closed file (rotation: the bag's `metadata.yaml`).
+    bag_files: Vec<BagMetadata>,
+    /// The current file is full: the next write starts a new one.
+    rotation_due: bool,
     timed_flushes: u64,
 }
 
 impl RotatingSink {
-    /// Creates the first file (`base`, or `<stem>_0.mcap` with rotation).
+    /// Creates the first file (`base`, or the bag directory and its `<stem>_0.mcap` with
+    /// rotation).
     pub fn create(base: &Path, options: &SinkOptions, policy: RotationPolicy) -> Result<Self, NodeError> {
+        policy.create_bag_dir(base, options.overwrite)?;
         let current = McapSink::create(&policy.file_path(base, 0), options)?;
         Ok(Self {
             base: base.to_path_buf(),
@@ -84,6 +135,8 @@ impl RotatingSink {
             topics: Vec::new(),
             run_stats: Vec::new(),
             files: Vec::new(),
+            bag_files: Vec::new(),
+            rotation_due: false,
             timed_flushes: 0,
         })
     }
@@ -156,6 +209,7 @@ impl RotatingSink {
         log_time_ns: u64,
         publish_time_ns: Option<u64>,
     ) -> Result<(), NodeError> {
+        self.rotate_if_due()?;
         self.current.write_sequenced(handle, msg, seq, log_time_ns, publish_time_ns)?;
         // `write` succeeded, so the handle indexes a registered topic.
         if let Some(stats) = self.run_stats.get_mut(handle.index()) {
@@ -164,8 +218,20 @@ impl RotatingSink {
         Ok(())
     }
 
-    /// Closes the open chunk when the flush interval is due (see [`McapSink::flush_if_due`]),
-    /// then starts the next file if the policy says so. Returns whether it flushed.
+    /// Starts the next file if a flush found the current one full (by size or time): done by
+    /// the first write after the limit, so a run's last file is never an empty one opened after
+    /// its final message. Returns whether it rotated.
+    pub fn rotate_if_due(&mut self) -> Result<bool, NodeError> {
+        if !std::mem::take(&mut self.rotation_due) {
+            return Ok(false);
+        }
+        self.rotate()?;
+        Ok(true)
+    }
+
+    /// Closes the open chunk when the flush interval is due (see [`McapSink::flush_if_due`]);
+    /// if the policy says the file is full, the next write starts a new one
+    /// ([`RotatingSink::rotate_if_due`]). Returns whether it flushed.
     pub fn flush_if_due(&mut self, now: Instant) -> Result<bool, NodeError> {
         let flushed = self.current.flush_if_due(now)?;
         // An idle recorder does not leave a trail of empty files.
@@ -173,9 +239,7 @@ impl RotatingSink {
         let by_time =
             has_messages && self.policy.max_duration.is_some_and(|d| now.duration_since(self.opened) >= d);
         let by_size = flushed && self.policy.max_bytes.is_some_and(|max| self.bytes_on_disk() >= max);
-        if by_time || by_size {
-            self.rotate()?;
-        }
+        self.rotation_due |= by_time || by_size;
         Ok(flushed)
     }
 
@@ -236,11 +300,26 @@ impl RotatingSink {
         self.tag_current()?;
         let old = std::mem::replace(&mut self.current, next);
         let messages = old.stats().iter().map(|s| s.count).sum();
+        self.bag_files.push(old.bag_metadata());
         let summary = old.finish(StopReason::Rotated, &[])?;
         self.timed_flushes += summary.timed_flushes;
         self.files.push(RecordedFile { path: summary.path, bytes: summary.bytes, messages });
+        self.write_bag_metadata()?;
         self.opened = Instant::now();
         Ok(())
+    }
+
+    /// With rotation, (re)writes the bag directory's `metadata.yaml` for the files closed so
+    /// far (through a temporary file and a rename: a reader never sees half of it).
+    fn write_bag_metadata(&self) -> Result<(), NodeError> {
+        if !self.policy.enabled() {
+            return Ok(());
+        }
+        let dir = RotationPolicy::bag_dir(&self.base);
+        let (tmp, path) = (dir.join(".metadata.yaml.tmp"), dir.join(BAG_METADATA_FILE));
+        let io = |source: std::io::Error| NodeError::Io { path: path.clone(), source };
+        std::fs::write(&tmp, metadata_file_yaml(&self.bag_files)).map_err(io)?;
+        std::fs::rename(&tmp, &path).map_err(io)
     }
 
     /// Finalises the last file and returns the summary of the whole run (counts and gaps over
@@ -253,6 +332,8 @@ impl RotatingSink {
     ) -> Result<RecordingSummary, NodeError> {
         self.tag_current()?;
         let messages = self.current.stats().iter().map(|s| s.count).sum();
+        self.bag_files.push(self.current.bag_metadata());
+        self.write_bag_metadata()?;
         let Self { current, mut files, timed_flushes, run_stats, .. } = self;
         let last = current.finish(stop, transport_missed)?;
         let timed_flushes = timed_flushes + last.timed_flushes;

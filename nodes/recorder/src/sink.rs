@@ -17,7 +17,9 @@ use fracsim_msgs::{ros2msg_schema, Message, RosMessage};
 use fracsim_scenario::{Compression, Scenario, ScenarioError};
 use fracsim_transport::ros2::{Delivery, TopicQos};
 
-use crate::rosbag2_metadata::{BagMetadata, BagTopic, ROSBAG2_METADATA_NAME, SERIALIZED_METADATA_KEY};
+use crate::rosbag2_metadata::{
+    qos_profiles_yaml, BagMetadata, BagTopic, QosProfile, ROSBAG2_METADATA_NAME, SERIALIZED_METADATA_KEY,
+};
 use crate::summary::{RecordedFile, RecordingSummary, StopReason, TickSource, TopicStats};
 use crate::type_hash::type_hash_of;
 use crate::NodeError;
@@ -38,9 +40,6 @@ pub const TYPE_HASH_METADATA_KEY: &str = "topic_type_hash";
 pub const SUMMARY_METADATA_NAME: &str = "fracsim_recorder";
 /// Output buffer between the MCAP writer and the file (bytes).
 pub const FILE_BUFFER_BYTES: usize = 256 * 1024;
-/// ROS 2's "infinite" duration as rosbag2 stores it: i64::MAX ns split into seconds and ns.
-const INFINITE_SEC: u64 = 9_223_372_036;
-const INFINITE_NSEC: u64 = 854_775_807;
 
 /// How the file is written (from the `[recorder]` section).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -58,6 +57,9 @@ pub struct SinkOptions {
     /// How the graph offers its state/sensor streams over ROS 2 (the QoS recorded for them;
     /// `[transport.ros2] stream_delivery`).
     pub stream_delivery: Delivery,
+    /// The least keep-last depth of the graph's DDS writers (`[transport.ros2] history_depth`):
+    /// the depth recorded is the one offered.
+    pub history_depth: usize,
 }
 
 impl SinkOptions {
@@ -72,6 +74,7 @@ impl SinkOptions {
             overwrite: section.overwrite,
             status_every_ticks: scenario.sim.status_every_ticks(),
             stream_delivery: scenario.transport.ros2.effective_stream_delivery(),
+            history_depth: scenario.transport.ros2.history_depth,
         }
     }
 
@@ -102,20 +105,10 @@ impl TopicHandle {
     }
 }
 
-/// The rosbag2 `offered_qos_profiles` YAML (string enums, rosbag2 metadata version ≥ 9) of a
-/// topic published with `qos` (volatile, keep-last, automatic liveliness, no deadline).
+/// The channel's `offered_qos_profiles` metadata (rosbag2 ≥ 9: a YAML sequence of one profile)
+/// of a topic whose writer offers `qos`.
 pub fn offered_qos_yaml(qos: TopicQos) -> String {
-    let reliability = match qos.delivery {
-        Delivery::BestEffort => "best_effort",
-        Delivery::Reliable => "reliable",
-    };
-    let infinite = format!("\n    sec: {INFINITE_SEC}\n    nsec: {INFINITE_NSEC}");
-    format!(
-        "- history: keep_last\n  depth: {}\n  reliability: {reliability}\n  durability: volatile\n  \
-         deadline:{infinite}\n  lifespan:{infinite}\n  liveliness: automatic\n  \
-         liveliness_lease_duration:{infinite}\n  avoid_ros_namespace_conventions: false\n",
-        qos.depth.max(1)
-    )
+    qos_profiles_yaml(&[QosProfile::offered(qos)])
 }
 
 /// Refuses an existing `path` unless `overwrite`.
@@ -167,13 +160,15 @@ pub struct McapSink {
     path: PathBuf,
     writer: mcap::Writer<BufWriter<File>>,
     topics: Vec<TopicStats>,
-    /// Per topic (same order): its `offered_qos_profiles` and `topic_type_hash` metadata.
-    channel_meta: Vec<(String, String)>,
+    /// Per topic (same order): its offered QoS and `topic_type_hash` metadata.
+    channel_meta: Vec<(QosProfile, String)>,
     buf: Vec<u8>,
     flush_interval: Duration,
     status_every_ticks: u64,
     /// The streams' ROS 2 delivery (their recorded QoS).
     stream_delivery: Delivery,
+    /// The DDS writers' least history depth (their recorded depth).
+    history_depth: usize,
     last_flush: Instant,
     unflushed: bool,
     timed_flushes: u64,
@@ -205,6 +200,7 @@ impl McapSink {
             flush_interval: options.flush_interval,
             status_every_ticks: options.status_every_ticks,
             stream_delivery: options.stream_delivery,
+            history_depth: options.history_depth,
             last_flush: Instant::now(),
             unflushed: false,
             timed_flushes: 0,
@@ -240,9 +236,9 @@ impl McapSink {
             .writer
             .add_schema(M::ROS_TYPE, SCHEMA_ENCODING, ros2msg_schema::<M>().as_bytes())
             .map_err(|e| self.mcap_err(e))?;
-        let qos = offered_qos_yaml(TopicQos::for_type_with::<M>(self.stream_delivery));
+        let qos = TopicQos::for_type_with::<M>(self.stream_delivery).offered(self.history_depth);
         let metadata = BTreeMap::from([
-            (QOS_METADATA_KEY.to_string(), qos.clone()),
+            (QOS_METADATA_KEY.to_string(), offered_qos_yaml(qos)),
             (TYPE_HASH_METADATA_KEY.to_string(), hash.clone()),
         ]);
         let channel_id = self
@@ -252,7 +248,7 @@ impl McapSink {
         let stats =
             TopicStats::new(topic, M::ROS_TYPE, channel_id, seq_stride(topic, self.status_every_ticks));
         self.topics.push(stats.with_tick_source(tick));
-        self.channel_meta.push((qos, hash));
+        self.channel_meta.push((QosProfile::offered(qos), hash));
         Ok(TopicHandle(self.topics.len() - 1))
     }
 
@@ -358,7 +354,7 @@ impl McapSink {
                 name: t.topic.clone(),
                 type_name: t.ros_type.clone(),
                 serialization_format: MESSAGE_ENCODING.to_string(),
-                offered_qos_profiles: qos.clone(),
+                offered_qos_profiles: vec![*qos],
                 type_description_hash: hash.clone(),
                 message_count: t.count,
             })

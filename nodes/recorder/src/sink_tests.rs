@@ -2,6 +2,7 @@
 //! `topic_type_hash` channel metadata and the `rosbag2` metadata record.
 
 use super::*;
+use crate::rosbag2_metadata::BagInformation;
 use crate::summary::TickSource;
 use crate::type_hash::type_hash_of;
 use fracsim_msgs::{Clock, Command, FaultStatus, MsdState, RosMessage, SimStatus, Time, CLOCK_TOPIC};
@@ -18,6 +19,7 @@ fn options() -> SinkOptions {
         overwrite: true,
         status_every_ticks: 1,
         stream_delivery: fracsim_transport::ros2::Delivery::BestEffort,
+        history_depth: fracsim_transport::config::DEFAULT_ROS2_HISTORY_DEPTH,
     }
 }
 
@@ -77,22 +79,21 @@ fn channels_carry_type_hash_and_file_ends_with_rosbag2_metadata() {
     let index = s.metadata_indexes.iter().find(|i| i.name == ROSBAG2_METADATA_NAME).unwrap();
     let record = mcap::read::metadata(&bytes, index).unwrap();
     let yaml = &record.metadata[SERIALIZED_METADATA_KEY];
+    let bag: BagInformation = yaml_serde::from_str(yaml).unwrap();
     // Start = first log time; duration = last Command's log time (T0 + 10 ms + 2 ns) − T0.
-    assert!(yaml.contains("starting_time:\n  nanoseconds_since_epoch: 1700000000000000000\n"), "{yaml}");
-    assert!(yaml.contains("duration:\n  nanoseconds: 10000002\n"), "{yaml}");
-    assert!(yaml.contains("\nmessage_count: 8\n"), "{yaml}");
+    assert_eq!(bag.starting_time.nanoseconds_since_epoch, 1_700_000_000_000_000_000, "{yaml}");
+    assert_eq!((bag.duration.nanoseconds, bag.message_count), (10_000_002, 8), "{yaml}");
     let name = path.file_name().unwrap().to_string_lossy().into_owned();
-    assert!(yaml.contains(&format!("relative_file_paths:\n  - \"{name}\"\n")), "{yaml}");
-    let msd_entry = format!(
-        "      name: \"{}\"\n      type: \"{}\"\n      serialization_format: \"cdr\"\n",
-        MsdState::TOPIC,
-        MsdState::ROS_TYPE
+    assert_eq!(bag.relative_file_paths, [name]);
+    let msd = &bag.topics_with_message_count[0];
+    assert_eq!(
+        (msd.topic_metadata.name.as_str(), msd.topic_metadata.type_name.as_str(), msd.message_count),
+        (MsdState::TOPIC, MsdState::ROS_TYPE, 5)
     );
-    assert!(yaml.contains(&msd_entry), "{yaml}");
-    assert!(
-        yaml.contains(&format!("type_description_hash: \"{}\"\n    message_count: 5\n", want[1].1)),
-        "{yaml}"
-    );
+    assert_eq!(msd.topic_metadata.type_description_hash, want[1].1);
+    // The QoS recorded is what the writers offer: keep-last at least the history depth.
+    let qos = &msd.topic_metadata.offered_qos_profiles;
+    assert_eq!((qos.len(), qos[0].depth), (1, fracsim_transport::config::DEFAULT_ROS2_HISTORY_DEPTH as u64));
     let _ = std::fs::remove_file(&path);
 }
 
@@ -193,16 +194,22 @@ fn clock_channel_has_its_schema_qos_hash_and_derived_ticks() {
     let text = String::from_utf8(schema.data.to_vec()).unwrap();
     assert!(text.starts_with("builtin_interfaces/Time clock\n"), "{text}");
     assert!(text.contains(&format!("{}\nMSG: builtin_interfaces/msg/Time\n", "=".repeat(80))), "{text}");
-    assert_eq!(channel.metadata[QOS_METADATA_KEY], offered_qos_yaml(TopicQos::CLOCK));
-    assert!(channel.metadata[QOS_METADATA_KEY].contains("depth: 1\n  reliability: best_effort\n"));
+    // /clock's writer offers keep-last 1 raised to the history depth.
+    let offered = TopicQos::CLOCK.offered(fracsim_transport::config::DEFAULT_ROS2_HISTORY_DEPTH);
+    assert_eq!(channel.metadata[QOS_METADATA_KEY], offered_qos_yaml(offered));
+    assert!(channel.metadata[QOS_METADATA_KEY].contains("depth: 64\n  reliability: best_effort\n"));
     assert_eq!(channel.metadata[TYPE_HASH_METADATA_KEY], type_hash_of::<Clock>().unwrap());
     let record = summary_record(&bytes);
     assert_eq!(record["/clock.tick_source"], "stamp/1000000 ns");
     assert_eq!((record["/clock.first_seq"].as_str(), record["/clock.gaps"].as_str()), ("3", "2"));
     let index = s.metadata_indexes.iter().find(|i| i.name == ROSBAG2_METADATA_NAME).unwrap();
     let yaml = &mcap::read::metadata(&bytes, index).unwrap().metadata[SERIALIZED_METADATA_KEY];
-    assert!(yaml.contains("      type: \"rosgraph_msgs/msg/Clock\"\n"), "{yaml}");
-    assert!(yaml.contains("\"\n    message_count: 5\n"), "{yaml}");
+    let bag: BagInformation = yaml_serde::from_str(yaml).unwrap();
+    let clock = &bag.topics_with_message_count[0];
+    assert_eq!(
+        (clock.topic_metadata.type_name.as_str(), clock.message_count),
+        ("rosgraph_msgs/msg/Clock", 5)
+    );
     for m in mcap::MessageStream::new(&bytes).unwrap() {
         let m = m.unwrap();
         let k = u64::from(m.sequence);

@@ -12,10 +12,11 @@
 //! truncated file into a finalised one.
 //!
 //! **Rotation.** With `rotate_size_bytes` or `rotate_duration_s` set, the recording is split into
-//! `<stem>_<index>.mcap` (index 0, 1, 2, … beside `out`), each a complete MCAP file with every
-//! schema and channel. A file is closed at the first flush after it reaches the size on disk (so
-//! it may exceed it by about one flush interval of data plus its summary), or once it has been
-//! open `rotate_duration_s`.
+//! `<stem>_<index>.mcap` (index 0, 1, 2, …) in the rosbag2 bag directory `<stem>/` beside `out`
+//! (with its `metadata.yaml`), each a complete MCAP file with every schema and channel. A file is
+//! full at the first flush after it reaches the size on disk (so it may exceed it by about one
+//! flush interval of data plus its summary), or once it has been open `rotate_duration_s`; the
+//! next message starts the next file.
 
 use crate::MAX_TIMEOUT_MS;
 use fracsim_dynamics::error::number_text;

@@ -30,5 +30,6 @@ mod recorder_crash;
 mod recorder_full_disk;
 mod ros2_cyclone_interop;
 mod ros2_rust_ports;
+mod rosbag2_bags;
 mod scenario_extremes;
 mod scenario_reference;

@@ -10,7 +10,9 @@ use std::time::Duration;
 use crate::common::out_path;
 use fracsim_msgs::{Message, MsdState, SimStatus, Time};
 use fracsim_recorder::recover::{recover, RecoverError, EXIT_RECOVER_USAGE};
-use fracsim_recorder::rosbag2_metadata::{ROSBAG2_METADATA_NAME, SERIALIZED_METADATA_KEY};
+use fracsim_recorder::rosbag2_metadata::{
+    parse_qos_profiles, BagInformation, QosProfile, ROSBAG2_METADATA_NAME, SERIALIZED_METADATA_KEY,
+};
 use fracsim_recorder::sink::{
     McapSink, SinkOptions, QOS_METADATA_KEY, SUMMARY_METADATA_NAME, TYPE_HASH_METADATA_KEY,
 };
@@ -32,6 +34,7 @@ fn good_file(name: &str, n: u64) -> Vec<u8> {
         overwrite: true,
         status_every_ticks: 1,
         stream_delivery: fracsim_transport::ros2::Delivery::BestEffort,
+        history_depth: fracsim_transport::config::DEFAULT_ROS2_HISTORY_DEPTH,
     };
     let mut sink = McapSink::create(&path, &options).unwrap();
     let state = sink.add_topic::<MsdState>(MsdState::TOPIC).unwrap();
@@ -224,80 +227,43 @@ fn binary_recover_subcommand_prints_what_it_recovered_and_exits_2_on_errors() {
     assert_eq!(none.status.code(), Some(2), "neither --scenario nor a subcommand");
 }
 
-/// A YAML double-quoted scalar's value (the escapes `rosbag2_metadata::quoted` writes).
-fn unquote(text: &str) -> String {
-    let inner = text.strip_prefix('"').and_then(|t| t.strip_suffix('"')).expect("double-quoted");
-    let mut out = String::new();
-    let mut chars = inner.chars();
-    while let Some(c) = chars.next() {
-        if c != '\\' {
-            out.push(c);
-            continue;
-        }
-        match chars.next() {
-            Some('n') => out.push('\n'),
-            Some('t') => out.push('\t'),
-            Some('r') => out.push('\r'),
-            Some(other) => out.push(other),
-            None => panic!("dangling escape in {text}"),
-        }
-    }
-    out
-}
-
 /// One topic of a `serialized_metadata` YAML.
 #[derive(Debug, Default, PartialEq)]
 struct BagEntry {
     type_name: String,
     format: String,
-    qos: String,
+    qos: Vec<QosProfile>,
     hash: String,
     count: u64,
 }
 
-/// The file's one `rosbag2` record read back: per topic its entry, and the top-level
-/// (message_count, starting time, duration). Reads the block layout rosbag2's yaml.hpp writes
-/// (keys at fixed indents), failing on anything else.
+/// The file's one `rosbag2` record read back as rosbag2's typed version 9 document (unknown or
+/// missing keys fail): per topic its entry, and the top-level (message_count, starting time,
+/// duration).
 fn bag_record(bytes: &[u8]) -> (BTreeMap<String, BagEntry>, (u64, u64, u64)) {
     let s = mcap::Summary::read(bytes).unwrap().unwrap();
     let indexes: Vec<_> = s.metadata_indexes.iter().filter(|i| i.name == ROSBAG2_METADATA_NAME).collect();
     assert_eq!(indexes.len(), 1, "exactly one rosbag2 record");
     let yaml = mcap::read::metadata(bytes, indexes[0]).unwrap().metadata[SERIALIZED_METADATA_KEY].clone();
-    let mut topics = BTreeMap::new();
-    let (mut name, mut entry) = (String::new(), BagEntry::default());
-    let (mut total, mut start, mut duration, mut file_count) = (None, None, None, None);
-    let mut in_files = false;
-    let number = |v: &str| v.trim().parse::<u64>().unwrap_or_else(|_| panic!("number {v:?} in\n{yaml}"));
-    let mut lines = yaml.lines().peekable();
-    while let Some(line) = lines.next() {
-        if line == "files:" {
-            in_files = true;
-        } else if let Some(v) = line.strip_prefix("    message_count: ").filter(|_| in_files) {
-            file_count = Some(number(v));
-        } else if let Some(v) = line.strip_prefix("message_count: ") {
-            total = Some(number(v));
-        } else if line == "starting_time:" {
-            start = lines.next().and_then(|l| l.strip_prefix("  nanoseconds_since_epoch: ")).map(number);
-        } else if line == "duration:" {
-            duration = lines.next().and_then(|l| l.strip_prefix("  nanoseconds: ")).map(number);
-        } else if let Some(v) = line.strip_prefix("      name: ") {
-            name = unquote(v);
-        } else if let Some(v) = line.strip_prefix("      type: ") {
-            entry.type_name = unquote(v);
-        } else if let Some(v) = line.strip_prefix("      serialization_format: ") {
-            entry.format = unquote(v);
-        } else if let Some(v) = line.strip_prefix("      offered_qos_profiles: ") {
-            entry.qos = unquote(v);
-        } else if let Some(v) = line.strip_prefix("      type_description_hash: ") {
-            entry.hash = unquote(v);
-        } else if let Some(v) = line.strip_prefix("    message_count: ") {
-            entry.count = number(v);
-            topics.insert(std::mem::take(&mut name), std::mem::take(&mut entry));
-        }
-    }
-    let top = (total.expect("message_count"), start.expect("starting_time"), duration.expect("duration"));
-    assert_eq!(file_count, Some(top.0), "the one file holds every message");
-    (topics, top)
+    let bag: BagInformation = yaml_serde::from_str(&yaml).unwrap_or_else(|e| panic!("{e}:\n{yaml}"));
+    let topics = bag
+        .topics_with_message_count
+        .into_iter()
+        .map(|t| {
+            let m = t.topic_metadata;
+            let entry = BagEntry {
+                type_name: m.type_name,
+                format: m.serialization_format,
+                qos: m.offered_qos_profiles,
+                hash: m.type_description_hash,
+                count: t.message_count,
+            };
+            (m.name, entry)
+        })
+        .collect();
+    assert_eq!(bag.files.len(), 1);
+    assert_eq!(bag.files[0].message_count, bag.message_count, "the one file holds every message");
+    (topics, (bag.message_count, bag.starting_time.nanoseconds_since_epoch, bag.duration.nanoseconds))
 }
 
 #[test]
@@ -332,7 +298,7 @@ fn recovered_file_has_a_rosbag2_record_counting_what_it_holds() {
             let want = BagEntry {
                 type_name: ch.schema.as_ref().unwrap().name.clone(),
                 format: ch.message_encoding.clone(),
-                qos: ch.metadata[QOS_METADATA_KEY].clone(),
+                qos: parse_qos_profiles(&ch.metadata[QOS_METADATA_KEY]).unwrap(),
                 hash: ch.metadata[TYPE_HASH_METADATA_KEY].clone(),
                 count: counts[&ch.topic],
             };

@@ -10,7 +10,7 @@ use std::time::{Duration, Instant};
 use crate::common::out_path;
 use byteorder::LittleEndian;
 use fracsim_msgs::{ros2msg_schema, Clock, Message, MsdState, SimStatus, Time, CLOCK_TOPIC};
-use fracsim_recorder::rosbag2_metadata::{ROSBAG2_METADATA_NAME, SERIALIZED_METADATA_KEY};
+use fracsim_recorder::rosbag2_metadata::{BagInformation, ROSBAG2_METADATA_NAME, SERIALIZED_METADATA_KEY};
 use fracsim_recorder::sink::{
     offered_qos_yaml, CDR_LE_HEADER, MESSAGE_ENCODING, QOS_METADATA_KEY, SCHEMA_ENCODING,
     SUMMARY_METADATA_NAME, TYPE_HASH_METADATA_KEY,
@@ -129,8 +129,10 @@ fn clock_over_ros2_is_recorded_with_its_schema_qos_hash_and_the_stamps_sent() {
     assert!(String::from_utf8_lossy(&schema.data).contains("MSG: builtin_interfaces/msg/Time\nint32 sec"));
     assert_eq!(channel.message_encoding, MESSAGE_ENCODING);
     assert_eq!(channel.metadata[TYPE_HASH_METADATA_KEY], CLOCK_HASH);
-    assert_eq!(channel.metadata[QOS_METADATA_KEY], offered_qos_yaml(TopicQos::CLOCK));
-    assert!(channel.metadata[QOS_METADATA_KEY].contains("depth: 1\n  reliability: best_effort\n"));
+    // /clock's writer offers keep-last 1 raised to the scenario's history depth.
+    let offered = TopicQos::CLOCK.offered(fracsim_transport::config::DEFAULT_ROS2_HISTORY_DEPTH);
+    assert_eq!(channel.metadata[QOS_METADATA_KEY], offered_qos_yaml(offered));
+    assert!(channel.metadata[QOS_METADATA_KEY].contains("depth: 64\n  reliability: best_effort\n"));
 
     let mut ticks = Vec::new();
     for m in mcap::MessageStream::new(&bytes).unwrap() {
@@ -167,10 +169,19 @@ fn clock_over_ros2_is_recorded_with_its_schema_qos_hash_and_the_stamps_sent() {
     assert_eq!(rec["/clock.gaps"], t.gaps.to_string());
     assert_eq!(rec["/clock.tick_source"], "stamp/1000000 ns");
     let yaml = &meta(ROSBAG2_METADATA_NAME)[SERIALIZED_METADATA_KEY];
-    let entry =
-        "      name: \"/clock\"\n      type: \"rosgraph_msgs/msg/Clock\"\n      serialization_format: \"cdr\"\n";
-    assert!(yaml.contains(entry), "{yaml}");
-    assert!(yaml.contains(&format!("{CLOCK_HASH}\"\n    message_count: {}\n", t.count)), "{yaml}");
+    let bag: BagInformation = yaml_serde::from_str(yaml).unwrap();
+    let clock = bag.topics_with_message_count.iter().find(|t| t.topic_metadata.name == CLOCK_TOPIC).unwrap();
+    let m = &clock.topic_metadata;
+    assert_eq!(
+        (
+            m.name.as_str(),
+            m.type_name.as_str(),
+            m.serialization_format.as_str(),
+            m.type_description_hash.as_str()
+        ),
+        ("/clock", "rosgraph_msgs/msg/Clock", "cdr", CLOCK_HASH)
+    );
+    assert_eq!((clock.message_count, m.offered_qos_profiles[0].depth), (t.count, 64));
     std::fs::remove_file(&out).unwrap();
 }
 

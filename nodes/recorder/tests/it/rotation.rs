@@ -1,11 +1,15 @@
-//! Rotation by size and by duration: the files `<stem>_<index>.mcap` together hold every message
-//! exactly once, each file is a complete MCAP on its own, and gaps are counted across files.
+//! Rotation by size and by duration: the bag directory's files `<stem>_<index>.mcap` together
+//! hold every message exactly once, each file is a complete MCAP on its own, gaps are counted
+//! across files, and the directory's `metadata.yaml` lists them as one rosbag2 bag.
 
 use std::collections::BTreeMap;
 use std::time::{Duration, Instant};
 
 use crate::common::{decoded, out_path, scenario, RecorderThread};
 use fracsim_msgs::{Message, MsdState, SimStatus, Time};
+use fracsim_recorder::rosbag2_metadata::{
+    BagInformation, MetadataFile, BAG_METADATA_FILE, ROSBAG2_METADATA_NAME, SERIALIZED_METADATA_KEY,
+};
 use fracsim_recorder::rotation::{RotatingSink, RotationPolicy, ROTATION_METADATA_NAME};
 use fracsim_recorder::sink::{SinkOptions, SUMMARY_METADATA_NAME};
 use fracsim_recorder::StopReason;
@@ -40,6 +44,7 @@ fn size_rotation_splits_into_complete_files_and_counts_gaps_across_them() {
         overwrite: true,
         status_every_ticks: 1,
         stream_delivery: fracsim_transport::ros2::Delivery::BestEffort,
+        history_depth: fracsim_transport::config::DEFAULT_ROS2_HISTORY_DEPTH,
     };
     let policy = RotationPolicy { max_bytes: Some(8 * 1024), max_duration: None };
     let mut sink = RotatingSink::create(&base, &options, policy).unwrap();
@@ -50,6 +55,7 @@ fn size_rotation_splits_into_complete_files_and_counts_gaps_across_them() {
     let mut files_seen = 0;
     for k in 0..N {
         // Skip the first tick of every new file (a gap spanning the boundary) and tick 77.
+        sink.rotate_if_due().unwrap();
         if sink.closed_files().len() > files_seen || k == 77 {
             files_seen = sink.closed_files().len();
             skipped.push(k);
@@ -64,7 +70,7 @@ fn size_rotation_splits_into_complete_files_and_counts_gaps_across_them() {
     let stem = base.file_stem().unwrap().to_string_lossy().into_owned();
     let mut all_seqs = Vec::new();
     for (i, file) in summary.files.iter().enumerate() {
-        assert_eq!(file.path, base.with_file_name(format!("{stem}_{i}.mcap")));
+        assert_eq!(file.path, RotationPolicy::bag_dir(&base).join(format!("{stem}_{i}.mcap")));
         let bytes = std::fs::read(&file.path).unwrap();
         assert_eq!(bytes.len() as u64, file.bytes);
         // Each file alone: summary, schema and channel, decodable messages.
@@ -102,6 +108,20 @@ fn size_rotation_splits_into_complete_files_and_counts_gaps_across_them() {
     assert!(skipped.len() >= summary.files.len(), "{skipped:?}");
     assert_eq!(summary.bytes, summary.files.iter().map(|f| f.bytes).sum::<u64>());
     assert!(summary.to_string().contains(&format!("{stem}_1.mcap")), "{summary}");
+    // The bag directory's metadata.yaml: every file in order with its count, the topic's total.
+    let text = std::fs::read_to_string(RotationPolicy::bag_dir(&base).join(BAG_METADATA_FILE)).unwrap();
+    let bag = yaml_serde::from_str::<MetadataFile>(&text).unwrap().rosbag2_bagfile_information;
+    let names: Vec<String> =
+        summary.files.iter().map(|f| f.path.file_name().unwrap().to_string_lossy().into_owned()).collect();
+    assert_eq!(bag.relative_file_paths, names);
+    let counts: Vec<u64> = bag.files.iter().map(|f| f.message_count).collect();
+    assert_eq!(counts, summary.files.iter().map(|f| f.messages).collect::<Vec<_>>());
+    assert_eq!((bag.message_count, bag.topics_with_message_count[0].message_count), (t.count, t.count));
+    // Each file's own rosbag2 record describes that file alone.
+    let first = std::fs::read(&summary.files[0].path).unwrap();
+    let own: BagInformation =
+        yaml_serde::from_str(&metadata(&first, ROSBAG2_METADATA_NAME)[SERIALIZED_METADATA_KEY]).unwrap();
+    assert_eq!((own.relative_file_paths.len(), own.message_count), (1, summary.files[0].messages));
 }
 
 #[test]

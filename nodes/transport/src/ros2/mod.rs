@@ -255,7 +255,7 @@ impl Ros2Node {
     ) -> Result<Ros2Publisher<M>, TransportError> {
         let topic = &self.ros_name(topic);
         let dds_topic = self.topic::<M>(topic, qos, capacity)?;
-        let writer_qos = TopicQos { depth: qos.depth.max(self.history_depth), ..qos };
+        let writer_qos = qos.offered(self.history_depth);
         let writer = self
             .lock(topic)?
             .create_publisher::<M>(&dds_topic, Some(writer_qos.profile()))

@@ -84,6 +84,12 @@ impl TopicQos {
         }
     }
 
+    /// What a DDS writer of this QoS actually offers with `[transport.ros2] history_depth`: the
+    /// keep-last depth is at least the history depth (see `Ros2Node::create_publisher`).
+    pub fn offered(self, history_depth: usize) -> Self {
+        Self { depth: self.depth.max(history_depth), ..self }
+    }
+
     /// The ros2-client profile: volatile, keep-last `depth` (at least 1), reliable writes wait
     /// at most [`RELIABLE_WRITE_WAIT_MS`] for window space.
     pub fn profile(&self) -> QosProfile {
