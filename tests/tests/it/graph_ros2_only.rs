@@ -6,7 +6,7 @@
 
 use std::collections::BTreeMap;
 
-use fracsim_msgs::{SimStatus, STATUS_FLAGS_FINAL, STATUS_FLAG_FAILED, STATUS_FLAG_FINISHED};
+use fracsim_msgs::{SimStatus, CLOCK_TOPIC, STATUS_FLAGS_FINAL, STATUS_FLAG_FAILED, STATUS_FLAG_FINISHED};
 use fracsim_plot::recording::Recording;
 use fracsim_plot::series::by_tick;
 use fracsim_tests::graph::{kept_time, GraphRun};
@@ -62,7 +62,15 @@ fn same_payloads_across_transports(scenario: &str, duration_s: f64, topics: &[&s
     }
     let last = *by_tick::<SimStatus>(&dds).unwrap().last().unwrap();
     assert_eq!((last.seq, last.flags & STATUS_FLAGS_FINAL), (u64::from(ticks), STATUS_FLAG_FINISHED));
-    assert_eq!(last.dropped, 0, "lockstep over ROS 2 dropped samples");
+    // Nothing of the lockstep contract is dropped (the ticks above are whole); `/clock` is
+    // best-effort even in lockstep (#15), so the only drops allowed are clock ticks the
+    // recording lacks (seen under CI load: 2 of 1 001).
+    let clock_missing = u64::from(ticks + 1).saturating_sub(payloads(&dds, CLOCK_TOPIC).len() as u64);
+    assert!(
+        last.dropped <= clock_missing,
+        "dropped {} samples, only {clock_missing} of them /clock",
+        last.dropped
+    );
     eprintln!(
         "{scenario}: {} topics × {ticks} ticks identical over iceoryx2 and over ROS 2 only",
         topics.len()
