@@ -5,10 +5,7 @@
 # step_cost_us: mean cost of one model step over the last window; rtf: real-time factor;
 # stale_inputs: ticks at which some input's own sample had not arrived (it was held);
 # dropped: samples dropped on the way to slow consumers (ROS 2, recorder);
-# flags: bit 0 = command timeout (safe force applied), bit 1 = diverged, bit 2 = finished,
-# bit 3 = failed (stopped on an error), bit 4 = an input was held at some tick, bit 5 = an input
-# was lost at some point, bit 6 = stopped by a signal before the last tick (run incomplete).
-# Bits 1, 2, 3 and 6 mark the final status.
+# flags: the FLAG_* bits below; DIVERGED, FINISHED, FAILED and STOPPED mark the final status.
 # Per input topic (road, command, reference; all 0 for an input the graph does not have), over
 # the run so far, in ticks: <input>_age_p50 / _p99 / _max: age of the sample applied, i.e. the
 # tick it was due for minus its seq (0 = its own sample; a sample from the future is never
@@ -16,6 +13,20 @@
 # newest earlier one was held (zero-order hold); <input>_late: samples that arrived after their
 # tick; <input>_lost: times the input went silent for sim.input_lost_ms; <input>_resumed: times it
 # came back. The road sample due for step k -> k+1 is road k+1; the command and reference, k.
+# The safe force was applied: no command for sim.command_timeout_ms.
+uint32 FLAG_COMMAND_TIMEOUT=1
+# A state left sim.state_bound (final).
+uint32 FLAG_DIVERGED=2
+# The last tick was reached (final).
+uint32 FLAG_FINISHED=4
+# Stopped on an error (final).
+uint32 FLAG_FAILED=8
+# An input's own sample had not arrived at some tick: the newest earlier one was held.
+uint32 FLAG_INPUT_HELD=16
+# An input went silent for sim.input_lost_ms at some point.
+uint32 FLAG_INPUT_LOST=32
+# Stopped by a signal before the last tick: the run is incomplete (final).
+uint32 FLAG_STOPPED=64
 builtin_interfaces/Time stamp
 uint64 seq
 uint64 overruns

@@ -52,12 +52,12 @@ PRIMITIVES = {
 
 
 def parse_msg(path):
-    """(type, name) pairs of a .msg file, comments and blank lines skipped."""
+    """(type, name) pairs of a .msg file's fields, comments, blank lines and constants skipped."""
     out = []
     with open(path, encoding="utf-8") as f:
         for line in f:
             line = line.split("#", 1)[0].strip()
-            if not line:
+            if not line or "=" in line:  # blank, or a constant (not on the wire)
                 continue
             parts = line.split()
             if len(parts) != 2 or parts[0] not in PRIMITIVES:

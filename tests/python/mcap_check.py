@@ -49,7 +49,10 @@ def require(cond, what):
 def plain(obj):
     """A decoded message as nested dicts (mcap_ros2 slot classes, rosbags dataclasses)."""
     if dataclasses.is_dataclass(obj):
-        return {f.name: plain(getattr(obj, f.name)) for f in dataclasses.fields(obj) if not f.name.startswith("__")}
+        # rosbags keeps a .msg's constants (SimStatus.FLAG_*) beside the fields; ROS 2 field
+        # names are lower case, constant names upper case.
+        fields = [f.name for f in dataclasses.fields(obj) if not f.name.startswith("__") and not f.name.isupper()]
+        return {name: plain(getattr(obj, name)) for name in fields}
     slots = getattr(type(obj), "__slots__", None)
     if slots and not isinstance(obj, (bool, int, float, str, bytes)):
         return {name: plain(getattr(obj, name)) for name in slots}

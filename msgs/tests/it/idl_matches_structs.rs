@@ -7,19 +7,60 @@ use std::path::Path;
 use crate::support::{shape_of, Shape};
 use fracsim_msgs::*;
 
-/// (type, name) pairs of a .msg text, comments and blank lines skipped.
+/// (type, name) pairs of a .msg text's fields, comments, blank lines and constants skipped.
 fn parse_msg(text: &str) -> Vec<(String, String)> {
-    text.lines()
-        .map(|line| line.split('#').next().unwrap_or("").trim())
-        .filter(|line| !line.is_empty())
-        .map(|line| {
-            let mut parts = line.split_whitespace();
-            let ty = parts.next().unwrap().to_string();
-            let name = parts.next().unwrap_or_else(|| panic!("no field name in `{line}`")).to_string();
-            assert!(parts.next().is_none(), "constants/defaults are not used in our IDL: `{line}`");
-            (ty, name)
-        })
+    lines_of(text)
+        .filter(|(_, name, value)| value.is_none() && !name.is_empty())
+        .map(|(ty, name, _)| (ty, name))
         .collect()
+}
+
+/// The constants `TYPE NAME=VALUE` of a .msg text, as (name, value).
+fn constants_of(text: &str) -> Vec<(String, String)> {
+    lines_of(text).filter_map(|(_, name, value)| value.map(|v| (name, v))).collect()
+}
+
+/// (type, name, constant value) of each line that is not blank or a comment.
+fn lines_of(text: &str) -> impl Iterator<Item = (String, String, Option<String>)> + '_ {
+    text.lines().map(|line| line.split('#').next().unwrap_or("").trim()).filter(|line| !line.is_empty()).map(
+        |line| {
+            let (ty, rest) =
+                line.split_once(char::is_whitespace).unwrap_or_else(|| panic!("no field name in `{line}`"));
+            let rest = rest.trim();
+            match rest.split_once('=') {
+                Some((name, value)) => {
+                    (ty.to_string(), name.trim().to_string(), Some(value.trim().to_string()))
+                }
+                None => {
+                    assert!(
+                        !rest.contains(char::is_whitespace),
+                        "defaults are not used in our IDL: `{line}`"
+                    );
+                    (ty.to_string(), rest.to_string(), None)
+                }
+            }
+        },
+    )
+}
+
+#[test]
+fn sim_status_flag_constants_are_the_rust_ones() {
+    let text =
+        std::fs::read_to_string(Path::new(env!("CARGO_MANIFEST_DIR")).join("msg/SimStatus.msg")).unwrap();
+    let got: Vec<(String, u32)> =
+        constants_of(&text).into_iter().map(|(name, value)| (name, value.parse().unwrap())).collect();
+    let want = [
+        ("FLAG_COMMAND_TIMEOUT", STATUS_FLAG_COMMAND_TIMEOUT),
+        ("FLAG_DIVERGED", STATUS_FLAG_DIVERGED),
+        ("FLAG_FINISHED", STATUS_FLAG_FINISHED),
+        ("FLAG_FAILED", STATUS_FLAG_FAILED),
+        ("FLAG_INPUT_HELD", STATUS_FLAG_INPUT_HELD),
+        ("FLAG_INPUT_LOST", STATUS_FLAG_INPUT_LOST),
+        ("FLAG_STOPPED", STATUS_FLAG_STOPPED),
+    ];
+    let want: Vec<(String, u32)> = want.iter().map(|(n, v)| (n.to_string(), *v)).collect();
+    assert_eq!(got, want, "SimStatus.msg's FLAG_* constants");
+    assert!(text.lines().filter(|l| l.starts_with("uint32 FLAG_")).count() == want.len());
 }
 
 /// (type, name) pairs of a Rust message, with nested structs named by their ROS type.
