@@ -28,6 +28,7 @@
 pub mod clock_tap;
 mod error;
 pub mod recover;
+pub mod recover_bag;
 pub mod rosbag2_metadata;
 pub mod rotation;
 pub mod sink;

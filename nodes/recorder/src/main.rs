@@ -29,11 +29,13 @@ struct Cli {
 #[derive(Debug, Subcommand)]
 enum Tool {
     /// Rewrite a recording cut short (e.g. by SIGKILL) into a finalised MCAP file: keeps every
-    /// schema, channel, metadata record and every message of every complete chunk.
+    /// schema, channel, metadata record and every message of every complete chunk. Given a
+    /// rotated recording's bag directory, recovers each of its files into the directory OUT and
+    /// writes OUT's metadata.yaml.
     Recover {
-        /// The truncated recording.
+        /// The truncated recording (a file, or a bag directory of a rotated one).
         input: PathBuf,
-        /// The file to write.
+        /// The file (or, for a bag directory, the directory) to write.
         output: PathBuf,
         /// Replace OUT if it exists.
         #[arg(long)]
@@ -42,7 +44,12 @@ enum Tool {
 }
 
 fn recover(input: &std::path::Path, output: &std::path::Path, force: bool) -> ExitCode {
-    match fracsim_recorder::recover::recover(input, output, force) {
+    let report = if input.is_dir() {
+        fracsim_recorder::recover_bag::recover_bag(input, output, force).map(|r| r.to_string())
+    } else {
+        fracsim_recorder::recover::recover(input, output, force).map(|r| r.to_string())
+    };
+    match report {
         Ok(report) => {
             print!("{report}");
             let _ = std::io::stdout().flush();

@@ -155,6 +155,8 @@ pub struct RecoveryReport {
     pub orphan_messages: u64,
     /// Size of OUT (bytes).
     pub output_bytes: u64,
+    /// OUT's rebuilt `rosbag2` metadata.
+    pub bag: BagMetadata,
 }
 
 impl RecoveryReport {
@@ -342,14 +344,12 @@ impl Copier {
         BagMetadata::of_file(&self.path, start, end, topics)
     }
 
-    /// Writes the rebuilt `rosbag2` metadata record into OUT.
-    fn write_bag_metadata(&mut self) -> Result<(), RecoverError> {
-        let record = mcap::records::Metadata {
-            name: ROSBAG2_METADATA_NAME.to_string(),
-            metadata: BTreeMap::from([(SERIALIZED_METADATA_KEY.to_string(), self.bag_metadata().to_yaml())]),
-        };
-        let r = self.writer.write_metadata(&record);
-        r.map_err(|e| self.err(e))
+    /// Writes the rebuilt `rosbag2` metadata record into OUT; returns what it says.
+    fn write_bag_metadata(&mut self) -> Result<BagMetadata, RecoverError> {
+        let bag = self.bag_metadata();
+        let metadata = BTreeMap::from([(SERIALIZED_METADATA_KEY.to_string(), bag.to_yaml())]);
+        let record = mcap::records::Metadata { name: ROSBAG2_METADATA_NAME.to_string(), metadata };
+        self.writer.write_metadata(&record).map(|()| bag).map_err(|e| self.err(e))
     }
 }
 
@@ -586,7 +586,7 @@ fn write_output(
         orphan_messages: 0,
     };
     let end = copy_data_section(input, src, &mut out)?;
-    out.write_bag_metadata()?;
+    let bag = out.write_bag_metadata()?;
     out.writer.finish().map_err(|e| write_err(&e))?;
     let file = out.writer.into_inner().into_inner().map_err(|e| write_err(&e.into_error()))?;
     file.sync_all().map_err(|e| write_err(&e))?;
@@ -608,5 +608,6 @@ fn write_output(
         attachments: out.attachments,
         orphan_messages: out.orphan_messages,
         output_bytes,
+        bag,
     })
 }

@@ -50,7 +50,7 @@ fn a_recording_has_rosbag2s_version_9_record_with_the_offered_qos() {
 }
 
 #[test]
-fn a_rotated_recording_is_one_bag_directory_and_recover_keeps_the_form() {
+fn a_rotated_recording_is_one_bag_directory_and_recover_keeps_the_form_for_files_and_bags() {
     // ~320 kB of half-car run at pace max in ~0.2 s: chunks closed every 5 ms, files of 64 kB.
     let run = GraphRun::new("bagrot", "half-car")
         .unwrap()
@@ -86,4 +86,36 @@ fn a_rotated_recording_is_one_bag_directory_and_recover_keeps_the_form() {
     assert!(status.success());
     std::fs::remove_file(&cut).unwrap();
     structure(&recovered, None);
+    // The recorder killed while writing its last file: that file cut short, metadata.yaml
+    // listing only the files before it. `recover DIR OUT_DIR` makes a whole bag of it again.
+    let last = files.last().unwrap();
+    let bytes = std::fs::read(last).unwrap();
+    std::fs::write(last, &bytes[..bytes.len() / 2]).unwrap();
+    let closed = fracsim_recorder::rosbag2_metadata::metadata_file_yaml(&[]);
+    std::fs::write(dir.join("metadata.yaml"), closed).unwrap();
+    let out_dir = dir.with_file_name("bagrot-recovered");
+    let out = Command::new(fracsim_tests::graph::node_binary("recorder").unwrap())
+        .arg("recover")
+        .arg(&dir)
+        .arg(&out_dir)
+        .output()
+        .unwrap();
+    let printed = String::from_utf8_lossy(&out.stdout);
+    assert!(out.status.success(), "{printed}{}", String::from_utf8_lossy(&out.stderr));
+    assert!(printed.contains(&format!("metadata.yaml lists {} files", files.len())), "{printed}");
+    let first = out_dir.join(files[0].file_name().unwrap());
+    let checked = structure(&first, Some(&out_dir));
+    assert!(checked.contains(&format!("bag directory: {} files", files.len())), "{checked}");
+    // A directory without recordings is refused, naming it, with the usage exit code.
+    let empty = dir.with_file_name("bagrot-empty");
+    std::fs::create_dir_all(&empty).unwrap();
+    let out = Command::new(fracsim_tests::graph::node_binary("recorder").unwrap())
+        .arg("recover")
+        .arg(&empty)
+        .arg(dir.with_file_name("bagrot-none"))
+        .output()
+        .unwrap();
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(2), "{stderr}");
+    assert!(stderr.contains("bagrot-empty") && stderr.contains("without .mcap files"), "{stderr}");
 }
