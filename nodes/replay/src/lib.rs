@@ -38,7 +38,7 @@ use std::time::Duration;
 use fracsim_msgs::{Clock, RosMessage, Time, CLOCK_TOPIC};
 use fracsim_scenario::{Scenario, ScenarioError};
 use fracsim_transport::clock::{duration_ns, LatenessStats, MonotonicClock, SystemClock};
-use fracsim_transport::config::TransportConfig;
+use fracsim_transport::config::{TransportConfig, TransportKind};
 use fracsim_transport::ports::{PortOpener, Transports};
 use fracsim_transport::ros2::{open_clock, ClockOpener, Ros2Publisher};
 use fracsim_transport::shutdown::Shutdown;
@@ -103,6 +103,23 @@ pub fn transport_config(
         None => Scenario::from_toml_str(DEFAULT_SCENARIO_TOML, Path::new("(replay defaults)"), overrides)?,
     };
     Ok(scenario.transport)
+}
+
+/// Refuses a transport set that reaches no other process: crossbeam channels only connect
+/// threads of one process, so `transports = ["crossbeam"]` would play into the void.
+pub fn check_reaches_other_processes(transport: &TransportConfig) -> Result<(), ReplayError> {
+    if transport.uses(TransportKind::Iceoryx2) || transport.uses(TransportKind::Ros2) {
+        return Ok(());
+    }
+    let listed: Vec<&str> = transport.transports.iter().map(|k| k.name()).collect();
+    Err(ScenarioError::invalid(
+        "transport",
+        "transports",
+        format!("{listed:?}"),
+        "crossbeam only reaches threads of one process, and replay plays to other processes: select \
+         \"iceoryx2\" (one host) or \"ros2\" (any host)",
+    )
+    .into())
 }
 
 /// `/clock` derived from the header stamps: published whenever the stamp advances.

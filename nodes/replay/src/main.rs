@@ -98,6 +98,9 @@ fn main() -> ExitCode {
         Ok(r) => r,
         Err(e) => return fail(EXIT_INPUT, &e),
     };
+    if let Err(e) = fracsim_replay::check_reaches_other_processes(&transport) {
+        return fail(e.exit_code(), &e);
+    }
     let transports = match Transports::<Ros2Node>::open_node(fracsim_replay::NODE_NAME, &transport) {
         Ok(t) => t,
         Err(e) => {

@@ -117,6 +117,9 @@ fn plot_replay_and_recover_refuse_or_keep_what_precedes_a_record_length_near_2_6
     std::fs::write(&cases[1].path, with_huge_length(&good, first_record_in_chunk(&good, chunks[0]))).unwrap();
     std::fs::write(&cases[2].path, with_huge_length(&good, first_record_in_chunk(&good, middle))).unwrap();
 
+    // The replay plays over iceoryx2 (crossbeam alone reaches no other process) in this run's
+    // own namespace.
+    let namespace = format!("transport.namespace=\"{}\"", run.id);
     for case in &cases {
         let shown = case.path.display().to_string();
         let plot = run_tool("plot", &[Path::new("summary"), &case.path]);
@@ -130,7 +133,9 @@ fn plot_replay_and_recover_refuse_or_keep_what_precedes_a_record_length_near_2_6
                 &case.path,
                 Path::new("--max"),
                 Path::new("--set"),
-                Path::new("transport.transports=[\"crossbeam\"]"),
+                Path::new("transport.transports=[\"iceoryx2\"]"),
+                Path::new("--set"),
+                Path::new(&namespace),
             ],
         );
         assert_no_panic("replay", &replay);

@@ -50,4 +50,17 @@ fn bad_input_exits_2_naming_it() {
     let (code, text) = run(&[&m, "--set", "recorder.out=x.mcap"]);
     assert_eq!(code, 2, "{text}");
     assert!(text.contains("recorder.out") && text.contains("transport.*"), "{text}");
+
+    // A good recording played over crossbeam alone would reach no other process.
+    let msd = fracsim_msgs::MsdState::default();
+    let good = crate::common::write_mcap(
+        "cli-crossbeam",
+        &[crate::common::ChannelSpec::of::<fracsim_msgs::MsdState>("/fracsim/msd/state")],
+        &[(0, 1_000, crate::common::payload(&msd))],
+    );
+    let g = good.display().to_string();
+    let (code, text) = run(&[&g, "--set", "transport.transports=[\"crossbeam\"]"]);
+    assert_eq!(code, 2, "{text}");
+    assert!(text.contains("[transport] transports") && text.contains("one process"), "{text}");
+    std::fs::remove_file(&good).unwrap();
 }
