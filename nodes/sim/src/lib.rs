@@ -168,7 +168,7 @@ impl fmt::Display for FinalStatus {
 }
 
 /// What a run did.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, PartialEq)]
 pub struct Summary {
     /// Steps taken (the last state published is this tick).
     pub ticks: u64,
@@ -196,6 +196,8 @@ pub struct Summary {
     pub inputs: InputSummaries,
     /// Samples dropped by our publishers.
     pub dropped: u64,
+    /// The publishers that dropped samples: (topic, count), `/clock` included.
+    pub dropped_by_topic: Vec<(&'static str, u64)>,
     /// What the injected faults (`[faults]`) did.
     pub faults: faults::FaultTotals,
 }

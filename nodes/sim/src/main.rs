@@ -65,6 +65,11 @@ fn main() -> ExitCode {
                 dropped = summary.dropped,
                 "fracsim-sim done"
             );
+            if !summary.dropped_by_topic.is_empty() {
+                let list: Vec<String> =
+                    summary.dropped_by_topic.iter().map(|(t, n)| format!("{t} {n}")).collect();
+                tracing::warn!(dropped = %list.join(", "), "samples dropped by the sim's publishers, per topic");
+            }
             let f = summary.faults;
             if f.any() {
                 tracing::info!(road = ?f.road, command = ?f.command, state = ?f.state, "faults injected");

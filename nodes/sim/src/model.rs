@@ -230,14 +230,28 @@ impl SimModel {
         }
     }
 
-    /// Samples dropped by the state (and measured state, DAC) publishers.
-    pub fn dropped(&self) -> u64 {
+    /// Calls `f(topic, dropped)` for each publisher of the model: the state, and the measured
+    /// state or the DAC output (without allocating: the status sums it every period).
+    pub fn each_dropped(&self, f: &mut dyn FnMut(&'static str, u64)) {
+        let topic = self.state_topic();
         match self {
-            Self::HalfCar(_, p, s) => p.dropped() + s.as_ref().map_or(0, |m| m.dropped()),
-            Self::QuarterCar(_, p, s) => p.dropped() + s.as_ref().map_or(0, |m| m.dropped()),
-            Self::Msd(_, p, s, _) => p.dropped() + s.as_ref().map_or(0, |m| m.dropped()),
-            Self::Vdp(_, p, _, d) => p.dropped() + d.dropped(),
-            Self::ThirdOrder(_, p) => p.dropped(),
+            Self::HalfCar(_, p, s) => {
+                f(topic, p.dropped());
+                s.iter().for_each(|m| f(m.port().0, m.dropped()));
+            }
+            Self::QuarterCar(_, p, s) => {
+                f(topic, p.dropped());
+                s.iter().for_each(|m| f(m.port().0, m.dropped()));
+            }
+            Self::Msd(_, p, s, _) => {
+                f(topic, p.dropped());
+                s.iter().for_each(|m| f(m.port().0, m.dropped()));
+            }
+            Self::Vdp(_, p, _, d) => {
+                f(topic, p.dropped());
+                f(DacOutput::TOPIC, d.dropped());
+            }
+            Self::ThirdOrder(_, p) => f(topic, p.dropped()),
         }
     }
 }

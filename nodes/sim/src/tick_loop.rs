@@ -46,11 +46,34 @@ impl Outputs {
         Ok(())
     }
 
+    /// Calls `f(topic, dropped)` for every publisher of the loop, without allocating.
+    fn each_dropped(&self, f: &mut dyn FnMut(&'static str, u64)) {
+        self.model.each_dropped(f);
+        f(SimStatus::TOPIC, self.status.dropped());
+        if let Some(p) = &self.faults {
+            f(FaultStatus::TOPIC, p.dropped());
+        }
+        if let Some(c) = &self.clock {
+            f(CLOCK_TOPIC, c.lost());
+        }
+    }
+
+    /// Samples dropped by every publisher of the loop.
     fn dropped(&self) -> u64 {
-        self.model.dropped()
-            + self.status.dropped()
-            + self.faults.as_ref().map_or(0, |p| p.dropped())
-            + self.clock.as_ref().map_or(0, Ros2Publisher::lost)
+        let mut total = 0;
+        self.each_dropped(&mut |_, n| total += n);
+        total
+    }
+
+    /// The publishers that dropped samples, with their counts (for the summary).
+    fn dropped_by_topic(&self) -> Vec<(&'static str, u64)> {
+        let mut by_topic = Vec::new();
+        self.each_dropped(&mut |topic, n| {
+            if n > 0 {
+                by_topic.push((topic, n));
+            }
+        });
+        by_topic
     }
 }
 
@@ -308,6 +331,7 @@ impl<C: MonotonicClock> SimLoop<C> {
             command_timeout_ticks: self.account.timeout_ticks(),
             inputs: self.inputs.summaries(),
             dropped: self.out.dropped(),
+            dropped_by_topic: self.out.dropped_by_topic(),
             faults: self.faults.totals(self.out.model.measured_counts()),
         })
     }

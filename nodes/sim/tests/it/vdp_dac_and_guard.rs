@@ -71,3 +71,16 @@ fn third_order_runs_free_and_publishes_its_state() {
         assert!((central - s[k].dx).abs() < 1e-4, "dx at {k}: {central} vs {}", s[k].dx);
     }
 }
+
+#[test]
+fn samples_a_slow_reader_misses_are_counted_per_topic() {
+    // A DAC reader that never reads, on a bus that queues 8 samples: all but 8 of the n + 1 DAC
+    // frames are dropped, and the summary says which topic dropped them.
+    let sc = scenario("[sim]\nmodel = \"vdp\"\n");
+    let n = sc.ticks();
+    let bus = LocalBus::new(8);
+    let _stuck = bus.subscriber::<DacOutput>(DacOutput::TOPIC).unwrap();
+    let summary = start_sim(&sc, &bus).join().unwrap();
+    assert_eq!(summary.dropped_by_topic, [(DacOutput::TOPIC, n + 1 - 8)]);
+    assert_eq!(summary.dropped, n + 1 - 8);
+}
