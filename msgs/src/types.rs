@@ -5,6 +5,31 @@ use serde::{Deserialize, Serialize};
 
 use crate::{Message, RosMessage, Time};
 
+/// `RosMessage` (type name and definition from `msg/<Type>.msg`) and `Message` (default topic;
+/// header from the `stamp` and `seq` fields) of one of our message structs.
+macro_rules! message_impls {
+    ($t:ident, $topic:literal) => {
+        impl RosMessage for $t {
+            const ROS_TYPE: &'static str = concat!("fracsim_msgs/msg/", stringify!($t));
+            const MSG_DEFINITION: &'static str = include_str!(concat!("../msg/", stringify!($t), ".msg"));
+        }
+
+        impl Message for $t {
+            const TOPIC: &'static str = $topic;
+            fn stamp(&self) -> Time {
+                self.stamp
+            }
+            fn seq(&self) -> u64 {
+                self.seq
+            }
+            fn set_header(&mut self, stamp: Time, seq: u64) {
+                self.stamp = stamp;
+                self.seq = seq;
+            }
+        }
+    };
+}
+
 /// `SimStatus.flags` bit: no command arrived within the timeout; the safe force is applied.
 pub const STATUS_FLAG_COMMAND_TIMEOUT: u32 = 1;
 /// `SimStatus.flags` bit: the state became non-finite or left its bound; the run stopped.
@@ -46,24 +71,7 @@ pub struct RoadInput {
     pub du2: f64,
 }
 
-impl RosMessage for RoadInput {
-    const ROS_TYPE: &'static str = "fracsim_msgs/msg/RoadInput";
-    const MSG_DEFINITION: &'static str = include_str!("../msg/RoadInput.msg");
-}
-
-impl Message for RoadInput {
-    const TOPIC: &'static str = "/fracsim/road";
-    fn stamp(&self) -> Time {
-        self.stamp
-    }
-    fn seq(&self) -> u64 {
-        self.seq
-    }
-    fn set_header(&mut self, stamp: Time, seq: u64) {
-        self.stamp = stamp;
-        self.seq = seq;
-    }
-}
+message_impls!(RoadInput, "/fracsim/road");
 
 /// Half-car (4 DOF, fractional tyre damping) state.
 #[derive(Debug, Clone, Copy, Default, PartialEq, Serialize, Deserialize, ZeroCopySend)]
@@ -102,24 +110,7 @@ pub struct HalfCarState {
     pub f2: f64,
 }
 
-impl RosMessage for HalfCarState {
-    const ROS_TYPE: &'static str = "fracsim_msgs/msg/HalfCarState";
-    const MSG_DEFINITION: &'static str = include_str!("../msg/HalfCarState.msg");
-}
-
-impl Message for HalfCarState {
-    const TOPIC: &'static str = "/fracsim/half_car/state";
-    fn stamp(&self) -> Time {
-        self.stamp
-    }
-    fn seq(&self) -> u64 {
-        self.seq
-    }
-    fn set_header(&mut self, stamp: Time, seq: u64) {
-        self.stamp = stamp;
-        self.seq = seq;
-    }
-}
+message_impls!(HalfCarState, "/fracsim/half_car/state");
 
 /// Quarter-car (2 DOF) state.
 #[derive(Debug, Clone, Copy, Default, PartialEq, Serialize, Deserialize, ZeroCopySend)]
@@ -146,24 +137,7 @@ pub struct QuarterCarState {
     pub f: f64,
 }
 
-impl RosMessage for QuarterCarState {
-    const ROS_TYPE: &'static str = "fracsim_msgs/msg/QuarterCarState";
-    const MSG_DEFINITION: &'static str = include_str!("../msg/QuarterCarState.msg");
-}
-
-impl Message for QuarterCarState {
-    const TOPIC: &'static str = "/fracsim/quarter_car/state";
-    fn stamp(&self) -> Time {
-        self.stamp
-    }
-    fn seq(&self) -> u64 {
-        self.seq
-    }
-    fn set_header(&mut self, stamp: Time, seq: u64) {
-        self.stamp = stamp;
-        self.seq = seq;
-    }
-}
+message_impls!(QuarterCarState, "/fracsim/quarter_car/state");
 
 /// Mass–spring–damper state (seed 001).
 #[derive(Debug, Clone, Copy, Default, PartialEq, Serialize, Deserialize, ZeroCopySend)]
@@ -184,24 +158,7 @@ pub struct MsdState {
     pub r: f64,
 }
 
-impl RosMessage for MsdState {
-    const ROS_TYPE: &'static str = "fracsim_msgs/msg/MsdState";
-    const MSG_DEFINITION: &'static str = include_str!("../msg/MsdState.msg");
-}
-
-impl Message for MsdState {
-    const TOPIC: &'static str = "/fracsim/msd/state";
-    fn stamp(&self) -> Time {
-        self.stamp
-    }
-    fn seq(&self) -> u64 {
-        self.seq
-    }
-    fn set_header(&mut self, stamp: Time, seq: u64) {
-        self.stamp = stamp;
-        self.seq = seq;
-    }
-}
+message_impls!(MsdState, "/fracsim/msd/state");
 
 /// Fractional Van der Pol oscillator state (seed 002).
 #[derive(Debug, Clone, Copy, Default, PartialEq, Serialize, Deserialize, ZeroCopySend)]
@@ -218,24 +175,7 @@ pub struct VdpState {
     pub y: f64,
 }
 
-impl RosMessage for VdpState {
-    const ROS_TYPE: &'static str = "fracsim_msgs/msg/VdpState";
-    const MSG_DEFINITION: &'static str = include_str!("../msg/VdpState.msg");
-}
-
-impl Message for VdpState {
-    const TOPIC: &'static str = "/fracsim/vdp/state";
-    fn stamp(&self) -> Time {
-        self.stamp
-    }
-    fn seq(&self) -> u64 {
-        self.seq
-    }
-    fn set_header(&mut self, stamp: Time, seq: u64) {
-        self.stamp = stamp;
-        self.seq = seq;
-    }
-}
+message_impls!(VdpState, "/fracsim/vdp/state");
 
 /// Van der Pol state as the paper's 12-bit, 0–3.3 V DAC would output it.
 #[derive(Debug, Clone, Copy, Default, PartialEq, Serialize, Deserialize, ZeroCopySend)]
@@ -258,24 +198,7 @@ pub struct DacOutput {
     pub clipped: u32,
 }
 
-impl RosMessage for DacOutput {
-    const ROS_TYPE: &'static str = "fracsim_msgs/msg/DacOutput";
-    const MSG_DEFINITION: &'static str = include_str!("../msg/DacOutput.msg");
-}
-
-impl Message for DacOutput {
-    const TOPIC: &'static str = "/fracsim/vdp/dac";
-    fn stamp(&self) -> Time {
-        self.stamp
-    }
-    fn seq(&self) -> u64 {
-        self.seq
-    }
-    fn set_header(&mut self, stamp: Time, seq: u64) {
-        self.stamp = stamp;
-        self.seq = seq;
-    }
-}
+message_impls!(DacOutput, "/fracsim/vdp/dac");
 
 /// What the sim's fault injection (`[faults]`) has done since the run started, published with
 /// each [`SimStatus`] while faults are set.
@@ -317,24 +240,7 @@ pub struct FaultStatus {
     pub state_noisy: u64,
 }
 
-impl RosMessage for FaultStatus {
-    const ROS_TYPE: &'static str = "fracsim_msgs/msg/FaultStatus";
-    const MSG_DEFINITION: &'static str = include_str!("../msg/FaultStatus.msg");
-}
-
-impl Message for FaultStatus {
-    const TOPIC: &'static str = "/fracsim/faults";
-    fn stamp(&self) -> Time {
-        self.stamp
-    }
-    fn seq(&self) -> u64 {
-        self.seq
-    }
-    fn set_header(&mut self, stamp: Time, seq: u64) {
-        self.stamp = stamp;
-        self.seq = seq;
-    }
-}
+message_impls!(FaultStatus, "/fracsim/faults");
 
 /// Third-order parametric oscillator state (seed 003).
 #[derive(Debug, Clone, Copy, Default, PartialEq, Serialize, Deserialize, ZeroCopySend)]
@@ -353,24 +259,7 @@ pub struct ThirdOrderState {
     pub ddx: f64,
 }
 
-impl RosMessage for ThirdOrderState {
-    const ROS_TYPE: &'static str = "fracsim_msgs/msg/ThirdOrderState";
-    const MSG_DEFINITION: &'static str = include_str!("../msg/ThirdOrderState.msg");
-}
-
-impl Message for ThirdOrderState {
-    const TOPIC: &'static str = "/fracsim/third_order/state";
-    fn stamp(&self) -> Time {
-        self.stamp
-    }
-    fn seq(&self) -> u64 {
-        self.seq
-    }
-    fn set_header(&mut self, stamp: Time, seq: u64) {
-        self.stamp = stamp;
-        self.seq = seq;
-    }
-}
+message_impls!(ThirdOrderState, "/fracsim/third_order/state");
 
 /// Actuator forces from the controller (N); single-input plants use u1.
 #[derive(Debug, Clone, Copy, Default, PartialEq, Serialize, Deserialize, ZeroCopySend)]
@@ -387,24 +276,7 @@ pub struct Command {
     pub u2: f64,
 }
 
-impl RosMessage for Command {
-    const ROS_TYPE: &'static str = "fracsim_msgs/msg/Command";
-    const MSG_DEFINITION: &'static str = include_str!("../msg/Command.msg");
-}
-
-impl Message for Command {
-    const TOPIC: &'static str = "/fracsim/command";
-    fn stamp(&self) -> Time {
-        self.stamp
-    }
-    fn seq(&self) -> u64 {
-        self.seq
-    }
-    fn set_header(&mut self, stamp: Time, seq: u64) {
-        self.stamp = stamp;
-        self.seq = seq;
-    }
-}
+message_impls!(Command, "/fracsim/command");
 
 /// Reference position for the controller (m).
 #[derive(Debug, Clone, Copy, Default, PartialEq, Serialize, Deserialize, ZeroCopySend)]
@@ -419,24 +291,7 @@ pub struct Reference {
     pub r: f64,
 }
 
-impl RosMessage for Reference {
-    const ROS_TYPE: &'static str = "fracsim_msgs/msg/Reference";
-    const MSG_DEFINITION: &'static str = include_str!("../msg/Reference.msg");
-}
-
-impl Message for Reference {
-    const TOPIC: &'static str = "/fracsim/reference";
-    fn stamp(&self) -> Time {
-        self.stamp
-    }
-    fn seq(&self) -> u64 {
-        self.seq
-    }
-    fn set_header(&mut self, stamp: Time, seq: u64) {
-        self.stamp = stamp;
-        self.seq = seq;
-    }
-}
+message_impls!(Reference, "/fracsim/reference");
 
 /// Health of the sim node's fixed-rate loop, published at 10 Hz; one per seq, except that the
 /// final status of a run stopped right after a periodic status repeats that status's seq.
@@ -510,21 +365,4 @@ pub struct SimStatus {
     pub reference_resumed: u64,
 }
 
-impl RosMessage for SimStatus {
-    const ROS_TYPE: &'static str = "fracsim_msgs/msg/SimStatus";
-    const MSG_DEFINITION: &'static str = include_str!("../msg/SimStatus.msg");
-}
-
-impl Message for SimStatus {
-    const TOPIC: &'static str = "/fracsim/status";
-    fn stamp(&self) -> Time {
-        self.stamp
-    }
-    fn seq(&self) -> u64 {
-        self.seq
-    }
-    fn set_header(&mut self, stamp: Time, seq: u64) {
-        self.stamp = stamp;
-        self.seq = seq;
-    }
-}
+message_impls!(SimStatus, "/fracsim/status");
