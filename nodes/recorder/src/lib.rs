@@ -29,6 +29,7 @@ pub mod clock_tap;
 mod error;
 pub mod recover;
 pub mod recover_bag;
+pub mod recover_report;
 pub mod rosbag2_metadata;
 pub mod rotation;
 pub mod sink;

@@ -9,7 +9,7 @@ use std::fmt;
 use std::path::{Path, PathBuf};
 
 use crate::recover::{recover, RecoverError, RecoveryReport};
-use crate::rosbag2_metadata::{metadata_file_yaml, BagMetadata, BAG_METADATA_FILE};
+use crate::rosbag2_metadata::{write_metadata_file, BagMetadata, BAG_METADATA_FILE};
 
 /// What [`recover_bag`] did: one report per file, in order.
 #[derive(Debug, Clone, PartialEq, Eq)]
@@ -91,8 +91,6 @@ pub fn recover_bag(input: &Path, output: &Path, force: bool) -> Result<BagRecove
         reports.push(recover(file, &output.join(name), force)?);
     }
     let bags: Vec<BagMetadata> = reports.iter().map(|r| r.bag.clone()).collect();
-    let (tmp, path) = (output.join(".metadata.yaml.tmp"), output.join(BAG_METADATA_FILE));
-    std::fs::write(&tmp, metadata_file_yaml(&bags)).map_err(write_err)?;
-    std::fs::rename(&tmp, &path).map_err(write_err)?;
+    write_metadata_file(output, &bags).map_err(write_err)?;
     Ok(BagRecovery { output: output.to_path_buf(), files: reports })
 }

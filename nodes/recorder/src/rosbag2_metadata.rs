@@ -271,23 +271,6 @@ pub struct MetadataFile {
     pub rosbag2_bagfile_information: BagInformation,
 }
 
-/// One topic as a file's writer knows it.
-#[derive(Debug, Clone, PartialEq, Eq)]
-pub struct BagTopic {
-    /// ROS 2 topic name.
-    pub name: String,
-    /// ROS 2 type name, `pkg/msg/Name`.
-    pub type_name: String,
-    /// Serialization format (`cdr`).
-    pub serialization_format: String,
-    /// The QoS profiles offered (also the channel's metadata, as YAML).
-    pub offered_qos_profiles: Vec<QosProfile>,
-    /// RIHS01 type hash (also the channel's `topic_type_hash`).
-    pub type_description_hash: String,
-    /// Messages recorded on the topic.
-    pub message_count: u64,
-}
-
 /// The bag metadata of one MCAP file.
 #[derive(Debug, Clone, PartialEq, Eq)]
 pub struct BagMetadata {
@@ -297,14 +280,14 @@ pub struct BagMetadata {
     pub starting_time_ns: u64,
     /// Latest minus earliest log time (ns).
     pub duration_ns: u64,
-    /// Topics in channel order.
-    pub topics: Vec<BagTopic>,
+    /// Topics in channel order, with the file's message counts.
+    pub topics: Vec<TopicInformation>,
 }
 
 impl BagMetadata {
     /// The metadata of the file at `path` (listed by its file name) whose messages were logged
     /// from `start_ns` to `end_ns`.
-    pub fn of_file(path: &Path, start_ns: u64, end_ns: u64, topics: Vec<BagTopic>) -> Self {
+    pub fn of_file(path: &Path, start_ns: u64, end_ns: u64, topics: Vec<TopicInformation>) -> Self {
         let relative_file_path =
             path.file_name().map_or_else(|| path.display().to_string(), |n| n.to_string_lossy().into_owned());
         Self {
@@ -339,18 +322,9 @@ pub fn bag_of(files: &[BagMetadata]) -> BagInformation {
     let end = written().map(|f| f.starting_time_ns + f.duration_ns).max().unwrap_or(start);
     let mut topics: Vec<TopicInformation> = Vec::new();
     for t in files.iter().flat_map(|f| &f.topics) {
-        match topics.iter_mut().find(|i| i.topic_metadata.name == t.name) {
+        match topics.iter_mut().find(|i| i.topic_metadata.name == t.topic_metadata.name) {
             Some(i) => i.message_count += t.message_count,
-            None => topics.push(TopicInformation {
-                topic_metadata: TopicMetadata {
-                    name: t.name.clone(),
-                    type_name: t.type_name.clone(),
-                    serialization_format: t.serialization_format.clone(),
-                    offered_qos_profiles: t.offered_qos_profiles.clone(),
-                    type_description_hash: t.type_description_hash.clone(),
-                },
-                message_count: t.message_count,
-            }),
+            None => topics.push(t.clone()),
         }
     }
     BagInformation {
@@ -383,6 +357,15 @@ pub fn bag_of(files: &[BagMetadata]) -> BagInformation {
 /// The `metadata.yaml` text of the bag made of `files`.
 pub fn metadata_file_yaml(files: &[BagMetadata]) -> String {
     yaml(&MetadataFile { rosbag2_bagfile_information: bag_of(files) })
+}
+
+/// Writes `dir`'s `metadata.yaml` for the bag made of `files`, through a temporary file and a
+/// rename (a reader never sees half of it). Returns the path written.
+pub fn write_metadata_file(dir: &Path, files: &[BagMetadata]) -> std::io::Result<std::path::PathBuf> {
+    let (tmp, path) = (dir.join(".metadata.yaml.tmp"), dir.join(BAG_METADATA_FILE));
+    std::fs::write(&tmp, metadata_file_yaml(files))?;
+    std::fs::rename(&tmp, &path)?;
+    Ok(path)
 }
 
 #[cfg(test)]

@@ -1,14 +1,14 @@
 use super::*;
 
-fn topic(name: &str, count: u64) -> BagTopic {
-    BagTopic {
+fn topic(name: &str, count: u64) -> TopicInformation {
+    let topic_metadata = TopicMetadata {
         name: name.into(),
         type_name: "fracsim_msgs/msg/MsdState".into(),
         serialization_format: "cdr".into(),
         offered_qos_profiles: vec![QosProfile::offered(TopicQos { delivery: Delivery::Reliable, depth: 64 })],
         type_description_hash: "RIHS01_00".into(),
-        message_count: count,
-    }
+    };
+    TopicInformation { topic_metadata, message_count: count }
 }
 
 fn file(name: &str, start_ns: u64, duration_ns: u64, counts: [u64; 2]) -> BagMetadata {

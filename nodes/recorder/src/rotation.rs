@@ -17,7 +17,7 @@ use std::time::{Duration, Instant};
 use fracsim_msgs::{Message, RosMessage};
 use fracsim_scenario::RecorderSection;
 
-use crate::rosbag2_metadata::{metadata_file_yaml, BagMetadata, BAG_METADATA_FILE};
+use crate::rosbag2_metadata::{write_metadata_file, BagMetadata, BAG_METADATA_FILE};
 use crate::sink::{prepare_output, McapSink, SinkOptions, TopicHandle};
 use crate::summary::{RecordedFile, RecordingSummary, StopReason, TickSource, TopicStats};
 use crate::NodeError;
@@ -69,34 +69,25 @@ fn stem_of(base: &Path) -> String {
 }
 
 impl RotationPolicy {
-    /// Creates the bag directory of a rotated recording (refusing a non-empty one unless
-    /// `overwrite`, then emptying it of our files), before its first file.
-    fn create_bag_dir(&self, base: &Path, overwrite: bool) -> Result<(), NodeError> {
-        if !self.enabled() {
+    /// With rotation and `overwrite`, empties the bag directory of an earlier recording's files
+    /// (its `.mcap` files and `metadata.yaml`), so the new bag lists only its own. Creating the
+    /// directory, and refusing an existing first file without `overwrite`, is
+    /// [`prepare_output`]'s, as for every file.
+    fn clear_bag_dir(&self, base: &Path, overwrite: bool) -> Result<(), NodeError> {
+        let dir = Self::bag_dir(base);
+        if !(self.enabled() && overwrite && dir.is_dir()) {
             return Ok(());
         }
-        let dir = Self::bag_dir(base);
         let io = |source: std::io::Error| NodeError::Io { path: dir.clone(), source };
-        if dir.join(BAG_METADATA_FILE).exists() || self.file_path(base, 0).exists() {
-            if !overwrite {
-                return Err(fracsim_scenario::ScenarioError::invalid(
-                    "recorder",
-                    "out",
-                    dir.display(),
-                    "a bag directory of that name exists (choose another --out or set recorder.overwrite = true)",
-                )
-                .into());
-            }
-            for entry in std::fs::read_dir(&dir).map_err(io)? {
-                let path = entry.map_err(io)?.path();
-                let ours = path.extension().is_some_and(|e| e == "mcap")
-                    || path.file_name().is_some_and(|n| n == BAG_METADATA_FILE);
-                if ours {
-                    std::fs::remove_file(&path).map_err(io)?;
-                }
+        for entry in std::fs::read_dir(&dir).map_err(io)? {
+            let path = entry.map_err(io)?.path();
+            let ours = path.extension().is_some_and(|e| e == "mcap")
+                || path.file_name().is_some_and(|n| n == BAG_METADATA_FILE);
+            if ours {
+                std::fs::remove_file(&path).map_err(io)?;
             }
         }
-        std::fs::create_dir_all(&dir).map_err(io)
+        Ok(())
     }
 }
 
@@ -124,7 +115,7 @@ impl RotatingSink {
     /// Creates the first file (`base`, or the bag directory and its `<stem>_0.mcap` with
     /// rotation).
     pub fn create(base: &Path, options: &SinkOptions, policy: RotationPolicy) -> Result<Self, NodeError> {
-        policy.create_bag_dir(base, options.overwrite)?;
+        policy.clear_bag_dir(base, options.overwrite)?;
         let current = McapSink::create(&policy.file_path(base, 0), options)?;
         Ok(Self {
             base: base.to_path_buf(),
@@ -310,16 +301,15 @@ impl RotatingSink {
     }
 
     /// With rotation, (re)writes the bag directory's `metadata.yaml` for the files closed so
-    /// far (through a temporary file and a rename: a reader never sees half of it).
+    /// far.
     fn write_bag_metadata(&self) -> Result<(), NodeError> {
         if !self.policy.enabled() {
             return Ok(());
         }
         let dir = RotationPolicy::bag_dir(&self.base);
-        let (tmp, path) = (dir.join(".metadata.yaml.tmp"), dir.join(BAG_METADATA_FILE));
-        let io = |source: std::io::Error| NodeError::Io { path: path.clone(), source };
-        std::fs::write(&tmp, metadata_file_yaml(&self.bag_files)).map_err(io)?;
-        std::fs::rename(&tmp, &path).map_err(io)
+        write_metadata_file(&dir, &self.bag_files)
+            .map(drop)
+            .map_err(|source| NodeError::Io { path: dir.join(BAG_METADATA_FILE), source })
     }
 
     /// Finalises the last file and returns the summary of the whole run (counts and gaps over

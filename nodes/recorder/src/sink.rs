@@ -18,7 +18,8 @@ use fracsim_scenario::{Compression, Scenario, ScenarioError};
 use fracsim_transport::ros2::{Delivery, TopicQos};
 
 use crate::rosbag2_metadata::{
-    qos_profiles_yaml, BagMetadata, BagTopic, QosProfile, ROSBAG2_METADATA_NAME, SERIALIZED_METADATA_KEY,
+    qos_profiles_yaml, BagMetadata, QosProfile, TopicInformation, TopicMetadata, ROSBAG2_METADATA_NAME,
+    SERIALIZED_METADATA_KEY,
 };
 use crate::summary::{RecordedFile, RecordingSummary, StopReason, TickSource, TopicStats};
 use crate::type_hash::type_hash_of;
@@ -350,12 +351,14 @@ impl McapSink {
             .topics
             .iter()
             .zip(&self.channel_meta)
-            .map(|(t, (qos, hash))| BagTopic {
-                name: t.topic.clone(),
-                type_name: t.ros_type.clone(),
-                serialization_format: MESSAGE_ENCODING.to_string(),
-                offered_qos_profiles: vec![*qos],
-                type_description_hash: hash.clone(),
+            .map(|(t, (qos, hash))| TopicInformation {
+                topic_metadata: TopicMetadata {
+                    name: t.topic.clone(),
+                    type_name: t.ros_type.clone(),
+                    serialization_format: MESSAGE_ENCODING.to_string(),
+                    offered_qos_profiles: vec![*qos],
+                    type_description_hash: hash.clone(),
+                },
                 message_count: t.count,
             })
             .collect();
