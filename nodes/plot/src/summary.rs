@@ -448,36 +448,14 @@ pub fn faults_line(s: &FaultStatus) -> String {
             counts.iter().filter(|(_, n)| *n > 0).map(|(what, n)| format!("{what} {n}")).collect();
         (!set.is_empty()).then(|| format!("{name} {}", set.join(", ")))
     };
+    // What every input can have: dropped, delayed, stuck, noisy.
+    let input = |d, l, st, n| vec![("dropped", d), ("delayed", l), ("stuck", st), ("noisy", n)];
+    let mut command = input(s.command_dropped, s.command_delayed, s.command_stuck, s.command_noisy);
+    command.extend([("saturated", s.command_saturated), ("rate-limited", s.command_rate_limited)]);
     let inputs = [
-        part(
-            "road",
-            &[
-                ("dropped", s.road_dropped),
-                ("delayed", s.road_delayed),
-                ("stuck", s.road_stuck),
-                ("noisy", s.road_noisy),
-            ],
-        ),
-        part(
-            "command",
-            &[
-                ("dropped", s.command_dropped),
-                ("delayed", s.command_delayed),
-                ("stuck", s.command_stuck),
-                ("noisy", s.command_noisy),
-                ("saturated", s.command_saturated),
-                ("rate-limited", s.command_rate_limited),
-            ],
-        ),
-        part(
-            "measured state",
-            &[
-                ("dropped", s.state_dropped),
-                ("delayed", s.state_delayed),
-                ("stuck", s.state_stuck),
-                ("noisy", s.state_noisy),
-            ],
-        ),
+        part("road", &input(s.road_dropped, s.road_delayed, s.road_stuck, s.road_noisy)),
+        part("command", &command),
+        part("measured state", &input(s.state_dropped, s.state_delayed, s.state_stuck, s.state_noisy)),
     ];
     let done: Vec<String> = inputs.into_iter().flatten().collect();
     let what = if done.is_empty() { "none fired".to_string() } else { done.join("; ") };
