@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # fracsim's main job: builds the node binaries (release), runs seed 000's half-car at 60 km/h
-# in real time for 10 s (road, sim, recorder over iceoryx2 + ROS 2), and leaves
+# in real time for 10 s (road, sim, recorder over iceoryx2 + ROS 2; the live view for Foxglove at
+# ws://127.0.0.1:8765, layout launch-scripts/foxglove/half_car.json), and leaves
 #   recordings/half-car-<time>.mcap   the MCAP recording (ROS 2 profile: Foxglove, ros2 bag, Python)
 #   recordings/half-car-<time>.png    y_C and φ over time
 # and prints the summary: amplitudes of y_C and φ beside the frequency response and the paper's
@@ -31,7 +32,8 @@ done
 fracsim_preflight demo.sh build fonts
 
 echo "demo.sh: cargo build --release (first build: a few minutes)" >&2
-cargo build --release -p fracsim-sim -p fracsim-road -p fracsim-controller -p fracsim-recorder -p fracsim-plot
+cargo build --release -p fracsim-sim -p fracsim-road -p fracsim-controller -p fracsim-recorder -p fracsim-plot \
+    -p fracsim-foxglove
 
 stamp="$(date -u +%Y%m%d-%H%M%S)"
 mkdir -p recordings

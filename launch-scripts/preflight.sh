@@ -1,12 +1,13 @@
 # Sourced by test.sh, demo.sh and run.sh (not run on its own): checks up front for what a fresh
 # machine needs, before any build starts.
 #
-#   fracsim_preflight NAME CHECK...     CHECK: build | fonts | python
+#   fracsim_preflight NAME CHECK...     CHECK: build | fonts | python | node
 #
 #   build   cargo, pkg-config and the fontconfig development files (plotters' `ttf` feature
 #           links fontconfig: `pkg-config --exists fontconfig`)
 #   fonts   a font for the PNG plots at run time (fontconfig's sans-serif)
 #   python  python3 with a working venv/ensurepip (the interop tests' .venv/)
+#   node    node (18+) and npm (the live-view test's Foxglove protocol client, tests/js/)
 #
 # If anything is missing it prints what, the apt-get line that installs it (Debian/Ubuntu
 # package names) and exits 2. FRACSIM_SKIP_PREFLIGHT=1 skips the checks (e.g. on a system where
@@ -59,6 +60,15 @@ fracsim_preflight() {
                     packages+=(python3-venv)
                 fi
                 ;;
+            node)
+                if ! command -v node >/dev/null 2>&1 || ! command -v npm >/dev/null 2>&1; then
+                    missing+=("node and npm (the live-view test's Foxglove WebSocket client, tests/js/)")
+                    packages+=(nodejs npm)
+                elif ! node -e 'process.exit(Number(process.versions.node.split(".")[0]) >= 18 ? 0 : 1)'; then
+                    missing+=("node 18 or newer (found $(node --version))")
+                    packages+=(nodejs)
+                fi
+                ;;
             *)
                 echo "$me: preflight: unknown check '$check'" >&2
                 exit 2
@@ -74,7 +84,7 @@ fracsim_preflight() {
     if [ ${#packages[@]} -gt 0 ]; then
         echo "install with (Debian/Ubuntu):" >&2
         echo "  sudo apt-get install ${packages[*]}" >&2
-        echo "(everything fracsim needs: sudo apt-get install pkg-config libfontconfig1-dev fonts-dejavu-core python3-venv)" >&2
+        echo "(everything fracsim needs: sudo apt-get install pkg-config libfontconfig1-dev fonts-dejavu-core python3-venv nodejs npm)" >&2
     fi
     exit 2
 }

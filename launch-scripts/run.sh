@@ -2,23 +2,24 @@
 # Runs one fracsim scenario: every node it needs, the recording, a summary.
 #
 #   launch-scripts/run.sh SCENARIO [--duration S] [--out FILE.mcap] [--set section.key=value ...]
-#                         [--external road|controller ...] [--release | --debug]
+#                         [--external road|controller|foxglove ...] [--release | --debug]
 #
 # SCENARIO is a name from launch-scripts/scenarios/ (half-car, msd-pid, vdp, ...) or a path.
 # The scenario is validated first (a bad one: the node, section and field are named, exit 2,
-# nothing started). Nodes start in the order recorder, controller, road, sim, each once it has
+# nothing started). Nodes start in the order foxglove (the live view: in real time unless
+# foxglove.enabled = false; its URL is printed), recorder, controller, road, sim, each once it has
 # printed `fracsim-<node> ready`; logs go to a per-run temp directory. The run ends when the sim
 # has sent its final status and the other nodes have stopped on it. Ctrl-C / SIGTERM / SIGHUP
-# (a closed terminal) stops the nodes in the order sim, road, controller, recorder so the
+# (a closed terminal) stops the nodes in the order sim, road, controller, foxglove, recorder so the
 # recording is finalised; the nodes also die with this script if it is killed (SIGKILL).
 # Then the recording's summary is printed ("run incomplete" instead of metrics when the sim did
 # not reach its last tick).
 #
 # Supervision: a node that exits before the sim's final status, whatever its exit code, stops
-# the whole graph (exit 1, the node named). --external NODE leaves that node (road or
-# controller; repeatable) to you: it is not started here, so you start (and may restart) it by
+# the whole graph (exit 1, the node named). --external NODE leaves that node (road, controller
+# or foxglove; repeatable) to you: it is not started here, so you start (and may restart) it by
 # hand, on this host or another, with the same scenario; the sim holds its input while it is
-# away and counts it.
+# away and counts it (the live view is no input: the sim never waits for it).
 #
 # Exit code: 0 if the sim finished and every node exited 0; 2 for a bad scenario or bad
 # environment value (or, when it must build, a missing system package: see
@@ -67,15 +68,15 @@ while [ $# -gt 0 ]; do
         --set=*) sets+=(--set "${1#--set=}") ;;
         --external | --external=*)
             if [ "$1" = --external ]; then
-                [ $# -ge 2 ] || die 2 "--external needs a node (road or controller)"
+                [ $# -ge 2 ] || die 2 "--external needs a node (road, controller or foxglove)"
                 ext="$2"
                 shift
             else
                 ext="${1#--external=}"
             fi
             case "$ext" in
-                road | controller) external[$ext]=1 ;;
-                *) die 2 "--external $ext: only road or controller can be left to you" ;;
+                road | controller | foxglove) external[$ext]=1 ;;
+                *) die 2 "--external $ext: only road, controller or foxglove can be left to you" ;;
             esac
             ;;
         -*) die 2 "unknown option $1 (see --help)" ;;
@@ -122,7 +123,7 @@ if [ ! -x "$plot" ]; then
     fracsim_preflight "$me" build
     echo "$me: building the node binaries ($profile)..." >&2
     (cd "$repo" && cargo build $flag -p fracsim-plot -p fracsim-sim -p fracsim-road -p fracsim-controller \
-        -p fracsim-recorder) || die 1 "build failed"
+        -p fracsim-recorder -p fracsim-foxglove) || die 1 "build failed"
 fi
 
 # Validate the whole scenario and learn its graph (exit 2 names node, section, field).
@@ -210,9 +211,9 @@ stop() { # stop NODE: SIGTERM, wait, SIGKILL after the timeout; records its stat
     reap "$n"
 }
 
-stop_all() { # in the order sim, road, controller, recorder: the recorder sees everything
+stop_all() { # in the order sim, road, controller, live view, recorder: the recorder sees everything
     local n
-    for n in sim road controller recorder; do stop "$n"; done
+    for n in sim road controller foxglove recorder; do stop "$n"; done
 }
 
 show_log() { # show_log NODE: the node's own error line first (`fracsim-NODE: ...`, what it
@@ -247,6 +248,10 @@ for n in "${supervised[@]}"; do
     done
     [ -z "$failed_start" ] || break
     echo "$me: fracsim-$n ready (pid ${pid[$n]})" >&2
+    if [ "$n" = foxglove ]; then
+        live="$(sed -n 's/^fracsim-foxglove: live view at //p' "$logdir/foxglove.out" | head -n 1)"
+        echo "$me: live view at $live (Foxglove: Open connection → Foxglove WebSocket; layouts in launch-scripts/foxglove/)" >&2
+    fi
 done
 
 signal_exit() { # the exit code after SIG$interrupted
@@ -294,7 +299,7 @@ while [ -z "$interrupted" ]; do
 done
 incomplete=""
 if [ -n "$interrupted" ]; then
-    echo "$me: SIG$interrupted: stopping sim, road, controller, recorder" >&2
+    echo "$me: SIG$interrupted: stopping sim, road, controller, live view, recorder" >&2
     stop_all
 elif [ -n "$died" ]; then
     echo "$me: $died exited (status ${status[$died]}) before the sim's final status: stopping the graph; run incomplete" >&2

@@ -3,7 +3,9 @@
 #   ./launch-scripts/test.sh            # whole workspace
 #   ./launch-scripts/test.sh -p fracsim-dynamics   # extra args go to `cargo nextest run`
 # Python tools used by the interop tests (Cyclone DDS, MCAP readers) are installed into the
-# git-ignored .venv/ at the repository root; FRACSIM_PYTHON points the tests at it.
+# git-ignored .venv/ at the repository root; FRACSIM_PYTHON points the tests at it. The npm
+# packages of the live-view test's Foxglove client (tests/js/package-lock.json) go into the
+# git-ignored tests/js/node_modules/.
 # First it checks for the system packages a fresh machine may lack (pkg-config, fontconfig's
 # development files, a font, python3's venv) and, if any is missing, prints the apt-get line
 # that installs it and exits 2 (launch-scripts/preflight.sh).
@@ -20,7 +22,7 @@ esac
 
 # shellcheck source=launch-scripts/preflight.sh
 . "$repo/launch-scripts/preflight.sh"
-fracsim_preflight test.sh build fonts python
+fracsim_preflight test.sh build fonts python node
 
 requirements="tests/python/requirements.txt"
 if [ -f "$requirements" ]; then
@@ -34,6 +36,17 @@ if [ -f "$requirements" ]; then
         echo "$want" > "$stamp"
     fi
     export FRACSIM_PYTHON="$repo/.venv/bin/python"
+fi
+
+lock="tests/js/package-lock.json"
+if [ -f "$lock" ]; then
+    stamp="tests/js/node_modules/.package-lock.sha256"
+    want="$(sha256sum "$lock" | cut -d' ' -f1)"
+    if [ "$(cat "$stamp" 2>/dev/null)" != "$want" ]; then
+        echo "test.sh: installing the JavaScript test clients' npm packages into tests/js/node_modules/ ($lock)" >&2
+        npm ci --prefix tests/js --no-audit --no-fund --loglevel=error
+        echo "$want" > "$stamp"
+    fi
 fi
 
 # One build of everything the tests run: the test executables and the fracsim-* node binaries

@@ -102,7 +102,8 @@ impl GraphRun {
             scenario: scenario.to_string(),
             // The default iceoryx2 queue: in lockstep the sim is held back by the recorder
             // (back-pressure), so nothing is lost however fast it runs.
-            sets: vec!["transport.transports=[\"iceoryx2\"]".to_string()],
+            // The live view of a real-time run on any free port: tests run side by side.
+            sets: vec!["transport.transports=[\"iceoryx2\"]".to_string(), "foxglove.port=0".to_string()],
             duration_s: None,
             external: Vec::new(),
             timeout: Duration::from_secs(DEFAULT_RUN_TIMEOUT_S),

@@ -7,6 +7,9 @@ pub mod ros2_pattern;
 /// Running whole node graphs (the launcher and the `fracsim-*` binaries) from tests.
 pub mod graph;
 
+/// The live view (`fracsim-foxglove`) and its independent JavaScript client.
+pub mod live_view;
+
 /// A second subscriber on a graph run's iceoryx2 topics (what the nodes published).
 pub mod iox_tap;
 

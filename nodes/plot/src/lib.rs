@@ -86,6 +86,7 @@ pub fn node_of_error(e: &ScenarioError) -> &'static str {
             "road" => NodeKind::Road.name(),
             "controller" => NodeKind::Controller.name(),
             "recorder" => NodeKind::Recorder.name(),
+            "foxglove" => NodeKind::Foxglove.name(),
             _ => "every node",
         },
         _ => "every node",
@@ -104,14 +105,16 @@ pub fn load_graph_scenario(args: &ScenarioArgs) -> Result<Scenario, PlotError> {
     args.load().map_err(|source| PlotError::Scenario { node: node_of_error(&source).to_string(), source })
 }
 
-/// The scenario's nodes in the order the launcher starts them: recorder first, sim last.
+/// The scenario's nodes in the order the launcher starts them: the live view (whose port may
+/// be taken) first, then the recorder, the sim last.
 pub fn start_order(scenario: &Scenario) -> Vec<NodeKind> {
     let mut nodes = scenario.nodes();
     nodes.sort_by_key(|n| match n {
-        NodeKind::Recorder => 0,
-        NodeKind::Controller => 1,
-        NodeKind::Road => 2,
-        NodeKind::Sim => 3,
+        NodeKind::Foxglove => 0,
+        NodeKind::Recorder => 1,
+        NodeKind::Controller => 2,
+        NodeKind::Road => 3,
+        NodeKind::Sim => 4,
     });
     nodes
 }

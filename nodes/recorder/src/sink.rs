@@ -12,7 +12,6 @@ use std::time::{Duration, Instant};
 
 use fracsim_transport::preflight::probe_writable;
 
-use byteorder::LittleEndian;
 use fracsim_msgs::{ros2msg_schema, Message, RosMessage};
 use fracsim_scenario::{Compression, Scenario, ScenarioError};
 use fracsim_transport::ros2::{Delivery, TopicQos};
@@ -25,6 +24,7 @@ use crate::summary::{RecordedFile, RecordingSummary, StopReason, TickSource, Top
 use crate::type_hash::type_hash_of;
 use crate::NodeError;
 
+use fracsim_recording::cdr::encode_cdr_into;
 /// CDR encapsulation header for little-endian plain CDR, before every message payload.
 pub use fracsim_recording::CDR_LE_HEADER;
 /// MCAP header profile.
@@ -85,15 +85,7 @@ impl SinkOptions {
     }
 }
 
-/// The `seq` stride of `topic`: `status_every_ticks` for the sim status and the fault counts
-/// ([`fracsim_msgs::STATUS_PERIOD_TOPICS`]), else 1.
-pub fn seq_stride(topic: &str, status_every_ticks: u64) -> u64 {
-    if fracsim_msgs::STATUS_PERIOD_TOPICS.contains(&topic) {
-        status_every_ticks
-    } else {
-        1
-    }
-}
+pub use fracsim_scenario::graph::seq_stride;
 
 /// Index of a topic registered with [`McapSink::add_topic`].
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -293,10 +285,8 @@ impl McapSink {
                 detail: "unknown topic handle".into(),
             });
         };
-        self.buf.clear();
-        self.buf.extend_from_slice(&CDR_LE_HEADER);
-        cdr_encoding::to_writer::<M, LittleEndian, _>(&mut self.buf, msg)
-            .map_err(|e| NodeError::Encode { topic: stats.topic.clone(), detail: e.to_string() })?;
+        encode_cdr_into(&mut self.buf, msg)
+            .map_err(|detail| NodeError::Encode { topic: stats.topic.clone(), detail })?;
         let header = mcap::records::MessageHeader {
             channel_id: stats.channel_id,
             // MCAP sequence numbers are 32 bit; the tick index wraps after 2^32 ticks (~50 days at 1 kHz).

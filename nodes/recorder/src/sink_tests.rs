@@ -215,7 +215,7 @@ fn clock_channel_has_its_schema_qos_hash_and_derived_ticks() {
         let k = u64::from(m.sequence);
         // Payload = header ++ CDR of the Clock sent for tick k; publish time = its send time.
         let mut want = CDR_LE_HEADER.to_vec();
-        cdr_encoding::to_writer::<_, LittleEndian, _>(
+        cdr_encoding::to_writer::<_, byteorder::LittleEndian, _>(
             &mut want,
             &Clock { clock: Time::from_tick(k, step_ns) },
         )

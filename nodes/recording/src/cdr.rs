@@ -12,6 +12,14 @@ pub const CDR_BE_KIND: [u8; 2] = [0x00, 0x00];
 /// Length of the encapsulation header before every payload (bytes).
 pub const CDR_HEADER_BYTES: usize = 4;
 
+/// Encodes one payload into `buf` (cleared first): [`CDR_LE_HEADER`], then `msg` as
+/// little-endian CDR — what the recorder writes and the live view sends.
+pub fn encode_cdr_into<M: serde::Serialize>(buf: &mut Vec<u8>, msg: &M) -> Result<(), String> {
+    buf.clear();
+    buf.extend_from_slice(&CDR_LE_HEADER);
+    cdr_encoding::to_writer::<M, LittleEndian, _>(buf, msg).map_err(|e| e.to_string())
+}
+
 /// Decodes one payload: the encapsulation header (little- or big-endian plain CDR), then the
 /// message. Never panics: a short, foreign or malformed payload is an error saying what is wrong.
 pub fn decode_cdr<M: DeserializeOwned>(data: &[u8]) -> Result<M, String> {

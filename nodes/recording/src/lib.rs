@@ -8,5 +8,5 @@
 pub mod cdr;
 pub mod stream;
 
-pub use cdr::{decode_cdr, CDR_BE_KIND, CDR_HEADER_BYTES, CDR_LE_HEADER, CDR_LE_KIND};
+pub use cdr::{decode_cdr, encode_cdr_into, CDR_BE_KIND, CDR_HEADER_BYTES, CDR_LE_HEADER, CDR_LE_KIND};
 pub use stream::{ChannelInfo, McapItem, McapMessage, McapStream, StreamEnd, StreamError};

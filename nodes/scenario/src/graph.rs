@@ -101,9 +101,26 @@ pub fn recorded_topics(scenario: &Scenario) -> Result<Vec<&'static str>, Scenari
     Ok(graph.into_iter().filter(|t| wanted.iter().any(|w| w == t)).collect())
 }
 
+/// The `seq` stride of `topic`: `status_every_ticks` for the sim status and the fault counts
+/// ([`fracsim_msgs::STATUS_PERIOD_TOPICS`]), else 1.
+pub fn seq_stride(topic: &str, status_every_ticks: u64) -> u64 {
+    if fracsim_msgs::STATUS_PERIOD_TOPICS.contains(&topic) {
+        status_every_ticks
+    } else {
+        1
+    }
+}
+
+/// The topics the live view serves: every topic of [`graph_topics`] but `/clock` (Foxglove
+/// keeps time by the messages' log times).
+pub fn live_topics(scenario: &Scenario) -> Vec<&'static str> {
+    graph_topics(scenario).into_iter().filter(|t| *t != CLOCK_TOPIC).collect()
+}
+
 /// The nodes of the graph that subscribe to `topic`: the road to the model's state and the
 /// status, the controller to [`controller_state_topic`] and the status, the sim to the road,
-/// the command and (MSD) the reference, the recorder to what it records ([`recorded_topics`]).
+/// the command and (MSD) the reference, the recorder to what it records ([`recorded_topics`]),
+/// the live view to [`live_topics`].
 pub fn subscribers_of(scenario: &Scenario, topic: &str) -> Vec<NodeKind> {
     let nodes = scenario.nodes();
     let state = state_topic(scenario.sim.model);
@@ -116,6 +133,7 @@ pub fn subscribers_of(scenario: &Scenario, topic: &str) -> Vec<NodeKind> {
         NodeKind::Road => topic == state || topic == SimStatus::TOPIC,
         NodeKind::Controller => topic == controller_state_topic(scenario) || topic == SimStatus::TOPIC,
         NodeKind::Recorder => recorded_topics(scenario).is_ok_and(|r| r.contains(&topic)),
+        NodeKind::Foxglove => live_topics(scenario).contains(&topic),
     };
     nodes.into_iter().filter(|&n| reads(n)).collect()
 }

@@ -23,6 +23,7 @@ mod args;
 mod controller;
 mod error;
 mod faults;
+mod foxglove;
 pub mod graph;
 mod load;
 mod recorder;
@@ -35,6 +36,10 @@ pub use error::ScenarioError;
 pub use faults::{
     CommandFaults, FaultsSection, InputFaults, MAX_FAULT_DELAY_TICKS, MAX_NOISE_STD, MAX_RATE_LIMIT_N_PER_S,
     MAX_SATURATION_N,
+};
+pub use foxglove::{
+    FoxgloveSection, DEFAULT_FOXGLOVE_BACKLOG, DEFAULT_FOXGLOVE_PORT, DEFAULT_FOXGLOVE_PORT_RETRIES,
+    MAX_FOXGLOVE_BACKLOG, MAX_FOXGLOVE_PORT_RETRIES,
 };
 pub use recorder::{Compression, RecorderSection, MIN_ROTATE_SIZE_BYTES};
 pub use road::{
@@ -91,6 +96,9 @@ pub struct Scenario {
     /// Faults the sim injects into its inputs (HIL tests).
     #[serde(default)]
     pub faults: FaultsSection,
+    /// The live view: a Foxglove WebSocket server.
+    #[serde(default)]
+    pub foxglove: FoxgloveSection,
     /// Which transports every node uses.
     #[serde(default)]
     pub transport: TransportConfig,
@@ -107,6 +115,8 @@ pub enum NodeKind {
     Controller,
     /// Writes every topic to MCAP.
     Recorder,
+    /// Serves every topic live to Foxglove over WebSocket.
+    Foxglove,
 }
 
 impl NodeKind {
@@ -117,6 +127,7 @@ impl NodeKind {
             Self::Road => "road",
             Self::Controller => "controller",
             Self::Recorder => "recorder",
+            Self::Foxglove => "foxglove",
         }
     }
 }
@@ -160,6 +171,7 @@ impl Scenario {
         }
         self.controller.validate(self.sim.model)?;
         self.recorder.validate()?;
+        self.foxglove.validate()?;
         let nodes = self.nodes();
         self.faults.validate(nodes.contains(&NodeKind::Road), nodes.contains(&NodeKind::Controller))?;
         self.transport.validate().map_err(|e| ScenarioError::Transport(e.to_string()))?;
@@ -167,7 +179,8 @@ impl Scenario {
     }
 
     /// The nodes this scenario runs: sim and recorder always, the road node for vehicle models,
-    /// the controller unless `controller.mode = "none"`.
+    /// the controller unless `controller.mode = "none"`, the live view when
+    /// [`FoxgloveSection::enabled_in`] the sim's mode.
     pub fn nodes(&self) -> Vec<NodeKind> {
         let mut nodes = vec![NodeKind::Sim];
         if self.sim.model.has_road() {
@@ -177,6 +190,9 @@ impl Scenario {
             nodes.push(NodeKind::Controller);
         }
         nodes.push(NodeKind::Recorder);
+        if self.foxglove.enabled_in(self.sim.mode) {
+            nodes.push(NodeKind::Foxglove);
+        }
         nodes
     }
 

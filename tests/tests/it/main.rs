@@ -1,6 +1,7 @@
 //! Integration tests of fracsim-tests (end-to-end, across processes), one test binary: each former test file is a module.
 
 mod damaged_recordings;
+mod foxglove_live;
 mod fuzz_mcap;
 mod fuzz_smoke;
 mod graph_clock;

@@ -100,6 +100,7 @@ pub(crate) fn check_every_node(scenario: &Scenario) -> Result<(), String> {
             NodeKind::Road => fracsim_road::check(scenario).err().map(|e| e.to_string()),
             NodeKind::Controller => fracsim_controller::check(scenario).err().map(|e| e.to_string()),
             NodeKind::Recorder => fracsim_recorder::check(scenario).err().map(|e| e.to_string()),
+            NodeKind::Foxglove => fracsim_foxglove::check(scenario).err().map(|e| e.to_string()),
         };
         if let Some(why) = refused {
             return Err(format!("{}: {why}", node.name()));

@@ -49,7 +49,13 @@ fn every_scenario_file_loads_and_is_named_after_its_file() {
 fn graphs_and_settable_parameters() {
     let hc = load("half-car", &["road.speed_kmh=25", "sim.mode=realtime"]);
     assert_eq!(hc.road.speed_kmh, 25.0);
-    assert_eq!(fracsim_plot::start_order(&hc), vec![NodeKind::Recorder, NodeKind::Road, NodeKind::Sim]);
+    // In real time the live view comes first (its port may be taken: then nothing has started).
+    assert_eq!(
+        fracsim_plot::start_order(&hc),
+        vec![NodeKind::Foxglove, NodeKind::Recorder, NodeKind::Road, NodeKind::Sim]
+    );
+    let quiet = load("half-car", &["sim.mode=realtime", "foxglove.enabled=false"]);
+    assert_eq!(fracsim_plot::start_order(&quiet), vec![NodeKind::Recorder, NodeKind::Road, NodeKind::Sim]);
     let vdp = load("vdp", &["sim.vdp.mu=2", "sim.vdp.gamma=0.95"]);
     assert_eq!((vdp.sim.vdp.mu, vdp.sim.vdp.gamma), (2.0, 0.95));
     // The paper's GL step h = 0.005 s is one tick.

@@ -32,7 +32,10 @@ fn defaults_and_overrides() {
     assert_eq!(s.sim.half_car.m, 1395.0, "untouched parameters keep seed 000's Table 1");
     assert_eq!(s.ticks(), 10_000);
     assert_eq!(s.step_ns(), 1_000_000);
-    assert_eq!(s.nodes(), vec![NodeKind::Sim, NodeKind::Road, NodeKind::Recorder]);
+    // Real time: the live view too, unless it is turned off.
+    assert_eq!(s.nodes(), vec![NodeKind::Sim, NodeKind::Road, NodeKind::Recorder, NodeKind::Foxglove]);
+    let off = load(HALF_CAR, &["sim.mode=realtime", "foxglove.enabled=false"]).unwrap();
+    assert_eq!(off.nodes(), vec![NodeKind::Sim, NodeKind::Road, NodeKind::Recorder]);
     let vdp =
         load("[scenario]\nname = \"vdp\"\nduration_s = 1.0\n[sim]\nmodel = \"vdp\"\nrate_hz = 200.0\n", &[])
             .unwrap();
