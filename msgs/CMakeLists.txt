@@ -15,6 +15,7 @@ rosidl_generate_interfaces(${PROJECT_NAME}
   "msg/FaultStatus.msg"
   "msg/HalfCarState.msg"
   "msg/MsdState.msg"
+  "msg/ParameterChange.msg"
   "msg/QuarterCarState.msg"
   "msg/Reference.msg"
   "msg/RoadInput.msg"

@@ -67,7 +67,8 @@ macro_rules! for_each_message_type {
             $crate::Command,
             $crate::Reference,
             $crate::SimStatus,
-            $crate::FaultStatus
+            $crate::FaultStatus,
+            $crate::ParameterChange
         }
     };
 }
@@ -80,11 +81,15 @@ macro_rules! topics_of {
 
 /// Every topic of the message contract (DESIGN §9) carrying one of our types, in type order
 /// (besides [`CLOCK_TOPIC`], which carries rosgraph_msgs/Clock).
-pub const TOPICS: [&str; 11] = for_each_message_type!(topics_of);
+pub const TOPICS: [&str; 12] = for_each_message_type!(topics_of);
 
 /// Topics the sim publishes once per status period (`sim.status_rate_hz`), not every tick: their
 /// seq advances by the status period, and they start at it.
 pub const STATUS_PERIOD_TOPICS: [&str; 2] = [SimStatus::TOPIC, FaultStatus::TOPIC];
+
+/// Topics sent on events, not on a tick grid (their seq says when the event took effect): no
+/// seq gap is a loss.
+pub const EVENT_TOPICS: [&str; 1] = [ParameterChange::TOPIC];
 
 /// The state topics a controller can read, each with the topic of its *measured* state: the
 /// state as the controller's sensors report it, published beside the true state (same type,

@@ -366,3 +366,60 @@ pub struct SimStatus {
 }
 
 message_impls!(SimStatus, "/fracsim/status");
+
+/// [`ParameterChange::node`]: the road node.
+pub const PARAMETER_NODE_ROAD: u8 = 1;
+/// [`ParameterChange::node`]: the controller node.
+pub const PARAMETER_NODE_CONTROLLER: u8 = 2;
+/// Longest parameter name a [`ParameterChange`] carries (bytes).
+pub const PARAMETER_NAME_BYTES: usize = 32;
+/// Most values a [`ParameterChange`] carries (a double array's length).
+pub const PARAMETER_VALUES: usize = 16;
+
+/// A ROS 2 parameter change a node applied, stamped with the first tick computed with it: the
+/// record of what was changed while running, and when.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Serialize, Deserialize, ZeroCopySend)]
+#[type_name("fracsim_msgs::ParameterChange")]
+#[repr(C)]
+pub struct ParameterChange {
+    /// Simulation time of the first tick computed with the new value.
+    pub stamp: Time,
+    /// That tick.
+    pub seq: u64,
+    /// Which node: [`PARAMETER_NODE_ROAD`] or [`PARAMETER_NODE_CONTROLLER`].
+    pub node: u8,
+    /// The parameter's name, ASCII, zero-padded.
+    pub name: [u8; PARAMETER_NAME_BYTES],
+    /// How many of `value` hold the new value (1 for a double).
+    pub count: u8,
+    /// The new value.
+    pub value: [f64; PARAMETER_VALUES],
+}
+
+message_impls!(ParameterChange, "/fracsim/parameters");
+
+impl ParameterChange {
+    /// A change of `name` (truncated to [`PARAMETER_NAME_BYTES`]) to `values` (the first
+    /// [`PARAMETER_VALUES`]) by `node`, at tick `seq` stamped `stamp`.
+    pub fn new(node: u8, name: &str, values: &[f64], stamp: Time, seq: u64) -> Self {
+        let mut msg = Self { stamp, seq, node, ..Self::default() };
+        let bytes = name.as_bytes();
+        let n = bytes.len().min(PARAMETER_NAME_BYTES);
+        msg.name[..n].copy_from_slice(&bytes[..n]);
+        let count = values.len().min(PARAMETER_VALUES);
+        msg.value[..count].copy_from_slice(&values[..count]);
+        msg.count = count as u8;
+        msg
+    }
+
+    /// The name, up to its first zero byte.
+    pub fn name(&self) -> String {
+        let end = self.name.iter().position(|&b| b == 0).unwrap_or(PARAMETER_NAME_BYTES);
+        String::from_utf8_lossy(&self.name[..end]).into_owned()
+    }
+
+    /// The new value's `count` entries.
+    pub fn values(&self) -> &[f64] {
+        &self.value[..usize::from(self.count).min(PARAMETER_VALUES)]
+    }
+}

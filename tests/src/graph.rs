@@ -56,6 +56,12 @@ pub fn python(needed_for: &str) -> PathBuf {
     path
 }
 
+/// Cyclone on loopback only (DESIGN §8): without this it wants a multicast-capable interface.
+pub const CYCLONE_LOOPBACK_URI: &str = "<CycloneDDS><Domain id=\"any\"><General><Interfaces>\
+<NetworkInterface name=\"lo\"/></Interfaces><AllowMulticast>false</AllowMulticast></General>\
+<Discovery><ParticipantIndex>auto</ParticipantIndex><MaxAutoParticipantIndex>20</MaxAutoParticipantIndex>\
+<Peers><Peer address=\"127.0.0.1\"/></Peers></Discovery></Domain></CycloneDDS>";
+
 /// Default [`GraphRun::timeout`] (s): far above the longest graph test (a 12 s real-time run
 /// plus start-up and the summary).
 pub const DEFAULT_RUN_TIMEOUT_S: u64 = 120;

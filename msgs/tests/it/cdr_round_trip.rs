@@ -23,6 +23,7 @@ fn encode_pattern(shape: &Shape, counter: &mut u64, buf: &mut Vec<u8>) {
             *counter += 1;
             let c = *counter;
             match *p {
+                "uint8" => put(buf, 1, &[(c % 251) as u8 + 1]),
                 "int32" => put(buf, 4, &(c as i32).to_le_bytes()),
                 "uint16" => put(buf, 2, &(c as u16).to_le_bytes()),
                 "uint32" => put(buf, 4, &(c as u32).to_le_bytes()),
@@ -35,6 +36,12 @@ fn encode_pattern(shape: &Shape, counter: &mut u64, buf: &mut Vec<u8>) {
         Shape::Struct(_, fields) => {
             for (_, f) in fields {
                 encode_pattern(f, counter, buf);
+            }
+        }
+        // A fixed-size array: its elements one after the other, no length (unlike a sequence).
+        Shape::Array(element, n) => {
+            for _ in 0..*n {
+                encode_pattern(element, counter, buf);
             }
         }
     }
@@ -67,6 +74,7 @@ fn every_message_round_trips_with_the_ros2_layout() {
     round_trip::<Reference>();
     round_trip::<SimStatus>();
     round_trip::<FaultStatus>();
+    round_trip::<ParameterChange>();
 }
 
 #[test]

@@ -73,6 +73,10 @@ fn rust_fields<M: Message>() -> Vec<(String, String)> {
         .map(|(name, shape)| {
             let ty = match shape {
                 Shape::Primitive(p) => p.to_string(),
+                Shape::Array(element, n) => match *element {
+                    Shape::Primitive(p) => format!("{p}[{n}]"),
+                    other => panic!("unexpected array of {other:?}"),
+                },
                 Shape::Struct("Time", _) => "builtin_interfaces/Time".to_string(),
                 Shape::Struct(other, _) => panic!("unexpected nested struct {other}"),
             };
@@ -111,6 +115,7 @@ fn every_msg_file_matches_its_struct() {
     check::<Reference>(&mut seen);
     check::<SimStatus>(&mut seen);
     check::<FaultStatus>(&mut seen);
+    check::<ParameterChange>(&mut seen);
 
     // No orphan .msg file without a Rust type, and the CMake list names every file.
     let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("msg");

@@ -71,6 +71,18 @@ pub enum ControlLaw {
 }
 
 impl ControlLaw {
+    /// Takes `new`'s gains from the next command on: a PID keeps its integral, derivative filter
+    /// and previous sample ([`Pid::retune`]), any other law is replaced.
+    pub fn adopt(&mut self, new: ControlLaw) {
+        match (self, new) {
+            (Self::Pid { pid, .. }, Self::Pid { pid: retuned, .. }) => {
+                // Validated when `new` was designed.
+                let _ = pid.retune(*retuned.params());
+            }
+            (this, new) => *this = new,
+        }
+    }
+
     /// The state-feedback gains, if that is the law.
     pub fn gains(&self) -> Option<&Gains> {
         match self {

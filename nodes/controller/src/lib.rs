@@ -14,6 +14,7 @@
 #![cfg_attr(not(test), deny(clippy::unwrap_used, clippy::expect_used, clippy::panic))]
 
 pub mod design;
+pub mod parameters;
 pub mod plant;
 pub mod reference;
 
@@ -23,8 +24,14 @@ pub use reference::ReferenceGenerator;
 
 use std::time::{Duration, Instant};
 
+use crossbeam_channel::Receiver;
 use fracsim_dynamics::control::ControlError;
-use fracsim_msgs::{Command, HalfCarState, Message, MsdState, QuarterCarState, Reference, SimStatus};
+use fracsim_msgs::{
+    Command, HalfCarState, Message, MsdState, ParameterChange, QuarterCarState, Reference, SimStatus,
+    PARAMETER_NODE_CONTROLLER,
+};
+
+use crate::parameters::LawChange;
 use fracsim_scenario::{graph, ControllerMode, ModelKind, Scenario, ScenarioError};
 use fracsim_transport::matching::MatchCount;
 use fracsim_transport::ports::{FanoutPublisher, PortOpener, Transports};
@@ -124,6 +131,19 @@ pub fn run<R: PortOpener>(
     shutdown: &Shutdown,
     on_ready: impl FnOnce(),
 ) -> Result<ControllerSummary, NodeError> {
+    run_with(scenario, transports, shutdown, &crossbeam_channel::never(), on_ready)
+}
+
+/// [`run`], taking the gain changes of the node's ROS 2 parameters from `changes`
+/// ([`parameters::parameters`]): each is used from the next state answered on, and published
+/// as a [`ParameterChange`] of that tick.
+pub fn run_with<R: PortOpener>(
+    scenario: &Scenario,
+    transports: &Transports<R>,
+    shutdown: &Shutdown,
+    changes: &Receiver<LawChange>,
+    on_ready: impl FnOnce(),
+) -> Result<ControllerSummary, NodeError> {
     let law = design(scenario)?;
     let summary = summary_of(scenario, &law);
     tracing::info!(
@@ -135,8 +155,14 @@ pub fn run<R: PortOpener>(
         closed_loop_poles = ?summary.closed_loop_poles,
         "controller gains"
     );
-    let node =
-        Loop { scenario, law, reference: ReferenceGenerator::new(&scenario.controller.reference), summary };
+    let node = Loop {
+        scenario,
+        law,
+        reference: ReferenceGenerator::new(&scenario.controller.reference),
+        summary,
+        changes,
+        changed: None,
+    };
     match scenario.sim.model {
         ModelKind::Msd => node.run::<MsdState, R>(transports, shutdown, on_ready),
         ModelKind::QuarterCar => node.run::<QuarterCarState, R>(transports, shutdown, on_ready),
@@ -156,6 +182,9 @@ struct Loop<'a> {
     law: ControlLaw,
     reference: ReferenceGenerator,
     summary: ControllerSummary,
+    changes: &'a Receiver<LawChange>,
+    /// Where the changes are published (when the graph has parameters).
+    changed: Option<FanoutPublisher<ParameterChange>>,
 }
 
 impl Loop<'_> {
@@ -172,6 +201,10 @@ impl Loop<'_> {
             return Ok(false);
         }
         let (stamp, seq) = (state.stamp(), state.seq());
+        // A tick boundary: changes accepted since the last state take effect with this one.
+        while let Ok(change) = self.changes.try_recv() {
+            self.take(change, stamp, seq)?;
+        }
         let r = self.reference.at(stamp);
         let u = self
             .law
@@ -182,6 +215,27 @@ impl Loop<'_> {
         self.summary.commands += 1;
         self.summary.last_seq = Some(seq);
         Ok(true)
+    }
+
+    /// Uses `change`'s law from tick `seq` on and publishes what changed.
+    fn take(&mut self, change: LawChange, stamp: fracsim_msgs::Time, seq: u64) -> Result<(), NodeError> {
+        tracing::info!(tick = seq, parameter = %change.name, value = ?change.value, "parameter applied");
+        self.law.adopt(change.built);
+        let Some(changed) = self.changed.as_mut() else { return Ok(()) };
+        let numbers = change.value.numbers();
+        changed.publish(&ParameterChange::new(
+            PARAMETER_NODE_CONTROLLER,
+            &change.name,
+            &numbers,
+            stamp,
+            seq,
+        ))?;
+        if let Some(g) = self.law.gains() {
+            let k: Vec<f64> =
+                g.k.row_iter().flat_map(|row| row.iter().copied().collect::<Vec<_>>()).collect();
+            changed.publish(&ParameterChange::new(PARAMETER_NODE_CONTROLLER, "gains", &k, stamp, seq))?;
+        }
+        Ok(())
     }
 
     fn run<M: PlantState, R: PortOpener>(
@@ -195,6 +249,9 @@ impl Loop<'_> {
         let mut status = transports.fastest_subscriber::<SimStatus>(SimStatus::TOPIC)?;
         let mut references = transports.publisher::<Reference>(Reference::TOPIC)?;
         let mut commands = transports.publisher::<Command>(Command::TOPIC)?;
+        if graph::has_parameters(self.scenario) {
+            self.changed = Some(transports.publisher::<ParameterChange>(ParameterChange::TOPIC)?);
+        }
         on_ready();
         // Over ROS 2, the first command must not go out before the sim (and recorder) matched.
         let publishers: [(&str, &dyn MatchCount); 2] =

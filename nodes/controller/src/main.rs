@@ -42,11 +42,15 @@ fn main() -> ExitCode {
     if let Err(e) = fracsim_controller::design(&scenario) {
         return fail(PROGRAM, e.exit_code(), &e);
     }
+    // The gain design as ROS 2 parameters (with ros2 among the transports).
+    let (parameters, changes) = fracsim_controller::parameters::parameters(&scenario);
     let result = Shutdown::install()
-        .and_then(|shutdown| Ok((shutdown, Transports::open_node("controller", &scenario.transport)?)))
+        .and_then(|shutdown| {
+            Ok((shutdown, Transports::open_node_with("controller", &scenario.transport, Some(parameters))?))
+        })
         .map_err(fracsim_controller::NodeError::from)
         .and_then(|(shutdown, transports)| {
-            fracsim_controller::run(&scenario, &transports, &shutdown, || {
+            fracsim_controller::run_with(&scenario, &transports, &shutdown, &changes, || {
                 print_ready("fracsim-controller ready")
             })
         });

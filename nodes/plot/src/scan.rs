@@ -12,7 +12,10 @@ use std::collections::{BTreeMap, HashMap};
 use std::hash::{DefaultHasher, Hash, Hasher};
 use std::path::Path;
 
-use fracsim_msgs::{FaultStatus, Message, Reference, RosMessage, SimStatus, STATUS_FLAGS_FINAL};
+use fracsim_msgs::{
+    FaultStatus, Message, ParameterChange, Reference, RosMessage, SimStatus, PARAMETER_NODE_CONTROLLER,
+    PARAMETER_NODE_ROAD, STATUS_FLAGS_FINAL,
+};
 
 use crate::metrics::{Crossings, StepFinder};
 use crate::recording::{decode_cdr, stream_messages, RecordingError, RecordingInfo};
@@ -117,6 +120,8 @@ pub struct Scan {
     references: (SeriesShape, Vec<Row>),
     last_status: Option<SimStatus>,
     last_faults: Option<FaultStatus>,
+    /// Every parameter change recorded, in order.
+    parameter_changes: Vec<ParameterChange>,
     /// (record seq, final) of the last two statuses, the last one last.
     status_tail: [Option<(u32, bool)>; 2],
 }
@@ -159,6 +164,9 @@ impl Scan {
             if self.last_faults.is_none_or(|l| s.seq >= l.seq) {
                 self.last_faults = Some(s);
             }
+        } else if topic == ParameterChange::TOPIC {
+            let c = decode_cdr::<ParameterChange>(data).map_err(failure(ParameterChange::ROS_TYPE))?;
+            self.parameter_changes.push(c);
         } else if topic == Reference::TOPIC {
             let row = reference_row(data).map_err(failure(Reference::ROS_TYPE))?;
             self.references.0.add(&row, None, Some(0));
@@ -204,8 +212,27 @@ impl Scan {
             references: TickSeries::by_tick(reference_rows),
             last_status: self.last_status,
             last_faults: self.last_faults,
+            changed_while_running: changed_while_running(&self.parameter_changes),
         }
     }
+}
+
+/// The changes of a parameter after its first recorded value (the one it started with), as
+/// `road speed_kmh = [30.0] from tick 810`.
+fn changed_while_running(changes: &[ParameterChange]) -> Vec<String> {
+    let mut seen = std::collections::BTreeSet::new();
+    let mut out = Vec::new();
+    for c in changes {
+        let node = match c.node {
+            PARAMETER_NODE_ROAD => "road",
+            PARAMETER_NODE_CONTROLLER => "controller",
+            _ => "node ?",
+        };
+        if !seen.insert((c.node, c.name())) {
+            out.push(format!("{node} {} = {:?} from tick {}", c.name(), c.values(), c.seq));
+        }
+    }
+    out
 }
 
 /// The result of a [`Scan`].
@@ -227,6 +254,8 @@ pub struct ScanResult {
     pub last_status: Option<SimStatus>,
     /// The fault counts of the latest tick (`/fracsim/faults`), if faults were injected.
     pub last_faults: Option<FaultStatus>,
+    /// Parameters changed while the run went on (ROS 2 parameters), one line each.
+    pub changed_while_running: Vec<String>,
 }
 
 impl ScanResult {

@@ -8,7 +8,7 @@ use std::fmt;
 use std::path::Path;
 
 use fracsim_msgs::{
-    Command, FaultStatus, Message, Reference, RoadInput, SimStatus, STATUS_FLAGS_FINAL,
+    Command, FaultStatus, Message, Reference, RoadInput, SimStatus, EVENT_TOPICS, STATUS_FLAGS_FINAL,
     STATUS_FLAG_COMMAND_TIMEOUT, STATUS_FLAG_DIVERGED, STATUS_FLAG_FAILED, STATUS_FLAG_FINISHED,
     STATUS_FLAG_INPUT_HELD, STATUS_FLAG_INPUT_LOST, STATUS_FLAG_STOPPED, STATUS_PERIOD_TOPICS,
 };
@@ -107,6 +107,9 @@ pub struct Summary {
     pub input_topics: Vec<&'static str>,
     /// Why the run is not complete, if it is not (then no metrics are shown).
     pub incomplete: Option<String>,
+    /// Parameters changed while the run went on (then the metrics, computed for the configured
+    /// values, are left out).
+    pub changed_while_running: Vec<String>,
 }
 
 /// Why a recording does not hold a complete run: its last status is not a FINISHED final status.
@@ -147,13 +150,24 @@ fn topic_stats(scan: &ScanResult, conflicting: &BTreeMap<String, u64>) -> Vec<To
         schema_name: t.schema_name.clone(),
         count: t.count,
         seq_range: t.seqs.range(),
-        missing: t.seqs.missing(),
+        // An event topic's seq says when the event took effect: its gaps lose nothing.
+        missing: if EVENT_TOPICS.contains(&name.as_str()) { 0 } else { t.seqs.missing() },
         missing_at_ends: match last_tick {
-            Some(n) if !STATUS_PERIOD_TOPICS.contains(&name.as_str()) => outside(t.seqs.range(), n),
+            Some(n)
+                if !STATUS_PERIOD_TOPICS.contains(&name.as_str())
+                    && !EVENT_TOPICS.contains(&name.as_str()) =>
+            {
+                outside(t.seqs.range(), n)
+            }
             _ => (0, 0),
         },
-        duplicates: t.repeats,
-        conflicting: conflicting.get(name).copied().unwrap_or(0),
+        // Several events may take effect at one tick.
+        duplicates: if EVENT_TOPICS.contains(&name.as_str()) { 0 } else { t.repeats },
+        conflicting: if EVENT_TOPICS.contains(&name.as_str()) {
+            0
+        } else {
+            conflicting.get(name).copied().unwrap_or(0)
+        },
     };
     scan.topics.iter().map(stats).collect()
 }
@@ -263,8 +277,10 @@ pub fn summarize(path: &Path, scenario: Option<&Scenario>) -> Result<Summary, Su
         .into_iter()
         .filter(|t| scan.topics.contains_key(*t))
         .collect();
-    // Metrics of an incomplete run would be read as results: leave them out.
-    let metrics = if incomplete.is_some() { None } else { metrics };
+    // Metrics of an incomplete run would be read as results, and those of a run whose
+    // parameters changed compare it with a scenario it no longer was: leave them out.
+    let changed_while_running = scan.changed_while_running.clone();
+    let metrics = if incomplete.is_some() || !changed_while_running.is_empty() { None } else { metrics };
     Ok(Summary {
         path: info.path.display().to_string(),
         size_bytes: info.size_bytes,
@@ -277,6 +293,7 @@ pub fn summarize(path: &Path, scenario: Option<&Scenario>) -> Result<Summary, Su
         last_faults: scan.last_faults,
         input_topics,
         incomplete,
+        changed_while_running,
     })
 }
 
@@ -405,6 +422,14 @@ impl fmt::Display for Summary {
                     f,
                     "WARNING: an input was lost during the run (see the input lines): the metrics include \
                      ticks run on held inputs"
+                )?;
+            }
+            if !self.changed_while_running.is_empty() {
+                writeln!(
+                    f,
+                    "parameters changed while running (ROS 2): {}; no comparison with the \
+                     configured scenario's frequency response or paper values",
+                    self.changed_while_running.join(", ")
                 )?;
             }
             if let Some(m) = &self.metrics {

@@ -3,7 +3,8 @@ use crate::recording::CDR_LE_HEADER;
 use crate::scan::{ConflictCheck, Scan, ScanResult};
 use byteorder::LittleEndian;
 use fracsim_msgs::{
-    Message, RoadInput, SimStatus, STATUS_FLAG_FINISHED, STATUS_FLAG_INPUT_LOST, STATUS_FLAG_STOPPED,
+    Message, ParameterChange, RoadInput, SimStatus, Time, PARAMETER_NODE_ROAD, STATUS_FLAG_FINISHED,
+    STATUS_FLAG_INPUT_LOST, STATUS_FLAG_STOPPED,
 };
 
 #[test]
@@ -109,6 +110,7 @@ fn ticks_lost_at_the_ends_of_a_finished_run_are_counted_and_shown() {
         last_faults: None,
         input_topics: Vec::new(),
         incomplete: None,
+        changed_while_running: Vec::new(),
     };
     let text = summary.to_string();
     assert!(text.contains("missing 1 "), "{text}");
@@ -116,4 +118,28 @@ fn ticks_lost_at_the_ends_of_a_finished_run_are_counted_and_shown() {
     // Without a final status the ends are unknown: nothing is claimed.
     let (_, stats) = passes(&[2, 3, 4].map(road));
     assert_eq!(stats[0].missing_at_ends, (0, 0));
+}
+
+#[test]
+fn parameter_changes_are_events_and_a_change_while_running_is_named() {
+    let change = |name: &str, value: f64, seq: u64| {
+        let msg = ParameterChange::new(PARAMETER_NODE_ROAD, name, &[value], Time::default(), seq);
+        let mut data = CDR_LE_HEADER.to_vec();
+        cdr_encoding::to_writer::<_, LittleEndian, _>(&mut data, &msg).unwrap();
+        (ParameterChange::TOPIC, seq as u32, data)
+    };
+    // The start-up values (two at tick 0), then one change at tick 810.
+    let messages = [
+        change("speed_kmh", 60.0, 0),
+        change("harmonic.amplitude_m", 0.05, 0),
+        change("speed_kmh", 30.0, 810),
+    ];
+    let (scan, stats) = passes(&messages);
+    assert_eq!(scan.changed_while_running, ["road speed_kmh = [30.0] from tick 810"]);
+    let t = stats.iter().find(|t| t.topic == ParameterChange::TOPIC).unwrap();
+    assert_eq!(
+        (t.missing, t.missing_at_ends, t.duplicates, t.conflicting),
+        (0, (0, 0), 0, 0),
+        "events, not ticks"
+    );
 }

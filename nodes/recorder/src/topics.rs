@@ -5,9 +5,8 @@
 use std::time::{SystemTime, UNIX_EPOCH};
 
 use fracsim_msgs::{
-    Command, DacOutput, FaultStatus, HalfCarState, Message, MsdState, QuarterCarState, Reference, RoadInput,
-    SimStatus, ThirdOrderState, VdpState, CLOCK_TOPIC, STATUS_FLAG_DIVERGED, STATUS_FLAG_FAILED,
-    STATUS_FLAG_FINISHED, STATUS_FLAG_STOPPED,
+    Message, SimStatus, CLOCK_TOPIC, STATUS_FLAG_DIVERGED, STATUS_FLAG_FAILED, STATUS_FLAG_FINISHED,
+    STATUS_FLAG_STOPPED,
 };
 pub use fracsim_scenario::graph::{graph_topics, recorded_topics, state_topic};
 use fracsim_scenario::ScenarioError;
@@ -26,7 +25,7 @@ pub const MAX_DRAIN_PER_PASS: usize = 4096;
 
 /// Every fracsim message topic of the contract (DESIGN §9) that the recorder can record
 /// (besides [`CLOCK_TOPIC`], which is ROS 2 only).
-pub const ALL_TOPICS: [&str; 11] = fracsim_msgs::TOPICS;
+pub const ALL_TOPICS: [&str; 12] = fracsim_msgs::TOPICS;
 
 /// What one pass over a tap found.
 #[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
@@ -136,22 +135,33 @@ pub fn open_tap<R: PortOpener + ClockSubscriberOpener>(
     topic: &'static str,
     step_ns: u64,
 ) -> Result<Box<dyn Tap>, NodeError> {
-    // A measured-state topic carries its state topic's type.
-    match fracsim_msgs::typed_topic_of(topic) {
+    match topic {
         CLOCK_TOPIC => Ok(Box::new(ClockTap::open(transports, step_ns)?)),
-        ty if ty == HalfCarState::TOPIC => tap::<HalfCarState, R>(transports, topic, never),
-        ty if ty == QuarterCarState::TOPIC => tap::<QuarterCarState, R>(transports, topic, never),
-        ty if ty == MsdState::TOPIC => tap::<MsdState, R>(transports, topic, never),
-        ty if ty == VdpState::TOPIC => tap::<VdpState, R>(transports, topic, never),
-        ty if ty == DacOutput::TOPIC => tap::<DacOutput, R>(transports, topic, never),
-        ty if ty == ThirdOrderState::TOPIC => tap::<ThirdOrderState, R>(transports, topic, never),
-        ty if ty == RoadInput::TOPIC => tap::<RoadInput, R>(transports, topic, never),
-        ty if ty == Reference::TOPIC => tap::<Reference, R>(transports, topic, never),
-        ty if ty == Command::TOPIC => tap::<Command, R>(transports, topic, never),
-        ty if ty == SimStatus::TOPIC => tap::<SimStatus, R>(transports, topic, final_status),
-        ty if ty == FaultStatus::TOPIC => tap::<FaultStatus, R>(transports, topic, never),
-        other => {
-            Err(ScenarioError::invalid("recorder", "topics", other, "no message type for this topic").into())
-        }
+        _ => open_typed(transports, topic),
     }
 }
+
+/// Writes `open_typed`: the tap of a topic by the type it carries (a measured-state topic
+/// carries its state topic's type), for every type of [`fracsim_msgs::for_each_message_type`]
+/// (the one list of our types). A final SimStatus ends the recording.
+macro_rules! open_typed {
+    ($($t:ty),*) => {
+        fn open_typed<R: PortOpener>(
+            transports: &Transports<R>,
+            topic: &'static str,
+        ) -> Result<Box<dyn Tap>, NodeError> {
+            let ty = fracsim_msgs::typed_topic_of(topic);
+            if ty == SimStatus::TOPIC {
+                return tap::<SimStatus, R>(transports, topic, final_status);
+            }
+            $(
+                if ty == <$t as Message>::TOPIC {
+                    return tap::<$t, R>(transports, topic, never);
+                }
+            )*
+            Err(ScenarioError::invalid("recorder", "topics", topic, "no message type for this topic").into())
+        }
+    };
+}
+
+fracsim_msgs::for_each_message_type!(open_typed);

@@ -2,31 +2,23 @@
 //! matching `fracsim_msgs` struct and publishes it typed on the channel's topic. Dispatch is by
 //! the channel's schema name over every message type (the recorder's `topics.rs` pattern).
 
-use fracsim_msgs::{
-    Clock, Command, DacOutput, FaultStatus, HalfCarState, Message, MsdState, QuarterCarState, Reference,
-    RoadInput, RosMessage, SimStatus, ThirdOrderState, Time, VdpState,
-};
+use fracsim_msgs::{Clock, Message, RosMessage, Time};
 use fracsim_transport::ports::{FanoutPublisher, PortMessage, PortOpener, Transports};
 use fracsim_transport::ros2::{open_clock, ClockOpener, Ros2Publisher};
 use fracsim_transport::{Publisher, TransportError};
 
 use crate::recording::decode_cdr;
 
-/// Every schema name replay can play: the `fracsim_msgs` types and `rosgraph_msgs/msg/Clock`.
-pub const PLAYABLE_TYPES: [&str; 12] = [
-    HalfCarState::ROS_TYPE,
-    QuarterCarState::ROS_TYPE,
-    MsdState::ROS_TYPE,
-    VdpState::ROS_TYPE,
-    DacOutput::ROS_TYPE,
-    ThirdOrderState::ROS_TYPE,
-    RoadInput::ROS_TYPE,
-    Reference::ROS_TYPE,
-    Command::ROS_TYPE,
-    SimStatus::ROS_TYPE,
-    FaultStatus::ROS_TYPE,
-    Clock::ROS_TYPE,
-];
+macro_rules! playable_types {
+    ($($t:ty),*) => {
+        [$(<$t as RosMessage>::ROS_TYPE,)* Clock::ROS_TYPE]
+    };
+}
+
+/// Every schema name replay can play: the `fracsim_msgs` types
+/// ([`fracsim_msgs::for_each_message_type`]) and `rosgraph_msgs/msg/Clock`.
+pub const PLAYABLE_TYPES: [&str; fracsim_msgs::TOPICS.len() + 1] =
+    fracsim_msgs::for_each_message_type!(playable_types);
 
 /// Why an outlet could not play a payload.
 #[derive(Debug, thiserror::Error)]
@@ -132,21 +124,31 @@ pub fn open_outlet<R: PortOpener + ClockOpener>(
     schema_name: &str,
     topic: &str,
 ) -> Result<Option<Box<dyn Outlet>>, TransportError> {
-    match schema_name {
-        t if t == HalfCarState::ROS_TYPE => typed::<HalfCarState, R>(transports, topic),
-        t if t == QuarterCarState::ROS_TYPE => typed::<QuarterCarState, R>(transports, topic),
-        t if t == MsdState::ROS_TYPE => typed::<MsdState, R>(transports, topic),
-        t if t == VdpState::ROS_TYPE => typed::<VdpState, R>(transports, topic),
-        t if t == DacOutput::ROS_TYPE => typed::<DacOutput, R>(transports, topic),
-        t if t == ThirdOrderState::ROS_TYPE => typed::<ThirdOrderState, R>(transports, topic),
-        t if t == RoadInput::ROS_TYPE => typed::<RoadInput, R>(transports, topic),
-        t if t == Reference::ROS_TYPE => typed::<Reference, R>(transports, topic),
-        t if t == Command::ROS_TYPE => typed::<Command, R>(transports, topic),
-        t if t == SimStatus::ROS_TYPE => typed::<SimStatus, R>(transports, topic),
-        t if t == FaultStatus::ROS_TYPE => typed::<FaultStatus, R>(transports, topic),
-        t if t == Clock::ROS_TYPE => Ok(open_clock(transports)?.map(|port| {
+    if schema_name == Clock::ROS_TYPE {
+        return Ok(open_clock(transports)?.map(|port| {
             Box::new(ClockOutlet { topic: topic.to_string(), port, published: 0 }) as Box<dyn Outlet>
-        })),
-        _ => Ok(None),
+        }));
     }
+    open_typed(transports, schema_name, topic)
 }
+
+/// Writes `open_typed`: the outlet of a schema name, for every type of
+/// [`fracsim_msgs::for_each_message_type`] (the one list of our types).
+macro_rules! open_typed {
+    ($($t:ty),*) => {
+        fn open_typed<R: PortOpener>(
+            transports: &Transports<R>,
+            schema_name: &str,
+            topic: &str,
+        ) -> Result<Option<Box<dyn Outlet>>, TransportError> {
+            $(
+                if schema_name == <$t as RosMessage>::ROS_TYPE {
+                    return typed::<$t, R>(transports, topic);
+                }
+            )*
+            Ok(None)
+        }
+    };
+}
+
+fracsim_msgs::for_each_message_type!(open_typed);

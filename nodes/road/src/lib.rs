@@ -18,13 +18,19 @@
 #![forbid(unsafe_code)]
 #![cfg_attr(not(test), deny(clippy::unwrap_used, clippy::expect_used, clippy::panic))]
 
+pub mod parameters;
 pub mod profile;
 
 pub use profile::RoadSource;
 
 use std::time::{Duration, Instant};
 
-use fracsim_msgs::{HalfCarState, Message, QuarterCarState, RoadInput, SimStatus, Time};
+use crossbeam_channel::Receiver;
+use fracsim_msgs::{
+    HalfCarState, Message, ParameterChange, QuarterCarState, RoadInput, SimStatus, Time, PARAMETER_NODE_ROAD,
+};
+
+use crate::parameters::{RoadChange, RoadClock};
 use fracsim_scenario::{graph, Mode, ModelKind, Scenario, ScenarioError};
 use fracsim_transport::matching::MatchCount;
 use fracsim_transport::ports::{FanoutPublisher, MergedSubscriber, PortMessage, PortOpener, Transports};
@@ -106,19 +112,42 @@ pub fn run<R: PortOpener>(
     shutdown: &Shutdown,
     on_ready: impl FnOnce(),
 ) -> Result<RoadSummary, NodeError> {
+    run_with(scenario, transports, shutdown, &crossbeam_channel::never(), on_ready)
+}
+
+/// [`run`], taking the changes of the node's ROS 2 parameters from `changes`
+/// ([`parameters::parameters`]): each from the next sample published on, recorded as a
+/// [`ParameterChange`] of that tick.
+pub fn run_with<R: PortOpener>(
+    scenario: &Scenario,
+    transports: &Transports<R>,
+    shutdown: &Shutdown,
+    changes: &Receiver<RoadChange>,
+    on_ready: impl FnOnce(),
+) -> Result<RoadSummary, NodeError> {
     let source = RoadSource::from_scenario(scenario)?;
+    let run = Run { scenario, transports, shutdown, changes };
     match scenario.sim.model {
-        ModelKind::HalfCar => run_for::<HalfCarState, R>(scenario, transports, shutdown, source, on_ready),
-        ModelKind::QuarterCar => {
-            run_for::<QuarterCarState, R>(scenario, transports, shutdown, source, on_ready)
-        }
+        ModelKind::HalfCar => run_for::<HalfCarState, R>(run, source, on_ready),
+        ModelKind::QuarterCar => run_for::<QuarterCarState, R>(run, source, on_ready),
         other => Err(NodeError::NotAVehicle { model: other.name() }),
     }
 }
 
+/// What a run is given.
+struct Run<'a, R: PortOpener> {
+    scenario: &'a Scenario,
+    transports: &'a Transports<R>,
+    shutdown: &'a Shutdown,
+    changes: &'a Receiver<RoadChange>,
+}
+
 /// The node's ports and progress.
-struct RoadNode {
-    source: RoadSource,
+struct RoadNode<'a> {
+    road: RoadClock,
+    changes: &'a Receiver<RoadChange>,
+    /// Where the parameter changes are published (when the graph has parameters).
+    changed: Option<FanoutPublisher<ParameterChange>>,
     publisher: FanoutPublisher<RoadInput>,
     status: MergedSubscriber<SimStatus>,
     step_s: f64,
@@ -128,9 +157,19 @@ struct RoadNode {
     summary: RoadSummary,
 }
 
-impl RoadNode {
+impl RoadNode<'_> {
     fn publish(&mut self, j: u64) -> Result<(), NodeError> {
-        let s = self.source.sample(j, self.step_s);
+        // A sample boundary: changes accepted since the last sample take effect with this one.
+        while let Ok(change) = self.changes.try_recv() {
+            let stamp = Time::from_tick(j, self.step_ns);
+            tracing::info!(tick = j, parameter = %change.name, value = ?change.value, "parameter applied");
+            let (name, numbers) = (change.name.clone(), change.value.numbers());
+            self.road.take(change.built, j, self.step_s);
+            if let Some(changed) = self.changed.as_mut() {
+                changed.publish(&ParameterChange::new(PARAMETER_NODE_ROAD, &name, &numbers, stamp, j))?;
+            }
+        }
+        let s = self.road.sample(j, self.step_s);
         let msg = RoadInput {
             stamp: Time::from_tick(j, self.step_ns),
             seq: j,
@@ -179,17 +218,23 @@ impl RoadNode {
 }
 
 fn run_for<M: PortMessage, R: PortOpener>(
-    scenario: &Scenario,
-    transports: &Transports<R>,
-    shutdown: &Shutdown,
+    run: Run<'_, R>,
     source: RoadSource,
     on_ready: impl FnOnce(),
 ) -> Result<RoadSummary, NodeError> {
+    let Run { scenario, transports, shutdown, changes } = run;
     let mut states = transports.fastest_subscriber::<M>(M::TOPIC)?;
     let status = transports.fastest_subscriber::<SimStatus>(SimStatus::TOPIC)?;
     let publisher = transports.publisher::<RoadInput>(RoadInput::TOPIC)?;
+    let changed = if graph::has_parameters(scenario) {
+        Some(transports.publisher::<ParameterChange>(ParameterChange::TOPIC)?)
+    } else {
+        None
+    };
     let mut node = RoadNode {
-        source,
+        road: RoadClock::new(source, scenario.road.speed_m_s()),
+        changes,
+        changed,
         publisher,
         status,
         step_s: scenario.step_s(),
@@ -227,7 +272,7 @@ fn run_for<M: PortMessage, R: PortOpener>(
 /// The loop of both modes: j is published while j ≤ last_seen + lookahead, once a state was
 /// seen; in real time from the first state seen on, skipping ticks already past.
 fn follow<M: Message>(
-    node: &mut RoadNode,
+    node: &mut RoadNode<'_>,
     states: &mut MergedSubscriber<M>,
     lookahead: u64,
     mode: Mode,

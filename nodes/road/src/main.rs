@@ -38,11 +38,17 @@ fn main() -> ExitCode {
     if cli.scenario.check {
         return check_outcome(PROGRAM, fracsim_road::check(&scenario));
     }
+    // The speed and the amplitude as ROS 2 parameters (with ros2 among the transports).
+    let (parameters, changes) = fracsim_road::parameters::parameters(&scenario);
     let result = Shutdown::install()
-        .and_then(|shutdown| Ok((shutdown, Transports::open_node("road", &scenario.transport)?)))
+        .and_then(|shutdown| {
+            Ok((shutdown, Transports::open_node_with("road", &scenario.transport, Some(parameters))?))
+        })
         .map_err(fracsim_road::NodeError::from)
         .and_then(|(shutdown, transports)| {
-            fracsim_road::run(&scenario, &transports, &shutdown, || print_ready("fracsim-road ready"))
+            fracsim_road::run_with(&scenario, &transports, &shutdown, &changes, || {
+                print_ready("fracsim-road ready")
+            })
         });
     match result {
         Ok(summary) => {

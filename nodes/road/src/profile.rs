@@ -114,4 +114,16 @@ impl RoadSource {
             Self::Flat => RoadSample::default(),
         }
     }
+
+    /// The inputs at time `t_s` on the profile, evaluated there (the ISO 8608 road exactly, at
+    /// O(N) trigonometry): for a road whose time no longer is the tick's ([`crate::parameters::RoadClock`]).
+    pub fn sample_at(&self, t_s: f64) -> RoadSample {
+        match self {
+            Self::Harmonic(r) => RoadProfile::sample(r, t_s),
+            Self::Iso8608(ticker) => ticker.road().sample(t_s),
+            Self::Bump(r) => r.sample(t_s),
+            Self::Step(r) => r.sample(t_s),
+            Self::Flat => RoadSample::default(),
+        }
+    }
 }

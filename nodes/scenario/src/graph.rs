@@ -4,8 +4,8 @@
 //! the recorder knows what to record, from this one table.
 
 use fracsim_msgs::{
-    Command, DacOutput, FaultStatus, HalfCarState, Message, MsdState, QuarterCarState, Reference, RoadInput,
-    SimStatus, ThirdOrderState, VdpState, CLOCK_TOPIC,
+    Command, DacOutput, FaultStatus, HalfCarState, Message, MsdState, ParameterChange, QuarterCarState,
+    Reference, RoadInput, SimStatus, ThirdOrderState, VdpState, CLOCK_TOPIC,
 };
 use fracsim_transport::config::TransportKind;
 use fracsim_transport::matching::{self, Awaited, MatchCount};
@@ -44,8 +44,8 @@ pub fn controller_state_topic(scenario: &Scenario) -> &'static str {
 /// Every topic of the scenario's graph, in recording (channel) order: the model's state (and
 /// its measured state with `[faults.state]`, the DAC output for vdp), the road if the road node
 /// runs, reference and command if the controller runs, the sim status, the fault counts when
-/// `[faults]` sets any, and `/clock` when ros2 is among `[transport] transports` (the sim
-/// publishes it on ROS 2 only).
+/// `[faults]` sets any, the parameter changes ([`has_parameters`]) and `/clock` when ros2 is
+/// among `[transport] transports` (the sim publishes it on ROS 2 only).
 pub fn graph_topics(scenario: &Scenario) -> Vec<&'static str> {
     let nodes = scenario.nodes();
     let mut topics = vec![state_topic(scenario.sim.model)];
@@ -64,10 +64,22 @@ pub fn graph_topics(scenario: &Scenario) -> Vec<&'static str> {
     if scenario.faults.any() {
         topics.push(FaultStatus::TOPIC);
     }
+    if has_parameters(scenario) {
+        topics.push(ParameterChange::TOPIC);
+    }
     if scenario.transport.uses(TransportKind::Ros2) {
         topics.push(CLOCK_TOPIC);
     }
     topics
+}
+
+/// Whether the graph has nodes with ROS 2 parameters (the road and the controller, when ros2 is
+/// among `[transport] transports`): then they publish the changes they apply on
+/// [`ParameterChange::TOPIC`].
+pub fn has_parameters(scenario: &Scenario) -> bool {
+    let nodes = scenario.nodes();
+    scenario.transport.uses(TransportKind::Ros2)
+        && (nodes.contains(&NodeKind::Road) || nodes.contains(&NodeKind::Controller))
 }
 
 /// The topics to record: [`graph_topics`], filtered by `recorder.topics` when it is not empty,
@@ -102,10 +114,14 @@ pub fn recorded_topics(scenario: &Scenario) -> Result<Vec<&'static str>, Scenari
 }
 
 /// The `seq` stride of `topic`: `status_every_ticks` for the sim status and the fault counts
-/// ([`fracsim_msgs::STATUS_PERIOD_TOPICS`]), else 1.
+/// ([`fracsim_msgs::STATUS_PERIOD_TOPICS`]), `u64::MAX` (no step is a gap) for event topics
+/// ([`fracsim_msgs::EVENT_TOPICS`]), else 1.
 pub fn seq_stride(topic: &str, status_every_ticks: u64) -> u64 {
     if fracsim_msgs::STATUS_PERIOD_TOPICS.contains(&topic) {
         status_every_ticks
+    } else if fracsim_msgs::EVENT_TOPICS.contains(&topic) {
+        // Any step is no gap.
+        u64::MAX
     } else {
         1
     }

@@ -59,6 +59,8 @@ use serde::{Deserialize, Serialize};
 /// Longest time any field may give (s): 365 days, for durations, periods, start times and
 /// horizons (a typo's 1e300 s would otherwise overflow tick counts).
 pub const MAX_TIME_S: f64 = 31_536_000.0;
+/// The name [`Scenario::with_set`]'s errors give the scenario being changed while it runs.
+pub const RUNNING_SCENARIO: &str = "(the running scenario)";
 /// Longest timeout or interval in milliseconds a field may give: one hour.
 pub const MAX_TIMEOUT_MS: u64 = 3_600_000;
 
@@ -142,6 +144,16 @@ impl Scenario {
     /// Parses scenario text (as if read from `origin`), applies overrides and validates.
     pub fn from_toml_str(text: &str, origin: &Path, overrides: &[String]) -> Result<Self, ScenarioError> {
         load::from_str(text, origin, overrides)
+    }
+
+    /// This scenario with one more `--set key=value` (value in TOML syntax), checked as a file
+    /// is: for a setting changed while the graph runs (a ROS 2 parameter). The error names the
+    /// section, field and value.
+    pub fn with_set(&self, key: &str, value_toml: &str) -> Result<Self, ScenarioError> {
+        let origin = Path::new(RUNNING_SCENARIO);
+        let text = toml::to_string(self)
+            .map_err(|e| ScenarioError::Parse { path: origin.to_path_buf(), message: e.to_string() })?;
+        load::from_str(&text, origin, &[format!("{key}={value_toml}")])
     }
 
     /// Checks every section; the error names section, field and value.

@@ -115,8 +115,18 @@ impl Transports<Ros2Node> {
     /// Opens the selected transports for node `fracsim_<node_name>`, creating its ROS 2 node
     /// (domain from `[transport.ros2]` or `ROS_DOMAIN_ID`) when ros2 is selected.
     pub fn open_node(node_name: &str, config: &TransportConfig) -> Result<Self, TransportError> {
+        Self::open_node_with(node_name, config, None)
+    }
+
+    /// [`Transports::open_node`], the ROS 2 node offering `parameters` (when given and ros2 is
+    /// selected; without ROS 2 there is no parameter service and they stay as configured).
+    pub fn open_node_with(
+        node_name: &str,
+        config: &TransportConfig,
+        parameters: Option<crate::ros2::NodeParameters>,
+    ) -> Result<Self, TransportError> {
         let ros2 = if config.uses(TransportKind::Ros2) {
-            Some(Ros2Node::from_config(node_name, &config.ros2, &config.namespace)?)
+            Some(Ros2Node::from_config_with(node_name, &config.ros2, &config.namespace, parameters)?)
         } else {
             None
         };

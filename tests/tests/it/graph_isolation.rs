@@ -29,7 +29,10 @@ fn namespace(stderr: &str) -> String {
 /// The checks on one rig's recording: its own ticks only, each once, its own road applied.
 fn holds_exactly_its_own_run(run: &GraphRun, ticks: u64) {
     let rec = Recording::open(&run.recording).unwrap();
-    for (topic, t) in &rec.topics {
+    // Events (parameter changes) may share a tick; every other topic has one sample per tick.
+    for (topic, t) in
+        rec.topics.iter().filter(|(topic, _)| !fracsim_msgs::EVENT_TOPICS.contains(&topic.as_str()))
+    {
         let mut seqs: Vec<u32> = t.messages.iter().map(|m| m.sequence).collect();
         seqs.sort_unstable();
         let n = seqs.len();

@@ -30,6 +30,7 @@ mod recorder_clock_readers;
 mod recorder_crash;
 mod recorder_full_disk;
 mod ros2_cyclone_interop;
+mod ros2_parameters;
 mod ros2_rust_ports;
 mod rosbag2_bags;
 mod scenario_extremes;

@@ -25,6 +25,7 @@ use fracsim_msgs::{
     Command, DacOutput, FaultStatus, HalfCarState, Message, MsdState, QuarterCarState, Reference, RoadInput,
     RosMessage, SimStatus, ThirdOrderState, VdpState,
 };
+use fracsim_tests::graph::CYCLONE_LOOPBACK_URI;
 use fracsim_tests::ros2_pattern::Pattern;
 use fracsim_transport::ros2::{Delivery, Ros2Node, TopicQos};
 
@@ -68,12 +69,6 @@ fn repo_root() -> PathBuf {
 fn test_domain(_slot: u32) -> u16 {
     fracsim_transport::ros2::claim_domain().expect("a free DDS domain")
 }
-
-/// Cyclone on loopback only (DESIGN §8): without this it wants a multicast-capable interface.
-const CYCLONE_LOOPBACK_URI: &str = "<CycloneDDS><Domain id=\"any\"><General><Interfaces>\
-<NetworkInterface name=\"lo\"/></Interfaces><AllowMulticast>false</AllowMulticast></General>\
-<Discovery><ParticipantIndex>auto</ParticipantIndex><MaxAutoParticipantIndex>20</MaxAutoParticipantIndex>\
-<Peers><Peer address=\"127.0.0.1\"/></Peers></Discovery></Domain></CycloneDDS>";
 
 /// Starts a Python script of tests/python with Cyclone set up for loopback; stdout is piped.
 fn spawn_python(script: &str, args: &[String]) -> Child {

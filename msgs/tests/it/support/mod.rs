@@ -10,6 +10,8 @@ pub enum Shape {
     Primitive(&'static str),
     /// A nested struct: its Rust name and fields.
     Struct(&'static str, Vec<(&'static str, Shape)>),
+    /// A fixed-size array (a Rust `[T; N]`, a .msg `type[N]`): its element and length.
+    Array(Box<Shape>, usize),
 }
 
 /// Error type of the recorder (only unsupported shapes produce one).
@@ -57,6 +59,29 @@ impl ser::SerializeStruct for FieldsRecorder {
     }
 }
 
+/// Collects the elements of a fixed-size array (serde writes `[T; N]` as a tuple).
+pub struct ElementsRecorder {
+    elements: Vec<Shape>,
+}
+
+impl ser::SerializeTuple for ElementsRecorder {
+    type Ok = Shape;
+    type Error = Unsupported;
+    fn serialize_element<T: ?Sized + Serialize>(&mut self, value: &T) -> Result<(), Unsupported> {
+        self.elements.push(value.serialize(Recorder)?);
+        Ok(())
+    }
+    fn end(self) -> Result<Shape, Unsupported> {
+        let n = self.elements.len();
+        let mut elements = self.elements.into_iter();
+        let first = elements.next().ok_or_else(|| unsupported("empty array"))?;
+        if elements.any(|e| e != first) {
+            return Err(unsupported("tuple of mixed types"));
+        }
+        Ok(Shape::Array(Box::new(first), n))
+    }
+}
+
 fn unsupported(what: &str) -> Unsupported {
     Unsupported(what.to_string())
 }
@@ -65,7 +90,7 @@ impl ser::Serializer for Recorder {
     type Ok = Shape;
     type Error = Unsupported;
     type SerializeSeq = Impossible<Shape, Unsupported>;
-    type SerializeTuple = Impossible<Shape, Unsupported>;
+    type SerializeTuple = ElementsRecorder;
     type SerializeTupleStruct = Impossible<Shape, Unsupported>;
     type SerializeTupleVariant = Impossible<Shape, Unsupported>;
     type SerializeMap = Impossible<Shape, Unsupported>;
@@ -153,8 +178,8 @@ impl ser::Serializer for Recorder {
     fn serialize_seq(self, _: Option<usize>) -> Result<Self::SerializeSeq, Unsupported> {
         Err(unsupported("sequence"))
     }
-    fn serialize_tuple(self, _: usize) -> Result<Self::SerializeTuple, Unsupported> {
-        Err(unsupported("tuple"))
+    fn serialize_tuple(self, len: usize) -> Result<Self::SerializeTuple, Unsupported> {
+        Ok(ElementsRecorder { elements: Vec::with_capacity(len) })
     }
     fn serialize_tuple_struct(
         self,

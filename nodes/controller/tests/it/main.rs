@@ -2,4 +2,5 @@
 
 mod cli;
 mod controller_node;
+mod parameters;
 mod quarter_car_and_reference;

@@ -147,6 +147,15 @@ impl Pid {
         &self.params
     }
 
+    /// New gains and limits from the next update on, keeping the integral term I (held as
+    /// Ki ∫e dt, so a new Ki takes effect without a jump of the output), the derivative filter
+    /// and the previous sample: a bumpless change while running.
+    pub fn retune(&mut self, params: PidParams) -> Result<(), ParamError> {
+        params.validate()?;
+        self.params = params;
+        Ok(())
+    }
+
     /// Returns to rest: integral, derivative filter and previous sample cleared.
     pub fn reset(&mut self) {
         self.integral = 0.0;

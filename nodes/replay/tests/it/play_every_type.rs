@@ -6,8 +6,9 @@ use std::time::Duration;
 
 use crate::common::{payload, write_mcap, ChannelSpec};
 use fracsim_msgs::{
-    Clock, Command, DacOutput, FaultStatus, HalfCarState, Message, MsdState, QuarterCarState, Reference,
-    RoadInput, RosMessage, SimStatus, ThirdOrderState, Time, VdpState, CLOCK_TOPIC,
+    Clock, Command, DacOutput, FaultStatus, HalfCarState, Message, MsdState, ParameterChange,
+    QuarterCarState, Reference, RoadInput, RosMessage, SimStatus, ThirdOrderState, Time, VdpState,
+    CLOCK_TOPIC, PARAMETER_NODE_ROAD,
 };
 use fracsim_replay::outlets::PLAYABLE_TYPES;
 use fracsim_replay::recording::decode_cdr;
@@ -42,6 +43,7 @@ struct Samples {
     command: Command,
     status: SimStatus,
     faults: FaultStatus,
+    parameter: ParameterChange,
 }
 
 fn samples() -> Samples {
@@ -141,6 +143,7 @@ fn samples() -> Samples {
             state_stuck: 53,
             state_noisy: 54,
         },
+        parameter: ParameterChange::new(PARAMETER_NODE_ROAD, "speed_kmh", &[30.0], stamp(12), 12),
     }
 }
 
@@ -166,6 +169,7 @@ fn every_type_is_decoded_and_published_typed_on_its_topic() {
         ChannelSpec::of::<Command>(Command::TOPIC),
         ChannelSpec::of::<SimStatus>(SimStatus::TOPIC),
         ChannelSpec::of::<FaultStatus>(FaultStatus::TOPIC),
+        ChannelSpec::of::<ParameterChange>(ParameterChange::TOPIC),
         ChannelSpec::of::<Clock>(CLOCK_TOPIC),
     ];
     let messages = vec![
@@ -180,7 +184,8 @@ fn every_type_is_decoded_and_published_typed_on_its_topic() {
         (8, 9_000, payload(&s.command)),
         (9, 10_000, payload(&s.status)),
         (10, 10_500, payload(&s.faults)),
-        (11, 11_000, payload(&clock)),
+        (11, 10_700, payload(&s.parameter)),
+        (12, 11_000, payload(&clock)),
     ];
     // Every playable schema name is covered by this file.
     assert_eq!(channels.len(), PLAYABLE_TYPES.len());
@@ -201,15 +206,16 @@ fn every_type_is_decoded_and_published_typed_on_its_topic() {
     let mut command = bus.subscriber::<Command>(Command::TOPIC).unwrap();
     let mut status = bus.subscriber::<SimStatus>(SimStatus::TOPIC).unwrap();
     let mut faults = bus.subscriber::<FaultStatus>(FaultStatus::TOPIC).unwrap();
+    let mut parameter = bus.subscriber::<ParameterChange>(ParameterChange::TOPIC).unwrap();
 
     let options = ReplayOptions { rate: Rate::Max, ..ReplayOptions::default() };
     let replay = Replay::open(&path, options, &transports).unwrap();
-    assert_eq!(replay.recording().messages, 12);
-    // Without ROS 2 the recorded /clock has nowhere to go: 11 typed topics are played.
-    assert_eq!(replay.topics().len(), 11, "{:?}", replay.topics());
+    assert_eq!(replay.recording().messages, 13);
+    // Without ROS 2 the recorded /clock has nowhere to go: 12 typed topics are played.
+    assert_eq!(replay.topics().len(), 12, "{:?}", replay.topics());
     let summary = replay.run_with_clock(&MockClock::new(), &Shutdown::manual()).unwrap();
     assert_eq!(summary.stop, StopReason::Finished);
-    assert_eq!(summary.total_published(), 11);
+    assert_eq!(summary.total_published(), 12);
     assert!(summary.topic(CLOCK_TOPIC).is_none());
 
     expect_one(&mut half_car, &s.half_car);
@@ -223,6 +229,7 @@ fn every_type_is_decoded_and_published_typed_on_its_topic() {
     expect_one(&mut command, &s.command);
     expect_one(&mut status, &s.status);
     expect_one(&mut faults, &s.faults);
+    expect_one(&mut parameter, &s.parameter);
     // The clock payload in the file decodes to what was written (ROS 2 would publish it).
     let rec = Recording::open(&path).unwrap();
     let clock_channel = rec.channels.values().find(|c| c.topic == CLOCK_TOPIC).unwrap().id;

@@ -89,3 +89,17 @@ fn iceoryx2_delivery_follows_the_mode_unless_set() {
     let e = load(HALF_CAR, &["transport.iceoryx2.backpressure_timeout_ms=0"]).unwrap_err();
     assert!(e.contains("transport.iceoryx2.backpressure_timeout_ms"), "{e}");
 }
+
+#[test]
+fn a_setting_changed_while_running_is_checked_as_a_file_is() {
+    let s = load(HALF_CAR, &["sim.mode=realtime"]).unwrap();
+    let faster = s.with_set("road.speed_kmh", "40.0").unwrap();
+    assert_eq!(faster.road.speed_kmh, 40.0);
+    let mut back = faster.clone();
+    back.road.speed_kmh = s.road.speed_kmh;
+    assert_eq!(back, s, "nothing else changes");
+    let bad = s.with_set("road.speed_kmh", "-1.0").unwrap_err().to_string();
+    assert!(bad.contains("speed_kmh") && bad.contains("-1"), "{bad}");
+    let wrong = s.with_set("road.speed_kmh", "[1.0]").unwrap_err().to_string();
+    assert!(wrong.contains("speed_kmh"), "{wrong}");
+}

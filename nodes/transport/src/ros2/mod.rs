@@ -9,6 +9,7 @@
 
 mod clock_opener;
 mod domain_claim;
+mod parameters;
 mod publisher;
 mod qos;
 mod subscriber;
@@ -25,6 +26,9 @@ use serde::{de::DeserializeOwned, Serialize};
 
 pub use clock_opener::{open_clock, ClockOpener, CLOCK_QUEUE};
 pub use domain_claim::{claim_domain, domain_lock_path, CLAIM_FIRST_DOMAIN};
+pub use parameters::{
+    parameters_with_changes, Accepted, NodeParameters, ParamFn, ParamValue, PENDING_CHANGES,
+};
 pub use publisher::{ClockPublisher, PublisherCounts, Ros2Publisher, MATCH_REFRESH_MS};
 pub use qos::{Delivery, TopicQos, CLOCK_DEPTH, COMMAND_DEPTH, RELIABLE_WRITE_WAIT_MS, STATE_DEPTH};
 pub use subscriber::{Ros2Subscriber, SubscriberCounts};
@@ -134,8 +138,9 @@ impl Ros2Node {
     }
 
     /// Node `fracsim_<node>` in domain `domain_id` (RustDDS's same-host loopback stays on, so
-    /// loopback-only hosts discover each other). No rosout writer and no parameter services:
-    /// fewer DDS endpoints to discover, and fracsim nodes are configured from TOML.
+    /// loopback-only hosts discover each other). No rosout writer and no parameter services
+    /// (fewer DDS endpoints to discover); nodes with run-time parameters use
+    /// [`Ros2Node::with_parameters`].
     pub fn with_domain(node: &str, domain_id: u16) -> Result<Self, TransportError> {
         Self::in_namespace(node, domain_id, "")
     }
@@ -143,6 +148,17 @@ impl Ros2Node {
     /// Node `/<namespace>/fracsim_<node>` in domain `domain_id`, opening every topic (`/clock`
     /// included) under `/<namespace>` (`namespace` empty: none; see [`validate_namespace`]).
     pub fn in_namespace(node: &str, domain_id: u16, namespace: &str) -> Result<Self, TransportError> {
+        Self::with_parameters(node, domain_id, namespace, None)
+    }
+
+    /// [`Ros2Node::in_namespace`], offering `parameters` (when given) through the
+    /// `rcl_interfaces` parameter services ([`NodeParameters`]).
+    pub fn with_parameters(
+        node: &str,
+        domain_id: u16,
+        namespace: &str,
+        parameters: Option<NodeParameters>,
+    ) -> Result<Self, TransportError> {
         validate_namespace(namespace)?;
         let name = format!("{NODE_NAME_PREFIX}{node}");
         let open_error =
@@ -154,9 +170,13 @@ impl Ros2Node {
             .map_err(|e| open_error("ROS 2 context", e.to_string()))?;
         let node_name = NodeName::new(&format!("/{namespace}"), &name)
             .map_err(|e| open_error("ROS 2 node", format!("{e:?}")))?;
-        let mut ros_node = context
-            .new_node(node_name, NodeOptions::new().enable_rosout(false).start_parameter_services(false))
-            .map_err(|e| open_error("ROS 2 node", format!("{e:?}")))?;
+        let options = NodeOptions::new().enable_rosout(false).start_parameter_services(false);
+        let options = match parameters {
+            Some(p) => p.into_options(options),
+            None => options,
+        };
+        let mut ros_node =
+            context.new_node(node_name, options).map_err(|e| open_error("ROS 2 node", format!("{e:?}")))?;
         let spinner = ros_node.spinner().map_err(|e| open_error("ROS 2 spinner", e.to_string()))?;
         let handle = thread::Builder::new()
             .name(format!("ros2-spin-{name}"))
@@ -196,6 +216,17 @@ impl Ros2Node {
     /// least DDS history depth of every port and the streams' delivery. The values are
     /// validated.
     pub fn from_config(node: &str, config: &Ros2Config, namespace: &str) -> Result<Self, TransportError> {
+        Self::from_config_with(node, config, namespace, None)
+    }
+
+    /// [`Ros2Node::from_config`], offering `parameters` (when given) through the
+    /// `rcl_interfaces` parameter services.
+    pub fn from_config_with(
+        node: &str,
+        config: &Ros2Config,
+        namespace: &str,
+        parameters: Option<NodeParameters>,
+    ) -> Result<Self, TransportError> {
         let domain = domain_id_of(config)?;
         if config.history_depth == 0 {
             return Err(TransportError::InvalidConfig {
@@ -204,7 +235,7 @@ impl Ros2Node {
                 reason: "must be at least 1".into(),
             });
         }
-        let mut ros2 = Self::in_namespace(node, domain, namespace)?;
+        let mut ros2 = Self::with_parameters(node, domain, namespace, parameters)?;
         ros2.queue_capacity = config.queue;
         ros2.history_depth = config.history_depth;
         ros2.stream_delivery = config.effective_stream_delivery();
