@@ -7,6 +7,9 @@
 //! controller started (or restarted) mid-run answers the states it sees, and the sim applies
 //! Command k at its tick k.
 //!
+//! With ROS 2 the gain design (poles, LQR weights, PID gains) is a set of ROS 2 parameters,
+//! changeable while it runs ([`parameters`]): a change applies from the next state answered on.
+//!
 //! It stops on SIGINT/SIGTERM/SIGHUP ([`Shutdown`]), on the sim's final [`SimStatus`] (finished,
 //! stopped, diverged, failed: [`status_stop`]), or — if no final status comes —
 //! `sim.input_timeout_ms` after it answered the last state N.
@@ -30,14 +33,14 @@ use fracsim_msgs::{
     Command, HalfCarState, Message, MsdState, ParameterChange, QuarterCarState, Reference, SimStatus,
     PARAMETER_NODE_CONTROLLER,
 };
-
-use crate::parameters::LawChange;
 use fracsim_scenario::{graph, ControllerMode, ModelKind, Scenario, ScenarioError};
 use fracsim_transport::matching::MatchCount;
 use fracsim_transport::ports::{FanoutPublisher, PortOpener, Transports};
 use fracsim_transport::shutdown::Shutdown;
 pub use fracsim_transport::shutdown::{status_stop, StopReason};
 use fracsim_transport::{Publisher, Subscriber, TransportError};
+
+use crate::parameters::LawChange;
 
 /// Longest the loop blocks waiting for a state before it re-checks status and signals.
 pub const POLL_MS: u64 = 5;

@@ -12,6 +12,9 @@
 //!   mid-run picks up at the sim's current tick) and never sends a sample whose tick the sim has
 //!   already stepped past (after a stall it skips ahead, counting the samples skipped).
 //!
+//! With ROS 2 the speed and the profile's amplitude are ROS 2 parameters, changeable while it
+//! runs ([`parameters`]): a change applies from the next sample published on.
+//!
 //! The node stops on SIGINT/SIGTERM/SIGHUP ([`Shutdown`]), on a final [`SimStatus`] (finished,
 //! stopped, diverged, failed), or — if no final status comes — once it has published every
 //! sample and `sim.input_timeout_ms` has passed without one.
@@ -29,14 +32,14 @@ use crossbeam_channel::Receiver;
 use fracsim_msgs::{
     HalfCarState, Message, ParameterChange, QuarterCarState, RoadInput, SimStatus, Time, PARAMETER_NODE_ROAD,
 };
-
-use crate::parameters::{RoadChange, RoadClock};
 use fracsim_scenario::{graph, Mode, ModelKind, Scenario, ScenarioError};
 use fracsim_transport::matching::MatchCount;
 use fracsim_transport::ports::{FanoutPublisher, MergedSubscriber, PortMessage, PortOpener, Transports};
 use fracsim_transport::shutdown::Shutdown;
 pub use fracsim_transport::shutdown::{status_stop, StopReason};
 use fracsim_transport::{Publisher, Subscriber, TransportError};
+
+use crate::parameters::{RoadChange, RoadClock};
 
 /// Longest the loop blocks waiting for a state before it re-checks status and signals.
 pub const POLL_MS: u64 = 5;
