@@ -263,10 +263,11 @@ fn place_poles(scenario: &Scenario, sys: &StateSpace, n: usize, m: usize) -> Res
         .map(|(i, &r)| Complex::new(r, c.poles_im.get(i).copied().unwrap_or(0.0)))
         .collect();
     ackermann(&sys.a, &sys.b, &poles).map_err(|e| {
-        bad(
-            if matches!(e, ControlError::PolesNotConjugateClosed { .. }) { "poles_im" } else { "poles" },
-            format!("{re:?}"),
-            e,
-        )
+        // The field named is the one whose value is shown.
+        if matches!(e, ControlError::PolesNotConjugateClosed { .. }) {
+            bad("poles_im", format!("{:?}", c.poles_im), e)
+        } else {
+            bad("poles", format!("{re:?}"), e)
+        }
     })
 }

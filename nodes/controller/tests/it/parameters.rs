@@ -44,6 +44,9 @@ fn a_change_is_checked_designed_and_handed_to_the_loop_and_a_refusal_changes_not
     let why = (params.check)("poles", &ParamValue::DoubleArray(vec![-4.0])).unwrap_err();
     assert!(why.contains("poles"), "{why}");
     assert!((params.check)("lqr_q", &poles).unwrap_err().contains("no parameter lqr_q"));
+    // Imaginary parts without conjugate partners: the message shows poles_im's own value.
+    let lonely = (params.check)("poles_im", &ParamValue::DoubleArray(vec![1.0, 1.0])).unwrap_err();
+    assert!(lonely.contains("poles_im = [1.0, 1.0]"), "{lonely}");
     (params.apply)("poles", &poles).unwrap();
     let change = changes.try_recv().unwrap();
     let k: Vec<f64> = change.built.gains().unwrap().k.iter().copied().collect();
