@@ -31,8 +31,8 @@ pub const MAX_FOXGLOVE_PORT_RETRIES: u16 = 100;
 pub struct FoxgloveSection {
     /// Whether the graph runs the live-view server; unset: on in real time, off in lockstep.
     pub enabled: Option<bool>,
-    /// The address the server binds (an IP address: `127.0.0.1` this host only, `0.0.0.0`
-    /// every interface, `::` every IPv6 interface).
+    /// The address the server binds: an IP address (`127.0.0.1` this host only, `0.0.0.0`
+    /// every interface, `::` every IPv6 interface) or `localhost`.
     pub host: String,
     /// The TCP port (0: any free port, printed at start-up).
     pub port: u16,
@@ -61,14 +61,17 @@ impl FoxgloveSection {
         self.enabled.unwrap_or(mode == Mode::Realtime)
     }
 
-    /// The bind address, checked.
+    /// The bind address, checked: an IP address, or `localhost` (127.0.0.1).
     pub fn host_addr(&self) -> Result<IpAddr, ScenarioError> {
+        if self.host == "localhost" {
+            return Ok(IpAddr::V4(std::net::Ipv4Addr::LOCALHOST));
+        }
         self.host.parse().map_err(|_| {
             ScenarioError::invalid(
                 "foxglove",
                 "host",
                 &self.host,
-                "must be an IP address (127.0.0.1 for this host only, 0.0.0.0 for every interface)",
+                "must be an IP address or localhost (127.0.0.1 for this host only, 0.0.0.0 for every interface)",
             )
         })
     }

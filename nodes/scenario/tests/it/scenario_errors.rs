@@ -103,3 +103,13 @@ fn a_setting_changed_while_running_is_checked_as_a_file_is() {
     let wrong = s.with_set("road.speed_kmh", "[1.0]").unwrap_err().to_string();
     assert!(wrong.contains("speed_kmh"), "{wrong}");
 }
+
+#[test]
+fn the_live_view_binds_an_ip_address_or_localhost() {
+    let at = |host: &str| load(HALF_CAR, &[&format!("foxglove.host=\"{host}\"")]);
+    assert!(at("127.0.0.1").is_ok() && at("0.0.0.0").is_ok() && at("::").is_ok() && at("localhost").is_ok());
+    let bad = at("rig.local").unwrap_err().to_string();
+    assert!(bad.contains("[foxglove] host = rig.local") && bad.contains("IP address or localhost"), "{bad}");
+    let port = load(HALF_CAR, &["foxglove.port=70000"]).unwrap_err().to_string();
+    assert!(port.contains("foxglove.port"), "{port}");
+}
