@@ -4,10 +4,11 @@
 use std::sync::Arc;
 
 use foxglove::{ChannelBuilder, Context, PartialMetadata, RawChannel, Schema};
-use fracsim_msgs::{ros2msg_schema, Message, SimStatus, STATUS_FLAGS_FINAL};
+use fracsim_msgs::{ros2msg_schema, Message, SimStatus};
 use fracsim_recording::cdr::encode_cdr_into;
 use fracsim_transport::ports::{MergedSubscriber, PortMessage, PortOpener, Transports};
-use fracsim_transport::{Subscriber, Timed};
+use fracsim_transport::shutdown::status_stop;
+use fracsim_transport::{unix_time_ns, Subscriber, Timed};
 
 use crate::NodeError;
 
@@ -70,7 +71,7 @@ fn never<M>(_: &M) -> bool {
 }
 
 fn final_status(status: &SimStatus) -> bool {
-    status.flags & STATUS_FLAGS_FINAL != 0
+    status_stop(status).is_some()
 }
 
 impl<M: Message> LiveTap for TypedLiveTap<M> {
@@ -91,7 +92,7 @@ impl<M: Message> LiveTap for TypedLiveTap<M> {
             }
             encode_cdr_into(&mut self.buf, &msg)
                 .map_err(|detail| NodeError::Encode { topic: self.topic.to_string(), detail })?;
-            self.channel.log_with_meta(&self.buf, PartialMetadata::with_log_time(unix_now_ns()));
+            self.channel.log_with_meta(&self.buf, PartialMetadata::with_log_time(unix_time_ns()));
             self.served += 1;
         }
         Ok(drained)
@@ -142,11 +143,14 @@ fn live_tap<M: PortMessage, R: PortOpener>(
     }))
 }
 
-/// Writes `open_typed`: the tap of a topic by the type its topic carries, for every type of
-/// [`fracsim_msgs::for_each_message_type`] (the one list of our types).
-macro_rules! open_typed {
+/// Writes [`open_tap`] from every type of [`fracsim_msgs::for_each_message_type`] (the one
+/// list of our types).
+macro_rules! open_tap {
     ($($t:ty),*) => {
-        fn open_typed<R: PortOpener>(
+        /// Subscribes to `topic` (one of the graph's, or a measured-state topic, which carries
+        /// its state topic's type) over the fastest configured transport and advertises its
+        /// channel in `context`.
+        pub fn open_tap<R: PortOpener>(
             transports: &Transports<R>,
             context: &Arc<Context>,
             topic: &'static str,
@@ -165,19 +169,4 @@ macro_rules! open_typed {
     };
 }
 
-fracsim_msgs::for_each_message_type!(open_typed);
-
-/// Subscribes to `topic` (one of the graph's, or a measured-state topic) over the fastest
-/// configured transport and advertises its channel in `context`.
-pub fn open_tap<R: PortOpener>(
-    transports: &Transports<R>,
-    context: &Arc<Context>,
-    topic: &'static str,
-) -> Result<Box<dyn LiveTap>, NodeError> {
-    open_typed(transports, context, topic)
-}
-
-/// Nanoseconds since the UNIX epoch now (0 if the clock is before 1970).
-pub fn unix_now_ns() -> u64 {
-    std::time::SystemTime::now().duration_since(std::time::UNIX_EPOCH).map_or(0, |d| d.as_nanos() as u64)
-}
+fracsim_msgs::for_each_message_type!(open_tap);

@@ -65,7 +65,7 @@ fn sink_only(compression: Compression) -> Result<(), Box<dyn std::error::Error>>
     let hf = sink.add_topic::<Reference>(Reference::TOPIC)?;
     let start = Instant::now();
     for k in 0..SINK_TICKS {
-        let now = fracsim_recorder::topics::unix_now_ns();
+        let now = fracsim_transport::unix_time_ns();
         sink.write(hs, &half_car(k), now)?;
         sink.write(hr, &stamped(k, RoadInput { u1: k as f64, ..Default::default() }), now)?;
         sink.write(hc, &stamped(k, Command { u1: -(k as f64), ..Default::default() }), now)?;
@@ -171,7 +171,7 @@ fn end_to_end(compression: Compression) -> Result<(), Box<dyn std::error::Error>
     let (sc, b, sd) = (scenario.clone(), bus.clone(), shutdown.clone());
     let recorder = std::thread::spawn(move || {
         let transports = Transports::open("recorder", &sc.transport, Some(b)).map_err(|e| e.to_string())?;
-        let unix_s = fracsim_recorder::topics::unix_now_ns() / 1_000_000_000;
+        let unix_s = fracsim_transport::unix_time_ns() / 1_000_000_000;
         let recorder =
             Recorder::open_topics(&sc, &transports, &ALL_TOPICS, unix_s).map_err(|e| e.to_string())?;
         let _ = tx.send(());

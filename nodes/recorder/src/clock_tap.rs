@@ -15,8 +15,9 @@ use fracsim_transport::{SeqGapCounter, Timed, TransportError};
 use crate::rotation::RotatingSink;
 use crate::sink::TopicHandle;
 use crate::summary::TickSource;
-use crate::topics::{unix_now_ns, Drained, Tap, MAX_DRAIN_PER_PASS};
+use crate::topics::{Drained, Tap, MAX_DRAIN_PER_PASS};
 use crate::NodeError;
+use fracsim_transport::unix_time_ns;
 
 /// A ROS 2 opener that can subscribe to `/clock` (`None` without a ROS 2 context).
 pub trait ClockSubscriberOpener {
@@ -106,7 +107,7 @@ impl Tap for ClockTap {
         while drained.samples < MAX_DRAIN_PER_PASS {
             let Some(Timed { msg, send_time_ns }) = self.sub.poll_next_unsequenced_timed()? else { break };
             let tick = self.tick.tick_of_stamp_ns(msg.clock.as_nanos()).unwrap_or(0);
-            sink.write_sequenced(handle, &msg, tick, unix_now_ns(), send_time_ns)?;
+            sink.write_sequenced(handle, &msg, tick, unix_time_ns(), send_time_ns)?;
             self.gaps.observe(tick);
             drained.samples += 1;
         }

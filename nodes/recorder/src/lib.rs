@@ -216,7 +216,7 @@ pub const SHUTDOWN_DRAIN_MS: u64 = 1000;
 pub fn check(scenario: &Scenario) -> Result<(), NodeError> {
     scenario.recorder.validate()?;
     recorded_topics(scenario)?;
-    let base = scenario.recording_path(topics::unix_now_ns() / 1_000_000_000);
+    let base = scenario.recording_path(fracsim_transport::unix_time_ns() / 1_000_000_000);
     let first = RotationPolicy::from_section(&scenario.recorder).file_path(&base, 0);
     sink::check_output(&first, scenario.recorder.overwrite)?;
     fracsim_transport::preflight::check_transports(&scenario.transport)?;
@@ -231,7 +231,7 @@ pub fn run<R: PortOpener + ClockSubscriberOpener>(
     shutdown: &Shutdown,
     on_ready: impl FnOnce(&Recorder),
 ) -> Result<RecordingSummary, NodeError> {
-    let unix_s = topics::unix_now_ns() / 1_000_000_000;
+    let unix_s = fracsim_transport::unix_time_ns() / 1_000_000_000;
     let recorder = Recorder::open(scenario, transports, unix_s)?;
     on_ready(&recorder);
     recorder.run(shutdown)

@@ -2,8 +2,6 @@
 //! topics a scenario's graph carries and records is [`fracsim_scenario::graph`]'s (re-exported
 //! here).
 
-use std::time::{SystemTime, UNIX_EPOCH};
-
 use fracsim_msgs::{
     Message, SimStatus, CLOCK_TOPIC, STATUS_FLAG_DIVERGED, STATUS_FLAG_FAILED, STATUS_FLAG_FINISHED,
     STATUS_FLAG_STOPPED,
@@ -11,7 +9,7 @@ use fracsim_msgs::{
 pub use fracsim_scenario::graph::{graph_topics, recorded_topics, state_topic};
 use fracsim_scenario::ScenarioError;
 use fracsim_transport::ports::{MergedSubscriber, PortMessage, PortOpener, Transports};
-use fracsim_transport::{Subscriber, Timed};
+use fracsim_transport::{unix_time_ns, Subscriber, Timed};
 
 use crate::clock_tap::{ClockSubscriberOpener, ClockTap};
 use crate::rotation::RotatingSink;
@@ -48,11 +46,6 @@ pub trait Tap: Send {
     fn missed(&self) -> u64;
     /// The topic is sent every `stride_ticks` ticks: count transport losses on that period.
     fn set_seq_stride(&mut self, _stride_ticks: u64) {}
-}
-
-/// Nanoseconds since the UNIX epoch now (0 if the clock is before 1970).
-pub fn unix_now_ns() -> u64 {
-    SystemTime::now().duration_since(UNIX_EPOCH).map_or(0, |d| d.as_nanos() as u64)
 }
 
 struct TypedTap<M: Message> {
@@ -101,7 +94,7 @@ impl<M: Message> Tap for TypedTap<M> {
         let mut drained = Drained::default();
         while drained.samples < MAX_DRAIN_PER_PASS {
             let Some(Timed { msg, send_time_ns }) = self.sub.try_recv_timed()? else { break };
-            sink.write_timed(handle, &msg, unix_now_ns(), send_time_ns)?;
+            sink.write_timed(handle, &msg, unix_time_ns(), send_time_ns)?;
             drained.samples += 1;
             if drained.stop.is_none() {
                 drained.stop = (self.stop_on)(&msg);

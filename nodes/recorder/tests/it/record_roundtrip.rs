@@ -9,9 +9,9 @@ use fracsim_msgs::{
     Time, STATUS_FLAG_DIVERGED, STATUS_FLAG_FINISHED,
 };
 use fracsim_recorder::sink::{MESSAGE_ENCODING, QOS_METADATA_KEY, SCHEMA_ENCODING, SUMMARY_METADATA_NAME};
-use fracsim_recorder::topics::unix_now_ns;
 use fracsim_recorder::StopReason;
 use fracsim_transport::local::LocalBus;
+use fracsim_transport::unix_time_ns;
 use fracsim_transport::Publisher;
 
 const STEP_NS: u64 = 1_000_000;
@@ -46,7 +46,7 @@ fn msd_graph_round_trips_every_topic_and_finalises_on_finished() {
     let out = out_path("msd-finished");
     let sc = scenario("msd", "state_feedback", &out, "", &[]).unwrap();
     let bus = LocalBus::new(4096);
-    let t0 = unix_now_ns();
+    let t0 = unix_time_ns();
     let rec = RecorderThread::start(&sc, &bus).unwrap();
     let mut state = bus.publisher::<MsdState>(MsdState::TOPIC).unwrap();
     let mut reference = bus.publisher::<Reference>(Reference::TOPIC).unwrap();
@@ -75,7 +75,7 @@ fn msd_graph_round_trips_every_topic_and_finalises_on_finished() {
     cmds.push(stamped(N, Command { u1: 7.0, ..Default::default() }));
     command.publish(cmds.last().unwrap()).unwrap();
     let summary = rec.join().unwrap();
-    let t1 = unix_now_ns();
+    let t1 = unix_time_ns();
     for p in [state.dropped(), reference.dropped(), command.dropped(), stat.dropped()] {
         assert_eq!(p, 0, "the bus queue (4096) holds the whole burst");
     }
