@@ -12,7 +12,7 @@ use fracsim_transport::matching::{self, Awaited, MatchCount};
 use fracsim_transport::ros2::ros_topic_name;
 use fracsim_transport::TransportError;
 
-use crate::{ModelKind, NodeKind, Scenario, ScenarioError};
+use crate::{ControllerMode, ModelKind, NodeKind, Scenario, ScenarioError};
 
 /// The state topic of `model`.
 pub fn state_topic(model: ModelKind) -> &'static str {
@@ -73,13 +73,12 @@ pub fn graph_topics(scenario: &Scenario) -> Vec<&'static str> {
     topics
 }
 
-/// Whether the graph has nodes with ROS 2 parameters (the road and the controller, when ros2 is
-/// among `[transport] transports`): then they publish the changes they apply on
-/// [`ParameterChange::TOPIC`].
+/// Whether the graph has nodes with ROS 2 parameters, when ros2 is among `[transport]
+/// transports`: the road (its speed), and the controller of a law with a design (state
+/// feedback, PID). They publish the changes they apply on [`ParameterChange::TOPIC`].
 pub fn has_parameters(scenario: &Scenario) -> bool {
-    let nodes = scenario.nodes();
-    scenario.transport.uses(TransportKind::Ros2)
-        && (nodes.contains(&NodeKind::Road) || nodes.contains(&NodeKind::Controller))
+    let designed = matches!(scenario.controller.mode, ControllerMode::StateFeedback | ControllerMode::Pid);
+    scenario.transport.uses(TransportKind::Ros2) && (scenario.nodes().contains(&NodeKind::Road) || designed)
 }
 
 /// The topics to record: [`graph_topics`], filtered by `recorder.topics` when it is not empty,

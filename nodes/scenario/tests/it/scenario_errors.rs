@@ -113,3 +113,21 @@ fn the_live_view_binds_an_ip_address_or_localhost() {
     let port = load(HALF_CAR, &["foxglove.port=70000"]).unwrap_err().to_string();
     assert!(port.contains("foxglove.port"), "{port}");
 }
+
+#[test]
+fn parameter_changes_are_a_topic_only_of_graphs_with_parameters_over_ros2() {
+    use fracsim_msgs::{Message, ParameterChange};
+    use fracsim_scenario::graph::graph_topics;
+    let has = |body: &str, sets: &[&str]| {
+        let s = load(body, sets).unwrap();
+        graph_topics(&s).contains(&ParameterChange::TOPIC)
+    };
+    let ros2 = "transport.transports=[\"iceoryx2\", \"ros2\"]";
+    assert!(has(HALF_CAR, &[ros2]), "the road's speed");
+    assert!(!has(HALF_CAR, &["transport.transports=[\"iceoryx2\"]"]), "no ROS 2, no parameter services");
+    let msd = |mode: &str| {
+        format!("[scenario]\nname = \"m\"\nduration_s = 1.0\n[sim]\nmodel = \"msd\"\n[controller]\nmode = \"{mode}\"\n")
+    };
+    assert!(has(&msd("state_feedback"), &[ros2]) && has(&msd("pid"), &[ros2]));
+    assert!(!has(&msd("open_loop"), &[ros2]), "an open-loop controller has nothing to tune");
+}
