@@ -47,9 +47,6 @@ pub fn declared(scenario: &Scenario) -> Vec<(String, ParamValue)> {
 
 /// `current` with `name` set to `value`, and the law designed from it; `Err` is the reason.
 fn redesign(current: &Scenario, name: &str, value: &ParamValue) -> Result<(Scenario, ControlLaw), String> {
-    if !declared(current).iter().any(|(n, _)| n == name) {
-        return Err(format!("the controller has no parameter {name}"));
-    }
     let changed =
         current.with_set(&format!("controller.{name}"), &value.to_toml()).map_err(|e| e.to_string())?;
     let law = design(&changed).map_err(|e| e.to_string())?;

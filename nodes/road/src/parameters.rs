@@ -49,9 +49,6 @@ pub fn declared(scenario: &Scenario) -> Vec<(String, ParamValue)> {
 }
 
 fn rebuild(current: &Scenario, name: &str, value: &ParamValue) -> Result<(Scenario, RebuiltRoad), String> {
-    if !declared(current).iter().any(|(n, _)| n == name) {
-        return Err(format!("the road has no parameter {name}"));
-    }
     let changed = current.with_set(&format!("road.{name}"), &value.to_toml()).map_err(|e| e.to_string())?;
     let source = RoadSource::from_scenario(&changed).map_err(|e| e.to_string())?;
     let speed_m_s = changed.road.speed_m_s();

@@ -110,7 +110,8 @@ pub struct Accepted<T> {
 /// Parameters whose changes reach the node's loop through a bounded channel. `rebuild(current,
 /// name, value)` returns the node's settings with the change and what the loop takes, or the
 /// reason for a refusal; it checks a value (nothing kept) and applies it (the settings kept for
-/// the next change, the result sent). The receiver first gets the start-up values.
+/// the next change, the result sent). A name not in `declared` is refused before `rebuild`.
+/// The receiver first gets the start-up values.
 pub fn parameters_with_changes<S, T, F>(
     declared: Vec<(String, ParamValue)>,
     settings: S,
@@ -123,7 +124,15 @@ where
 {
     let (tx, rx): (Sender<Accepted<T>>, _) = crossbeam_channel::bounded(PENDING_CHANGES);
     let current = Arc::new(Mutex::new(settings));
-    let rebuild = Arc::new(rebuild);
+    // Only a declared name is rebuilt (ros2-client refuses the others first; this holds for
+    // direct callers too).
+    let names: Vec<String> = declared.iter().map(|(n, _)| n.clone()).collect();
+    let rebuild = Arc::new(move |now: &S, name: &str, value: &ParamValue| {
+        if !names.iter().any(|n| n == name) {
+            return Err(format!("no parameter {name}"));
+        }
+        rebuild(now, name, value)
+    });
     let (for_check, rebuild_for_check) = (Arc::clone(&current), Arc::clone(&rebuild));
     let check = move |name: &str, value: &ParamValue| {
         let now = for_check.lock().unwrap_or_else(PoisonError::into_inner).clone();
