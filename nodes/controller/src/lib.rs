@@ -205,8 +205,13 @@ impl Loop<'_> {
         }
         let (stamp, seq) = (state.stamp(), state.seq());
         // A tick boundary: changes accepted since the last state take effect with this one.
+        let mut took = false;
         while let Ok(change) = self.changes.try_recv() {
             self.take(change, stamp, seq)?;
+            took = true;
+        }
+        if took {
+            self.publish_gains(stamp, seq)?;
         }
         let r = self.reference.at(stamp);
         let u = self
@@ -233,11 +238,15 @@ impl Loop<'_> {
             stamp,
             seq,
         ))?;
-        if let Some(g) = self.law.gains() {
-            let k: Vec<f64> =
-                g.k.row_iter().flat_map(|row| row.iter().copied().collect::<Vec<_>>()).collect();
-            changed.publish(&ParameterChange::new(PARAMETER_NODE_CONTROLLER, "gains", &k, stamp, seq))?;
-        }
+        Ok(())
+    }
+
+    /// Publishes the state-feedback K in effect from tick `seq` (`gains`, row by row), once per
+    /// tick that took changes.
+    fn publish_gains(&mut self, stamp: fracsim_msgs::Time, seq: u64) -> Result<(), NodeError> {
+        let (Some(changed), Some(g)) = (self.changed.as_mut(), self.law.gains()) else { return Ok(()) };
+        let k: Vec<f64> = g.k.row_iter().flat_map(|row| row.iter().copied().collect::<Vec<_>>()).collect();
+        changed.publish(&ParameterChange::new(PARAMETER_NODE_CONTROLLER, "gains", &k, stamp, seq))?;
         Ok(())
     }
 

@@ -217,10 +217,10 @@ impl Scan {
     }
 }
 
-/// The changes of a parameter after its first recorded value (the one it started with), as
-/// `road speed_kmh = [30.0] from tick 810`.
+/// The changes of a parameter after the tick of its first recorded value (the one it started
+/// with), as `road speed_kmh = [30.0] from tick 810`.
 fn changed_while_running(changes: &[ParameterChange]) -> Vec<String> {
-    let mut seen = std::collections::BTreeSet::new();
+    let mut first_tick = std::collections::BTreeMap::new();
     let mut out = Vec::new();
     for c in changes {
         let node = match c.node {
@@ -228,7 +228,8 @@ fn changed_while_running(changes: &[ParameterChange]) -> Vec<String> {
             PARAMETER_NODE_CONTROLLER => "controller",
             _ => "node ?",
         };
-        if !seen.insert((c.node, c.name())) {
+        let start = *first_tick.entry((c.node, c.name())).or_insert(c.seq);
+        if c.seq > start {
             out.push(format!("{node} {} = {:?} from tick {}", c.name(), c.values(), c.seq));
         }
     }

@@ -132,6 +132,9 @@ fn parameter_changes_are_events_and_a_change_while_running_is_named() {
     let messages = [
         change("speed_kmh", 60.0, 0),
         change("harmonic.amplitude_m", 0.05, 0),
+        // A second value at the start-up tick is still the start (an LQR's two weights each
+        // came with a `gains` record at tick 0 once).
+        change("harmonic.amplitude_m", 0.05, 0),
         change("speed_kmh", 30.0, 810),
     ];
     let (scan, stats) = passes(&messages);

@@ -218,6 +218,9 @@ fn controller_poles_set_over_ros2_give_the_ackermann_gains_from_the_tick_they_ar
     assert_eq!(poles.len(), 2, "{changes:?}");
     let (j1, ref p) = poles[1];
     assert_eq!(p.as_slice(), [-4.0, -6.0]);
+    // One `gains` record per tick that took changes: start-up (poles and poles_im) and j1.
+    let ticks: Vec<u64> = changes["gains"].iter().map(|(j, _)| *j).collect();
+    assert_eq!(ticks, [0, j1], "{changes:?}");
     let recorded_k = changes["gains"].iter().find(|(j, _)| *j == j1).map(|(_, k)| k.clone()).unwrap();
     assert!(
         (recorded_k[0] - k_new.0).abs() < 1e-9 && (recorded_k[1] - k_new.1).abs() < 1e-9,
