@@ -5,12 +5,14 @@ pub mod cfe_solver;
 pub mod fast_l1_solver;
 pub mod grunwald_letnikov;
 pub mod predictor_corrector;
+pub mod product_trapezoid;
 pub mod rk4;
 
 pub use cfe_solver::{CfeSolver, ImplicitStage, NewtonStage, VdpCubicStage};
 pub use fast_l1_solver::{FastL1Solver, FullL1Solver, L1Solver};
 pub use grunwald_letnikov::{GlInitialCondition, GlSweep, GrunwaldLetnikovSolver};
 pub use predictor_corrector::PredictorCorrector;
+pub use product_trapezoid::ImplicitProductTrapezoid;
 pub use rk4::{rk4_step, Rk4State, RK4_STAGE_THETAS};
 
 /// A solver for the commensurate-order system D^γ x = f(t, x), x ∈ ℝᴺ (Caputo, 0 < γ < 1) with

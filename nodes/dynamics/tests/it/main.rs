@@ -29,6 +29,7 @@ mod road_validation;
 mod third_order_resonance;
 mod vdp_dac;
 mod vdp_params;
+mod vdp_reference_solver;
 mod vdp_solver_convergence;
 mod vdp_solvers;
 mod vdp_stability;
