@@ -2,3 +2,4 @@
 
 mod cli;
 mod third_order_numeric;
+mod third_order_trends;
