@@ -19,7 +19,7 @@
 use fracsim_dynamics::control::{
     ackermann, eigenvalues, lqr, reference_scaling, ControlError, Pid, StateSpace,
 };
-use fracsim_scenario::{ControllerMode, GainDesign, ModelKind, Scenario, ScenarioError};
+use fracsim_scenario::{ControllerMode, GainDesign, ModelKind, ReferenceGain, Scenario, ScenarioError};
 use nalgebra::{Complex, DMatrix};
 
 use crate::NodeError;
@@ -217,7 +217,9 @@ pub fn design(scenario: &Scenario) -> Result<ControlLaw, NodeError> {
                     .map_err(|e| bad("lqr_q", format!("{:?}", c.lqr_q), format!("LQR design failed: {e}")))?;
                 (sol.k, "lqr")
             };
-            let n_bar = if model == ModelKind::Msd {
+            let n_bar = if model == ModelKind::Msd && c.reference_gain == ReferenceGain::Unity {
+                vec![1.0; m]
+            } else if model == ModelKind::Msd {
                 let rs = reference_scaling(&sys, &k)
                     .map_err(|e| bad("mode", "state_feedback", format!("reference scaling failed: {e}")))?;
                 rs.n_bar.iter().copied().collect()

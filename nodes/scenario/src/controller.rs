@@ -36,6 +36,17 @@ pub enum GainDesign {
     Lqr,
 }
 
+/// How the reference enters a state-feedback law u = −K·x + G·r.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum ReferenceGain {
+    /// G = N̄ = N_u + K·N_x, so that y → r in steady state (seed 001: N̄ = 100).
+    #[default]
+    NBar,
+    /// G = 1: the reference unscaled, as in seed 001's Fig. 6 (steady-state error 0.99).
+    Unity,
+}
+
 /// Shape of the reference r(t).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
@@ -79,6 +90,8 @@ pub struct ControllerSection {
     pub mode: ControllerMode,
     /// Gain design for `state_feedback`.
     pub design: GainDesign,
+    /// How the reference enters `state_feedback` (the MSD; the vehicles have no reference).
+    pub reference_gain: ReferenceGain,
     /// Desired closed-loop poles, real parts (Ackermann).
     pub poles: Vec<f64>,
     /// Imaginary parts of `poles` (same length, conjugate pairs); empty means all real.

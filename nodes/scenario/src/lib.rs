@@ -31,7 +31,9 @@ mod road;
 mod sim;
 
 pub use args::ScenarioArgs;
-pub use controller::{ControllerMode, ControllerSection, GainDesign, ReferenceKind, ReferenceSection};
+pub use controller::{
+    ControllerMode, ControllerSection, GainDesign, ReferenceGain, ReferenceKind, ReferenceSection,
+};
 pub use error::ScenarioError;
 pub use faults::{
     CommandFaults, FaultsSection, InputFaults, MAX_FAULT_DELAY_TICKS, MAX_NOISE_STD, MAX_RATE_LIMIT_N_PER_S,

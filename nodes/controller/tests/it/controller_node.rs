@@ -124,6 +124,23 @@ fn msd_gains_are_seed_001s_and_the_command_is_the_feedback_law() {
     assert_eq!(summary.commands, 3);
 }
 
+/// `reference_gain = "unity"` (seed 001's Fig. 6): the same K, the reference unscaled, so the
+/// command is u = r − K·x.
+#[test]
+fn unity_reference_gain_leaves_the_reference_unscaled() {
+    let sc = scenario(1.0, "[sim]\nmodel = \"msd\"\n[controller]\nmode = \"state_feedback\"\nreference_gain = \"unity\"\n[controller.reference]\nkind = \"step\"\namplitude = 1.0\n");
+    let mut sim = Sim::<MsdState>::start(&sc);
+    let (_, cmd) = sim.exchange(msd_state(0, 0.5, -0.25));
+    let summary = sim.finish();
+    assert_eq!(summary.n_bar, vec![1.0]);
+    assert!(
+        (summary.k[0][0] - 99.0).abs() < 1e-10 && (summary.k[0][1] - 18.0).abs() < 1e-10,
+        "{:?}",
+        summary.k
+    );
+    assert_eq!(cmd.u1, 1.0 - summary.k[0][0] * 0.5 + summary.k[0][1] * 0.25);
+}
+
 /// 10–90 % rise time of y = 1 − (1 + ω t) e^{−ω t} (double pole at −ω), by bisection.
 fn double_pole_rise_s(omega: f64) -> f64 {
     let level = |target: f64| {

@@ -24,21 +24,28 @@ pub struct MsdParams {
     pub k: f64,
     /// Viscous damping d (N·s/m), ≥ 0.
     pub d: f64,
+    /// Initial position y(0) (m), finite (seed 001's Fig. 5 starts at 1).
+    pub y0: f64,
+    /// Initial velocity ẏ(0) (m/s), finite.
+    pub dy0: f64,
 }
 
 impl Default for MsdParams {
-    /// Seed 001: m = 1 kg, k = 1 N/m, d = 2 N·s/m (critically damped, double pole at −1).
+    /// Seed 001: m = 1 kg, k = 1 N/m, d = 2 N·s/m (critically damped, double pole at −1), at rest.
     fn default() -> Self {
-        Self { m: 1.0, k: 1.0, d: 2.0 }
+        Self { m: 1.0, k: 1.0, d: 2.0, y0: 0.0, dy0: 0.0 }
     }
 }
 
 impl MsdParams {
-    /// Rejects m ≤ 0, k < 0, d < 0 and any NaN or ±∞, naming the field (owner `msd`).
+    /// Rejects m ≤ 0, k < 0, d < 0 and any NaN or ±∞ (y0, dy0 included), naming the field
+    /// (owner `msd`).
     pub fn validate(&self) -> Result<(), ParamError> {
         require_positive(OWNER, "m", self.m)?;
         require_non_negative(OWNER, "k", self.k)?;
         require_non_negative(OWNER, "d", self.d)?;
+        require_finite(OWNER, "y0", self.y0)?;
+        require_finite(OWNER, "dy0", self.dy0)?;
         Ok(())
     }
 
@@ -67,11 +74,11 @@ pub struct Msd {
 }
 
 impl Msd {
-    /// A model at rest (y = ẏ = 0, u = 0, t = 0) with tick length `step_s` (s, > 0).
+    /// A model at its initial state (y0, dy0; u = 0, t = 0) with tick length `step_s` (s, > 0).
     pub fn new(params: MsdParams, step_s: f64) -> Result<Self, ParamError> {
         params.validate()?;
         require_positive(OWNER, "step_s", step_s)?;
-        Ok(Self { params, step_s, ticks: 0, y: 0.0, dy: 0.0, u: 0.0 })
+        Ok(Self { params, step_s, ticks: 0, y: params.y0, dy: params.dy0, u: 0.0 })
     }
 
     /// Sets the state (y in m, ẏ in m/s); both must be finite.

@@ -50,7 +50,7 @@ fn msd_double_pole_at_minus_ten() {
 
 #[test]
 fn msd_complex_pair() {
-    let sys = MsdParams { m: 2.0, k: 3.0, d: 0.5 }.state_space().unwrap();
+    let sys = MsdParams { m: 2.0, k: 3.0, d: 0.5, ..Default::default() }.state_space().unwrap();
     let poles = [c(-3.0, 4.0), c(-3.0, -4.0)];
     let k = ackermann(&sys.a, &sys.b, &poles).unwrap();
     // m s² + (d + K₂) s + (k + K₁) = m (s² + 6 s + 25) ⇒ K = [2·25 − 3, 2·6 − 0.5] = [47, 11.5].

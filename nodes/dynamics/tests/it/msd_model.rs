@@ -13,6 +13,8 @@ fn validate_rejects_bad_fields_by_name() {
         (MsdParams { m: -1.0, ..ok }, "m"),
         (MsdParams { m: f64::NAN, ..ok }, "m"),
         (MsdParams { m: f64::INFINITY, ..ok }, "m"),
+        (MsdParams { y0: f64::NAN, ..ok }, "y0"),
+        (MsdParams { dy0: f64::INFINITY, ..ok }, "dy0"),
         (MsdParams { k: -1e-9, ..ok }, "k"),
         (MsdParams { k: f64::NAN, ..ok }, "k"),
         (MsdParams { k: f64::INFINITY, ..ok }, "k"),
@@ -36,7 +38,7 @@ fn validate_rejects_bad_fields_by_name() {
 
 #[test]
 fn state_space_matrices() {
-    let sys = MsdParams { m: 2.0, k: 8.0, d: 1.0 }.state_space().unwrap();
+    let sys = MsdParams { m: 2.0, k: 8.0, d: 1.0, ..Default::default() }.state_space().unwrap();
     assert_eq!(sys.a.as_slice(), &[0.0, -4.0, 1.0, -0.5]); // column-major [[0, 1], [−4, −0.5]]
     assert_eq!(sys.b.as_slice(), &[0.0, 0.5]);
     assert_eq!(sys.c.as_slice(), &[1.0, 0.0]);
@@ -47,9 +49,9 @@ fn state_space_matrices() {
 /// Free underdamped response from y(0) = 1, ẏ(0) = 0 with m = 1, k = 4, d = 0.4
 /// (ζ = 0.1, ω_d = √(4 − 0.04)): y = e^{−σt}(cos ω_d t + σ/ω_d sin ω_d t), σ = 0.2.
 fn free_response_error(h: f64) -> f64 {
-    let p = MsdParams { m: 1.0, k: 4.0, d: 0.4 };
+    // The initial state comes from the parameters (seed 001's Fig. 5 sets y0 = 1 this way).
+    let p = MsdParams { m: 1.0, k: 4.0, d: 0.4, y0: 1.0, dy0: 0.0 };
     let mut msd = Msd::new(p, h).unwrap();
-    msd.set_state(1.0, 0.0).unwrap();
     let (sigma, wd) = (0.2, (4.0f64 - 0.04).sqrt());
     let exact = |t: f64| (-sigma * t).exp() * ((wd * t).cos() + sigma / wd * (wd * t).sin());
     let mut worst: f64 = 0.0;
