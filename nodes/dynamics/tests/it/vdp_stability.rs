@@ -4,6 +4,7 @@ use crate::vdp_support::{amplitude, run};
 use fracsim_dynamics::analysis::stability::{
     eigenvalues_2x2, eigenvalues_nxn, instability_order, is_matignon_stable, vdp_gamma_min, vdp_jacobian,
 };
+use fracsim_dynamics::analysis::vdp_threshold::{vdp_gamma_min_by_bisection, vdp_oscillates};
 use fracsim_dynamics::models::vdp::{VdpParams, VdpSolverKind};
 
 /// Closed form for μ < 2: λ = μ/2 ± i√(4 − μ²)/2, so γ_min = 2·atan2(√(4 − μ²), μ)/π.
@@ -72,42 +73,22 @@ fn below_gamma_min_decays_above_it_reaches_a_limit_cycle() {
     }
 }
 
-/// Whether the simulated VdP (the default solver at h = 5 ms) oscillates at order γ: from a kick
-/// of 1e-6 the oscillating mode grows or decays like exp(Re s·t), s^γ = λ, while the
-/// non-oscillating Mittag-Leffler tail (~t^{−γ}) only falls. Compared over the windows
-/// [100, 150) s and [250, 300) s: at |γ − γ_min| = 0.0025 the mode changes by e^{±1.7} between
-/// them, so the decision is right wherever the bisection below still has to make it. Far above
-/// γ_min the kick saturates on the limit cycle (≈ 2) before the first window; a decaying response
-/// never exceeds a few times the kick, so anything above 1e-3 is growth.
-fn oscillates(mu: f64, gamma: f64) -> bool {
-    let kick = 1e-6;
-    let r = run(VdpParams { mu, gamma, x0: kick, y0: kick, solver: VdpSolverKind::FastL1, h: 0.005 }, 300.0);
-    let late = amplitude(&r.x, r.h, 250.0, 300.0);
-    late > amplitude(&r.x, r.h, 100.0, 150.0) || late > 1e3 * kick
-}
-
-/// γ_min found in simulation, by bisection on γ over [0.3, 0.999] to a bracket of 0.0025, is
-/// within 0.005 of Matignon's bound for μ = 0.5 (0.8391), 1 (2/3) and 1.5 (0.4601). A
-/// threshold anywhere else in the bracket's search range fails it.
+/// γ_min found in simulation ([`vdp_gamma_min_by_bisection`]: the default solver from a kick of
+/// 1e-6, bisection on γ over [0.3, 0.999] to a bracket of 0.0025) is within 0.005 of Matignon's
+/// bound for μ = 0.5 (0.8391), 1 (2/3) and 1.5 (0.4601). A threshold anywhere else in the
+/// search range fails it.
 #[test]
 fn gamma_min_found_by_bisection_in_simulation() {
     for mu in [0.5, 1.0, 1.5] {
-        let (mut lo, mut hi) = (0.3, 0.999);
-        assert!(
-            !oscillates(mu, lo) && oscillates(mu, hi),
-            "mu {mu}: the bracket does not hold the threshold"
-        );
-        while hi - lo > 0.0025 {
-            let mid = 0.5 * (lo + hi);
-            if oscillates(mu, mid) {
-                hi = mid;
-            } else {
-                lo = mid;
-            }
-        }
+        let (lo, hi) = vdp_gamma_min_by_bisection(mu, (0.3, 0.999), 0.0025)
+            .unwrap()
+            .unwrap_or_else(|| panic!("mu {mu}: the bracket does not hold the threshold"));
         let found = 0.5 * (lo + hi);
         let bound = vdp_gamma_min(mu).unwrap();
         println!("mu {mu}: bisection gives γ_min in [{lo:.4}, {hi:.4}] → {found:.4}; Matignon {bound:.4}");
         assert!((found - bound).abs() <= 0.005, "mu {mu}: {found} vs {bound}");
     }
+    // μ = 2: every γ oscillates, so there is no change to find.
+    assert!(vdp_oscillates(2.0, 0.3).unwrap());
+    assert_eq!(vdp_gamma_min_by_bisection(2.0, (0.3, 0.999), 0.0025).unwrap(), None);
 }
