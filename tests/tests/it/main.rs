@@ -26,6 +26,7 @@ mod graph_two_hosts;
 mod graph_vdp;
 mod iox_kill_restart;
 mod mcap_readers;
+mod paper_report;
 mod recorder_clock_readers;
 mod recorder_crash;
 mod recorder_full_disk;
