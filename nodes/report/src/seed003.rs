@@ -123,17 +123,85 @@ fn numeric_series(result: &SweepResult, colour: usize) -> Series {
     Series::new("", pts, Style::Markers, colour)
 }
 
+/// One parameter–η plane: the parameter, its range, the family of [`FAMILIES`] that sweeps it.
+struct Plane {
+    name: &'static str,
+    range: (f64, f64),
+    family: Option<usize>,
+    apply: fn(f64) -> ThirdOrderParams,
+}
+
+/// The region where x = 0 is unstable in the plane of η and one parameter (δ_p, p, the
+/// excitation c): its edges from eq. 39 at a → 0, crossed inside, and the grid points of the
+/// family sweeps where the simulated small start grew.
+fn parameter_eta_charts(grew: &[(usize, f64, f64)]) -> Result<Vec<Chart>, ReportError> {
+    let planes = [
+        Plane {
+            name: "δ_p",
+            range: (0.0, 0.05),
+            family: Some(0),
+            apply: |v| ThirdOrderParams { delta_p: v, ..ThirdOrderParams::default() },
+        },
+        Plane {
+            name: "p",
+            range: (0.05, 0.95),
+            family: Some(1),
+            apply: |v| ThirdOrderParams { p: v, ..ThirdOrderParams::default() },
+        },
+        Plane {
+            name: "c",
+            range: (0.005, 0.1),
+            family: None,
+            apply: |v| ThirdOrderParams { c: v, ..ThirdOrderParams::default() },
+        },
+    ];
+    let mut charts = Vec::new();
+    for Plane { name, range: (lo, hi), family, apply } in planes {
+        let (mut lower, mut upper, mut crossed) = (Vec::new(), Vec::new(), Vec::new());
+        for i in 0..=40 {
+            let v = lo + (hi - lo) * i as f64 / 40.0;
+            if let Some((a, b)) = trivial_instability_band(&apply(v))? {
+                lower.push((a, v));
+                upper.push((b, v));
+                if i % 4 == 0 {
+                    crossed.extend((1..8).map(|k| (a + (b - a) * k as f64 / 8.0, v)));
+                }
+            }
+        }
+        let mut series = vec![
+            Series::new("edge (eq. 39, a → 0)", lower, Style::Solid, 0),
+            Series::new("", upper, Style::Solid, 0),
+            Series::new("x = 0 unstable", crossed, Style::Markers, 6),
+        ];
+        if let Some(f) = family {
+            let pts: Vec<(f64, f64)> = grew.iter().filter(|g| g.0 == f).map(|g| (g.2, g.1)).collect();
+            series.push(Series::new("simulation: the small start grew", pts, Style::Markers, 1));
+        }
+        charts.push(Chart {
+            title: format!("seed 003: where x = 0 is unstable, η and {name}"),
+            x_label: "η = Ω/(2ω)".into(),
+            y_label: name.into(),
+            series,
+            ..Chart::default()
+        });
+    }
+    Ok(charts)
+}
+
 /// Builds the section.
 pub fn section(ctx: &mut Context<'_>) -> Result<Section, ReportError> {
     // Grids with η = 1 on them: steps of 0.0025 and 0.0075.
     let points = ctx.pick(19, 7);
     let mut rows = Vec::new();
     let mut charts = Vec::new();
-    for family in &FAMILIES {
+    // (family index, parameter value, η where the small start grew), for the parameter–η figure.
+    let mut grew: Vec<(usize, f64, f64)> = Vec::new();
+    for (f, family) in FAMILIES.iter().enumerate() {
         let mut series = Vec::new();
         for (i, &v) in family.values.iter().enumerate() {
             let params = (family.apply)(v);
             let result = sweep(ctx, params, points, &format!("{} {} = {v}", family.figure, family.name))?;
+            grew.extend(result.points.iter().filter(|p| p.small_ic_grew(SMALL_IC)).map(|p| (f, v, p.eta)));
             series.extend(curve_series(&params, &format!("{} = {v}", family.name), i)?);
             series.push(numeric_series(&result, i));
             let at_one = roots_at(&ThirdOrderParams { eta: 1.0, ..params }, 1.0)?;
@@ -181,6 +249,7 @@ pub fn section(ctx: &mut Context<'_>) -> Result<Section, ReportError> {
             ..Chart::default()
         });
     }
+    region_charts.extend(parameter_eta_charts(&grew)?);
     let regions_png = "seed003-instability-regions.png".to_string();
     write_charts(&region_charts, 3, &ctx.figure_path(&regions_png))?;
 
@@ -245,7 +314,11 @@ pub fn section(ctx: &mut Context<'_>) -> Result<Section, ReportError> {
     md.push_str(&format!(
         "\nh₂ is a friction on x′² sign x′, which vanishes at a → 0, so it does not move the band; δ_p does (the \
          curve's shift). The paper's \"unstable area shifts from left to right as h changes from 0.01 to 0.1\" is \
-         about the branch of the curve that eqs. 49–50 call unstable (dashed).\n\n![Figs. 4–6]({regions_png})\n\n\
+         about the branch of the curve that eqs. 49–50 call unstable (dashed). The second row shows the region \
+         where x = 0 is unstable in the plane of η and δ_p, p or the excitation c (crossed), with the grid points \
+         of the sweeps above where the simulated small start grew. Red points outside the edges are where the \
+         simulation and the first approximation disagree (at δ_p = 0.05 and p = 0.1 by a grid step or two in η).\n\n\
+         ![Figs. 4–6]({regions_png})\n\n\
          ![Fig. 7]({fig7_png})\n"
     ));
     Ok(Section {
