@@ -8,7 +8,7 @@
 #                                 and c₂; seed 001 Figs. 5–10; seed 002 phase portraits and the
 #                                 DAC; seed 003 Figs. 1–7)
 #   recordings/report/runs/       every run's recording (MCAP) and log
-# and prints its total time (about 10 minutes on 2 cores).
+# and prints its total time (2–3 minutes on 2 cores after the release build).
 #
 #   launch-scripts/reproduce.sh [--short] [--out DIR]   (passed to fracsim-report)
 #   --short: short runs and coarse grids (what CI checks; not the published numbers)
