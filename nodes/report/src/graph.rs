@@ -81,6 +81,8 @@ impl GraphRunner {
         if let Some(dir) = &self.bin_dir {
             cmd.env("FRACSIM_BIN_DIR", dir);
         }
+        // The nodes' own logs beside the run's, not in a temp directory of their own.
+        cmd.env("FRACSIM_LOG_DIR", self.runs_dir.join(format!("{}.nodes", case.id)));
         let start = Instant::now();
         let status =
             cmd.stdin(Stdio::null()).stdout(log_file).stderr(log_err).status().map_err(|source| {

@@ -125,9 +125,11 @@ fn short_report_reproduces_the_papers() {
     assert!(error_to_exact(&report, "erratum 1: the same with ḟ as printed") > 0.1);
     assert_within(&report, "found: the same with the default fast L1 operator", 1e-4);
     eprintln!("report written in {:.0} s: {}", report.wall_s, report.readme.display());
+    // Passed: its 40 MB of recordings go (a failed run keeps them for inspection).
+    let _ = std::fs::remove_dir_all(&dir);
 }
 
-/// A fresh directory under the target directory's tmp (kept for inspection after a failure).
+/// A fresh directory under the target directory's tmp.
 fn tempfile_dir(name: &str) -> std::path::PathBuf {
     let dir = Path::new(env!("CARGO_TARGET_TMPDIR")).join(format!("{name}-{}", std::process::id()));
     let _ = std::fs::remove_dir_all(&dir);
