@@ -5,14 +5,11 @@ use fracsim_dynamics::fractional::soe::SoeConfig;
 use fracsim_dynamics::fractional::{build_operator, OperatorKind, OperatorParams, Sample};
 use fracsim_dynamics::models::{HalfCarParams, ThirdOrderParams};
 use fracsim_dynamics::special::gamma;
-use fracsim_msgs::HalfCarState;
-use fracsim_plot::metrics::{tail_amplitude, whole_periods_window, RoadExcitation};
 use fracsim_sweep::analytic::roots_at;
 
 use crate::graph::GraphCase;
-use crate::signals::{signal, states};
 use crate::table::{markdown, Comparison};
-use crate::{Context, ReportError, Section};
+use crate::{seed000, Context, ReportError, Section};
 
 /// Graph runs this section makes (the half-car with seed 000's corrected trapezoid and with the
 /// default operator).
@@ -37,20 +34,9 @@ fn half_car_with(
     .set(format!("sim.half_car.c4={STRONG_TYRE_DAMPING}"))
     .set(format!("sim.operator={operator}"));
     let path = ctx.runner.run(&case, ctx.progress)?;
-    let s = states::<HalfCarState>(&path)?;
-    let road = RoadExcitation { speed_kmh: 60.0, amplitude_m: 0.05, wavelength_m: 15.0 };
-    let (_, window) = whole_periods_window(duration, road.period_s()).unwrap_or((1, road.period_s()));
-    let ours =
-        tail_amplitude(&signal("y_C", &s, |m| m.stamp.as_secs_f64(), |m| m.y_c), window).unwrap_or(f64::NAN);
-    let p = HalfCarParams { c2: STRONG_TYRE_DAMPING, c4: STRONG_TYRE_DAMPING, ..HalfCarParams::default() };
-    let exact = fracsim_dynamics::analysis::frequency_response::half_car_response(
-        &p,
-        road.omega_rad_s(),
-        road.amplitude_m,
-        p.wheelbase_m() / (60.0 / 3.6),
-    )?
-    .y_c;
-    Ok((ours, exact))
+    let (ours, _) = seed000::recorded_amplitudes(&path, duration, 60.0)?;
+    let exact = seed000::response(&HalfCarParams::default(), 0.5, STRONG_TYRE_DAMPING, 60.0)?;
+    Ok((ours.y_c, exact.y_c))
 }
 
 /// Seed 000's trapezoid (`kind`) on f = t², α = 0.5, h = 1 ms, at t = 1, and the exact

@@ -2,6 +2,8 @@
 //! y_C, φ, y₁, y₂ at the paper's four speeds through the graph, against the exact frequency
 //! response and the paper's amplitudes, and where the tyre's D^α starts to matter (α, c₂).
 
+use std::path::Path;
+
 use fracsim_dynamics::analysis::frequency_response::{half_car_response_with_order, HalfCarAmplitudes};
 use fracsim_dynamics::models::HalfCarParams;
 use fracsim_msgs::HalfCarState;
@@ -42,8 +44,9 @@ fn road(speed_kmh: f64) -> RoadExcitation {
     RoadExcitation { speed_kmh, amplitude_m: ROAD_AMPLITUDE_M, wavelength_m: ROAD_WAVELENGTH_M }
 }
 
-/// The exact response of `params` with tyre order `order` and tyre damping `c2` (front and rear).
-fn response(
+/// The exact response of `params` with tyre order `order` and tyre damping `c2` (front and rear)
+/// on the reconstructed road at `speed_kmh`.
+pub(crate) fn response(
     params: &HalfCarParams,
     order: f64,
     c2: f64,
@@ -53,6 +56,29 @@ fn response(
     let p = HalfCarParams { c2, c4: c2, ..*params };
     let delay = p.wheelbase_m() / (speed_kmh / 3.6);
     Ok(half_car_response_with_order(&p, order, r.omega_rad_s(), r.amplitude_m, delay)?)
+}
+
+/// The four amplitudes of the half-car recording at `path` (a run of `duration_s` at `speed_kmh`)
+/// over the whole road periods of its second half, and its states.
+pub(crate) fn recorded_amplitudes(
+    path: &Path,
+    duration_s: f64,
+    speed_kmh: f64,
+) -> Result<(HalfCarAmplitudes, Vec<HalfCarState>), ReportError> {
+    let s = states::<HalfCarState>(path)?;
+    let (_, window) = whole_periods_window(duration_s, road(speed_kmh).period_s()).ok_or_else(|| {
+        ReportError::Recording { path: path.to_path_buf(), message: "shorter than one road period".into() }
+    })?;
+    let amp = |name: &str, f: fn(&HalfCarState) -> f64| {
+        tail_amplitude(&signal(name, &s, |m| m.stamp.as_secs_f64(), f), window).unwrap_or(f64::NAN)
+    };
+    let ours = HalfCarAmplitudes {
+        y_c: amp("y_C", |m| m.y_c),
+        phi: amp("φ", |m| m.phi),
+        y1: amp("y1", |m| m.y1),
+        y2: amp("y2", |m| m.y2),
+    };
+    Ok((ours, s))
 }
 
 /// Builds the section: runs, table, time histories and the sensitivity figure.
@@ -70,20 +96,7 @@ pub fn section(ctx: &mut Context<'_>) -> Result<Section, ReportError> {
         )
         .set(format!("road.speed_kmh={v}"));
         let path = ctx.runner.run(&case, ctx.progress)?;
-        let s = states::<HalfCarState>(&path)?;
-        let t = |m: &HalfCarState| m.stamp.as_secs_f64();
-        let (_, window) = whole_periods_window(duration, road(v).period_s()).ok_or_else(|| {
-            ReportError::Recording { path: path.clone(), message: "shorter than one road period".into() }
-        })?;
-        let amp = |name: &str, f: fn(&HalfCarState) -> f64| {
-            tail_amplitude(&signal(name, &s, t, f), window).unwrap_or(f64::NAN)
-        };
-        let ours = HalfCarAmplitudes {
-            y_c: amp("y_C", |m| m.y_c),
-            phi: amp("φ", |m| m.phi),
-            y1: amp("y1", |m| m.y1),
-            y2: amp("y2", |m| m.y2),
-        };
+        let (ours, s) = recorded_amplitudes(&path, duration, v)?;
         measured.push(Measured { speed_kmh: v, ours, exact: response(&params, params.alpha, params.c2, v)? });
         histories.push((v, s));
     }

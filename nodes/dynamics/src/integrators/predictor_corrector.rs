@@ -18,6 +18,13 @@ use super::CommensurateSolver;
 use crate::fractional::OperatorParams;
 use crate::special::gamma;
 
+/// The product trapezoid's weight of f_{n−k} (n − k ≥ 1) for order γ:
+/// (k+2)^{γ+1} + k^{γ+1} − 2(k+1)^{γ+1} (shared with [`super::ImplicitProductTrapezoid`]).
+pub(crate) fn product_trapezoid_weight(k: f64, gamma: f64) -> f64 {
+    let p = gamma + 1.0;
+    (k + 2.0).powf(p) + k.powf(p) - 2.0 * (k + 1.0).powf(p)
+}
+
 /// Diethelm–Ford–Freed predictor–corrector with full memory.
 #[derive(Debug, Clone)]
 pub struct PredictorCorrector<const N: usize> {
@@ -70,8 +77,7 @@ impl<const N: usize> PredictorCorrector<N> {
         while self.predictor_weights.len() <= n {
             let k = self.predictor_weights.len() as f64;
             self.predictor_weights.push((k + 1.0).powf(g) - k.powf(g));
-            let p = g + 1.0;
-            self.corrector_weights.push((k + 2.0).powf(p) + k.powf(p) - 2.0 * (k + 1.0).powf(p));
+            self.corrector_weights.push(product_trapezoid_weight(k, g));
         }
     }
 }

@@ -14,6 +14,7 @@
 //! the t^γ start of a generic Caputo solution lowers it (measured in
 //! `tests/it/vdp_reference_solver.rs`). O(n) per step, O(n) memory.
 
+use super::predictor_corrector::product_trapezoid_weight;
 use super::CommensurateSolver;
 use crate::fractional::OperatorParams;
 use crate::special::gamma;
@@ -63,10 +64,9 @@ impl<const N: usize> ImplicitProductTrapezoid<N> {
     }
 
     fn grow_weights(&mut self, n: usize) {
-        let p = self.params.alpha + 1.0;
         while self.weights.len() <= n {
             let k = self.weights.len() as f64;
-            self.weights.push((k + 2.0).powf(p) + k.powf(p) - 2.0 * (k + 1.0).powf(p));
+            self.weights.push(product_trapezoid_weight(k, self.params.alpha));
         }
     }
 
