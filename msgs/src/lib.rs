@@ -9,10 +9,12 @@
 #![cfg_attr(not(test), deny(clippy::unwrap_used, clippy::expect_used, clippy::panic))]
 
 mod controlled;
+mod state;
 mod time;
 mod types;
 
 pub use controlled::ControlledState;
+pub use state::StateMessage;
 pub use time::{Clock, Time, NANOS_PER_SECOND};
 pub use types::*;
 
@@ -64,6 +66,7 @@ macro_rules! for_each_message_type {
             $crate::VdpState,
             $crate::DacOutput,
             $crate::ThirdOrderState,
+            $crate::BagleyTorvikState,
             $crate::Command,
             $crate::Reference,
             $crate::SimStatus,
@@ -81,7 +84,7 @@ macro_rules! topics_of {
 
 /// Every topic of the message contract (DESIGN §9) carrying one of our types, in type order
 /// (besides [`CLOCK_TOPIC`], which carries rosgraph_msgs/Clock).
-pub const TOPICS: [&str; 12] = for_each_message_type!(topics_of);
+pub const TOPICS: [&str; 13] = for_each_message_type!(topics_of);
 
 /// Topics the sim publishes once per status period (`sim.status_rate_hz`), not every tick: their
 /// seq advances by the status period, and they start at it.

@@ -3,6 +3,7 @@
 use iceoryx2::prelude::ZeroCopySend;
 use serde::{Deserialize, Serialize};
 
+use crate::state::state_message_impls;
 use crate::{Message, RosMessage, Time};
 
 /// `RosMessage` (type name and definition from `msg/<Type>.msg`) and `Message` (default topic;
@@ -111,6 +112,7 @@ pub struct HalfCarState {
 }
 
 message_impls!(HalfCarState, "/fracsim/half_car/state");
+state_message_impls!(HalfCarState, [y_c, phi, y1, y2, dy_c, dphi, dy1, dy2, ddy_c, u1, u2, f1, f2]);
 
 /// Quarter-car (2 DOF) state.
 #[derive(Debug, Clone, Copy, Default, PartialEq, Serialize, Deserialize, ZeroCopySend)]
@@ -138,6 +140,7 @@ pub struct QuarterCarState {
 }
 
 message_impls!(QuarterCarState, "/fracsim/quarter_car/state");
+state_message_impls!(QuarterCarState, [z_s, z_u, dz_s, dz_u, ddz_s, u, f]);
 
 /// Mass–spring–damper state (seed 001).
 #[derive(Debug, Clone, Copy, Default, PartialEq, Serialize, Deserialize, ZeroCopySend)]
@@ -159,6 +162,7 @@ pub struct MsdState {
 }
 
 message_impls!(MsdState, "/fracsim/msd/state");
+state_message_impls!(MsdState, [y, dy, u, r]);
 
 /// Fractional Van der Pol oscillator state (seed 002).
 #[derive(Debug, Clone, Copy, Default, PartialEq, Serialize, Deserialize, ZeroCopySend)]
@@ -176,6 +180,7 @@ pub struct VdpState {
 }
 
 message_impls!(VdpState, "/fracsim/vdp/state");
+state_message_impls!(VdpState, [x, y]);
 
 /// Van der Pol state as the paper's 12-bit, 0–3.3 V DAC would output it.
 #[derive(Debug, Clone, Copy, Default, PartialEq, Serialize, Deserialize, ZeroCopySend)]
@@ -260,6 +265,29 @@ pub struct ThirdOrderState {
 }
 
 message_impls!(ThirdOrderState, "/fracsim/third_order/state");
+state_message_impls!(ThirdOrderState, [x, dx, ddx]);
+
+/// Bagley–Torvik oscillator state: m ÿ + c D^β y + k y = f.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Serialize, Deserialize, ZeroCopySend)]
+#[type_name("fracsim_msgs::BagleyTorvikState")]
+#[repr(C)]
+pub struct BagleyTorvikState {
+    /// Simulation time of the sample.
+    pub stamp: Time,
+    /// Tick index of the sample.
+    pub seq: u64,
+    /// Position y (m).
+    pub y: f64,
+    /// Velocity ẏ (m/s).
+    pub dy: f64,
+    /// Acceleration ÿ (m/s²).
+    pub ddy: f64,
+    /// Forcing f (N).
+    pub f: f64,
+}
+
+message_impls!(BagleyTorvikState, "/fracsim/bagley_torvik/state");
+state_message_impls!(BagleyTorvikState, [y, dy, ddy, f]);
 
 /// Actuator forces from the controller (N); single-input plants use u1.
 #[derive(Debug, Clone, Copy, Default, PartialEq, Serialize, Deserialize, ZeroCopySend)]

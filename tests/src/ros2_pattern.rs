@@ -6,8 +6,8 @@
 //! - uint16: `(7·seq + i) mod 4096`, uint32: `(3·seq + i) mod 2³²`, uint64: `5·seq + i`.
 
 use fracsim_msgs::{
-    Clock, Command, DacOutput, FaultStatus, HalfCarState, Message, MsdState, QuarterCarState, Reference,
-    RoadInput, SimStatus, ThirdOrderState, Time, VdpState,
+    BagleyTorvikState, Clock, Command, DacOutput, FaultStatus, HalfCarState, Message, MsdState,
+    QuarterCarState, Reference, RoadInput, SimStatus, ThirdOrderState, Time, VdpState,
 };
 
 /// Tick length of the interop streams (ns): 1 ms, i.e. 1 kHz.
@@ -121,6 +121,12 @@ impl Pattern for DacOutput {
 impl Pattern for ThirdOrderState {
     fn pattern(seq: u64) -> Self {
         Self { stamp: stamp(seq), seq, x: f(seq, 1), dx: f(seq, 2), ddx: f(seq, 3) }
+    }
+}
+
+impl Pattern for BagleyTorvikState {
+    fn pattern(seq: u64) -> Self {
+        Self { stamp: stamp(seq), seq, y: f(seq, 1), dy: f(seq, 2), ddy: f(seq, 3), f: f(seq, 4) }
     }
 }
 

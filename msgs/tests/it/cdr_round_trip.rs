@@ -70,6 +70,7 @@ fn every_message_round_trips_with_the_ros2_layout() {
     round_trip::<VdpState>();
     round_trip::<DacOutput>();
     round_trip::<ThirdOrderState>();
+    round_trip::<BagleyTorvikState>();
     round_trip::<Command>();
     round_trip::<Reference>();
     round_trip::<SimStatus>();

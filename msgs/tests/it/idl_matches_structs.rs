@@ -111,6 +111,7 @@ fn every_msg_file_matches_its_struct() {
     check::<VdpState>(&mut seen);
     check::<DacOutput>(&mut seen);
     check::<ThirdOrderState>(&mut seen);
+    check::<BagleyTorvikState>(&mut seen);
     check::<Command>(&mut seen);
     check::<Reference>(&mut seen);
     check::<SimStatus>(&mut seen);

@@ -145,7 +145,7 @@ pub fn plant(scenario: &Scenario) -> Result<StateSpace, NodeError> {
                 d: DMatrix::zeros(2, 2),
             }
         }
-        ModelKind::Vdp | ModelKind::ThirdOrder => {
+        ModelKind::Vdp | ModelKind::ThirdOrder | ModelKind::BagleyTorvik => {
             return Err(bad(
                 "mode",
                 "state_feedback",

@@ -11,8 +11,7 @@ use fracsim_scenario::graph::state_topic;
 use fracsim_scenario::ModelKind;
 use serde_json::Value;
 
-const MODELS: [ModelKind; 5] =
-    [ModelKind::HalfCar, ModelKind::QuarterCar, ModelKind::Msd, ModelKind::Vdp, ModelKind::ThirdOrder];
+const MODELS: &[ModelKind] = ModelKind::ALL;
 
 fn layouts_dir() -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../launch-scripts/foxglove")
@@ -65,7 +64,7 @@ fn of_model(topic: &str, model: ModelKind) -> bool {
 #[test]
 fn every_models_layout_plots_only_fields_its_graph_publishes() {
     let fields = fields_by_topic();
-    for model in MODELS {
+    for &model in MODELS {
         let path = layouts_dir().join(format!("{}.json", model.name()));
         let text = std::fs::read_to_string(&path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
         let layout: Value = serde_json::from_str(&text).unwrap();

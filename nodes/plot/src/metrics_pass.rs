@@ -14,7 +14,7 @@ use crate::metrics::{
     quarter_edges, step_response, tail_start, whole_periods_window, StepResponse, StepSpan,
 };
 use crate::scan::{ConflictCheck, DecodeFailure, ScanResult};
-use crate::series::{RecordedModel, Signal};
+use crate::series::{RecordedModel, RecordedState, Signal};
 
 /// The first, smallest, largest and last sample seen in one window.
 #[derive(Debug, Clone, Copy, Default, PartialEq)]
@@ -69,14 +69,15 @@ fn windows(model: RecordedModel, scan: &ScanResult, period_s: Option<f64>) -> Ve
     match model {
         RecordedModel::HalfCar => tail(&[0, 1]),
         RecordedModel::QuarterCar => tail(&[0]),
-        RecordedModel::Vdp | RecordedModel::ThirdOrder => {
+        RecordedModel::Msd => Vec::new(),
+        // The oscillators: the third and last quarter of the run (growth or steady state).
+        _ => {
             let (third, fourth) = quarter_edges(first.t_s, last.t_s);
             vec![
                 Window { column: 0, lo_s: third, hi_s: fourth },
                 Window { column: 0, lo_s: fourth, hi_s: f64::INFINITY },
             ]
         }
-        RecordedModel::Msd => Vec::new(),
     }
 }
 

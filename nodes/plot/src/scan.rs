@@ -20,7 +20,9 @@ use fracsim_msgs::{
 use crate::metrics::{Crossings, StepFinder};
 use crate::recording::{decode_cdr, stream_messages, RecordingError, RecordingInfo};
 use crate::seq_runs::SeqRuns;
-use crate::series::{reference_row, Decimated, RecordedModel, Row, TickSeries};
+use crate::series::{
+    detect_model, model_of_topic, reference_row, Decimated, RecordedModel, RecordedState, Row, TickSeries,
+};
 
 /// A message that does not decode as its topic's type.
 #[derive(Debug, Clone, PartialEq, Eq)]
@@ -173,7 +175,7 @@ impl Scan {
             if self.keep_rows {
                 self.references.1.push(row);
             }
-        } else if let Some(model) = RecordedModel::ALL.into_iter().find(|m| m.state_topic() == topic) {
+        } else if let Some(model) = model_of_topic(topic) {
             let row = model.row(data).map_err(failure(model.ros_type()))?;
             let (_, shape, rows) = self
                 .states
@@ -197,7 +199,7 @@ impl Scan {
                 t.exempt = Some(t.count - 1);
             }
         }
-        let model = RecordedModel::detect(|topic| self.states.contains_key(topic));
+        let model = detect_model(|topic| self.states.contains_key(topic));
         let (shape, states) = model
             .and_then(|m| self.states.remove(m.state_topic()))
             .map(|(_, shape, rows)| (shape, TickSeries::by_tick(rows)))

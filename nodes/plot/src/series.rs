@@ -1,9 +1,8 @@
 //! Time series of a recording's model state: which model was recorded, the few fields of its
 //! state the summary and the plots use, by tick, and the panels the papers plot.
 
-use fracsim_msgs::{
-    HalfCarState, Message, MsdState, QuarterCarState, Reference, RosMessage, ThirdOrderState, VdpState,
-};
+use fracsim_dynamics::models::MAX_OUTPUTS;
+use fracsim_msgs::{Message, Reference, RosMessage, StateMessage};
 use serde::de::DeserializeOwned;
 
 use crate::metrics_pass::Extremes;
@@ -12,20 +11,8 @@ use crate::recording::{decode_cdr, Recording, RecordingError};
 /// Fields kept per tick of a tracked topic (see [`RecordedModel::row`]).
 pub const SERIES_COLUMNS: usize = 4;
 
-/// The model a recording holds, found from its state topic.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum RecordedModel {
-    /// `/fracsim/half_car/state`.
-    HalfCar,
-    /// `/fracsim/quarter_car/state`.
-    QuarterCar,
-    /// `/fracsim/msd/state`.
-    Msd,
-    /// `/fracsim/vdp/state`.
-    Vdp,
-    /// `/fracsim/third_order/state`.
-    ThirdOrder,
-}
+/// The model a recording holds, found from its state topic: one of the sim's models.
+pub use fracsim_scenario::ModelKind as RecordedModel;
 
 /// One tick of a tracked topic: its tick, simulation time and the fields kept.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -46,59 +33,86 @@ fn row<M: Message + DeserializeOwned>(
     Ok(Row { seq: m.seq(), t_s: m.stamp().as_secs_f64(), values: f(&m) })
 }
 
-impl RecordedModel {
-    /// Every model, in the order [`RecordedModel::detect`] tries them.
-    pub const ALL: [Self; 5] = [Self::HalfCar, Self::QuarterCar, Self::Msd, Self::Vdp, Self::ThirdOrder];
+/// The first model (in [`RecordedModel::ALL`] order) whose state topic `has_state` says the
+/// recording holds.
+pub fn detect_model(has_state: impl Fn(&str) -> bool) -> Option<RecordedModel> {
+    RecordedModel::ALL.iter().copied().find(|m| has_state(m.state_topic()))
+}
 
-    /// The model's state topic.
-    pub fn state_topic(self) -> &'static str {
-        match self {
-            Self::HalfCar => HalfCarState::TOPIC,
-            Self::QuarterCar => QuarterCarState::TOPIC,
-            Self::Msd => MsdState::TOPIC,
-            Self::Vdp => VdpState::TOPIC,
-            Self::ThirdOrder => ThirdOrderState::TOPIC,
-        }
-    }
+/// The model whose state topic is `topic`.
+pub fn model_of_topic(topic: &str) -> Option<RecordedModel> {
+    detect_model(|t| t == topic)
+}
 
+/// What the plot reads from a model's state messages.
+pub trait RecordedState {
     /// The model's state message type (`pkg/msg/Type`).
-    pub fn ros_type(self) -> &'static str {
-        match self {
-            Self::HalfCar => HalfCarState::ROS_TYPE,
-            Self::QuarterCar => QuarterCarState::ROS_TYPE,
-            Self::Msd => MsdState::ROS_TYPE,
-            Self::Vdp => VdpState::ROS_TYPE,
-            Self::ThirdOrder => ThirdOrderState::ROS_TYPE,
-        }
-    }
-
-    /// The first model (in [`RecordedModel::ALL`] order) whose state topic `has_state` says the
-    /// recording holds.
-    pub fn detect(has_state: impl Fn(&str) -> bool) -> Option<Self> {
-        Self::ALL.into_iter().find(|m| has_state(m.state_topic()))
-    }
-
-    /// The column of [`RecordedModel::row`] holding the front road input, where there is one.
-    pub fn road_column(self) -> Option<usize> {
-        matches!(self, Self::HalfCar | Self::QuarterCar).then_some(2)
-    }
-
+    fn ros_type(self) -> &'static str;
+    /// The column of [`RecordedState::row`] holding the front road input, where there is one.
+    fn road_column(self) -> Option<usize>;
     /// The column holding the reference r, where there is one (the MSD).
-    pub fn reference_column(self) -> Option<usize> {
-        matches!(self, Self::Msd).then_some(1)
-    }
-
+    fn reference_column(self) -> Option<usize>;
     /// Decodes one state message and keeps the fields used: half-car (y_C, φ, u₁),
-    /// quarter-car (z_s, z_u, u, f), MSD (y, r, u), VdP (x, y), third order (x, x').
-    pub fn row(self, data: &[u8]) -> Result<Row, String> {
-        match self {
-            Self::HalfCar => row::<HalfCarState>(data, |m| [m.y_c, m.phi, m.u1, 0.0]),
-            Self::QuarterCar => row::<QuarterCarState>(data, |m| [m.z_s, m.z_u, m.u, m.f]),
-            Self::Msd => row::<MsdState>(data, |m| [m.y, m.r, m.u, 0.0]),
-            Self::Vdp => row::<VdpState>(data, |m| [m.x, m.y, 0.0, 0.0]),
-            Self::ThirdOrder => row::<ThirdOrderState>(data, |m| [m.x, m.dx, 0.0, 0.0]),
-        }
+    /// quarter-car (z_s, z_u, u, f), MSD (y, r, u), the others their first two fields (VdP
+    /// x, y; third order x, x'; Bagley–Torvik y, ẏ).
+    fn row(self, data: &[u8]) -> Result<Row, String>;
+}
+
+/// The state fields kept per tick, by name (the first two fields for a model not listed).
+fn kept_fields(model: RecordedModel) -> Option<[&'static str; SERIES_COLUMNS]> {
+    match model {
+        RecordedModel::HalfCar => Some(["y_c", "phi", "u1", ""]),
+        RecordedModel::QuarterCar => Some(["z_s", "z_u", "u", "f"]),
+        RecordedModel::Msd => Some(["y", "r", "u", ""]),
+        _ => None,
     }
+}
+
+/// A row of `S` keeping `kept` (names of `S::FIELDS`; an empty or unknown name is 0), or its
+/// first two fields.
+fn state_row<S: StateMessage>(
+    data: &[u8],
+    kept: Option<[&'static str; SERIES_COLUMNS]>,
+) -> Result<Row, String> {
+    row::<S>(data, |m| {
+        let mut all = [0.0; MAX_OUTPUTS];
+        m.fields_into(&mut all);
+        let index = |name: &str| S::FIELDS.iter().position(|f| *f == name);
+        let kept = kept.unwrap_or([S::FIELDS[0], S::FIELDS.get(1).copied().unwrap_or(""), "", ""]);
+        kept.map(|name| index(name).map_or(0.0, |i| all[i]))
+    })
+}
+
+macro_rules! recorded_state {
+    ($(($kind:ident, $name:ident, $model:ty, $state:ty, $controlled:tt, $doc:literal)),+ $(,)?) => {
+        impl RecordedState for RecordedModel {
+            fn ros_type(self) -> &'static str {
+                match self { $(Self::$kind => <$state as RosMessage>::ROS_TYPE,)+ }
+            }
+            fn road_column(self) -> Option<usize> {
+                self.has_road().then_some(2)
+            }
+            fn reference_column(self) -> Option<usize> {
+                matches!(self, Self::Msd).then_some(1)
+            }
+            fn row(self, data: &[u8]) -> Result<Row, String> {
+                match self { $(Self::$kind => state_row::<$state>(data, kept_fields(self)),)+ }
+            }
+        }
+
+        /// The names of the first two state fields of `model` (the panels of the models without
+        /// panels of their own).
+        pub fn first_fields(model: RecordedModel) -> [&'static str; 2] {
+            let two = |f: &'static [&'static str]| [f[0], f.get(1).copied().unwrap_or("")];
+            match model { $(RecordedModel::$kind => two(<$state as StateMessage>::FIELDS),)+ }
+        }
+    };
+}
+fracsim_scenario::for_each_model!(recorded_state);
+
+/// The name of the first state field of `model`.
+pub fn first_field(model: RecordedModel) -> &'static str {
+    first_fields(model)[0]
 }
 
 /// Decodes one reference message: (r).
@@ -291,8 +305,11 @@ pub fn panels(
             panel("position (m)", vec![s("y", 0), msd_reference(references, states)]),
             panel("force u (N)", vec![s("u", 2)]),
         ],
-        RecordedModel::Vdp => vec![panel("x", vec![s("x", 0)]), panel("y", vec![s("y", 1)])],
         RecordedModel::ThirdOrder => vec![panel("x", vec![s("x", 0)]), panel("x'", vec![s("x'", 1)])],
+        other => {
+            let [a, b] = first_fields(other);
+            vec![panel(a, vec![s(a, 0)]), panel(b, vec![s(b, 1)])]
+        }
     }
 }
 

@@ -69,8 +69,14 @@ pub enum ModelMetrics {
     QuarterCar(QuarterCarSteadyState),
     /// MSD step response.
     Msd(StepResponse),
-    /// Amplitude growth of an oscillator's x (VdP, third order).
-    Oscillation(OscillationGrowth),
+    /// Amplitude growth of an oscillator's first state field (VdP x, third order x,
+    /// Bagley–Torvik y).
+    Oscillation {
+        /// The state field measured (the model's first).
+        what: &'static str,
+        /// Its amplitudes.
+        growth: OscillationGrowth,
+    },
     /// Amplitude of a signal over whole periods (harmonic road without a scenario to compare to).
     Amplitude {
         /// What was measured.
@@ -227,8 +233,10 @@ fn model_metrics(
             }
         }
         RecordedModel::Msd => pass.step().map(ModelMetrics::Msd),
-        RecordedModel::Vdp | RecordedModel::ThirdOrder => {
-            oscillation_growth(&pass.signal("x", 0)).map(ModelMetrics::Oscillation)
+        other => {
+            let name = crate::series::first_field(other);
+            oscillation_growth(&pass.signal(name, 0))
+                .map(|growth| ModelMetrics::Oscillation { what: name, growth })
         }
     })
 }
@@ -348,9 +356,9 @@ impl fmt::Display for ModelMetrics {
                     s.metrics.steady_state_error
                 )
             }
-            Self::Oscillation(o) => writeln!(
+            Self::Oscillation { what, growth: o } => writeln!(
                 f,
-                "x amplitude: {:.4} over the third quarter, {:.4} over the last (ratio {:.4})",
+                "{what} amplitude: {:.4} over the third quarter, {:.4} over the last (ratio {:.4})",
                 o.previous,
                 o.last,
                 o.ratio()

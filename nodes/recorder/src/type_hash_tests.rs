@@ -9,8 +9,8 @@
 
 use super::*;
 use fracsim_msgs::{
-    Clock, Command, DacOutput, FaultStatus, HalfCarState, MsdState, QuarterCarState, Reference, RoadInput,
-    SimStatus, ThirdOrderState, Time, VdpState,
+    BagleyTorvikState, Clock, Command, DacOutput, FaultStatus, HalfCarState, MsdState, QuarterCarState,
+    Reference, RoadInput, SimStatus, ThirdOrderState, Time, VdpState,
 };
 
 const TIME_HASH: &str = "RIHS01_b106235e25a4c5ed35098aa0a61a3ee9c9b18d197f398b0e4206cea9acf9c197";
@@ -149,6 +149,7 @@ fn every_fracsim_type_has_a_distinct_hash_from_its_msg() {
         hash_and_fields::<VdpState>().0,
         hash_and_fields::<DacOutput>().0,
         hash_and_fields::<ThirdOrderState>().0,
+        hash_and_fields::<BagleyTorvikState>().0,
         hash_and_fields::<Command>().0,
         hash_and_fields::<Reference>().0,
         hash_and_fields::<SimStatus>().0,

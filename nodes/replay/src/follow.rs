@@ -7,10 +7,7 @@
 
 use std::time::Duration;
 
-use fracsim_msgs::{
-    Command, HalfCarState, Message, MsdState, QuarterCarState, Reference, RoadInput, SimStatus,
-    ThirdOrderState, VdpState,
-};
+use fracsim_msgs::{Command, Message, Reference, RoadInput, SimStatus};
 use fracsim_transport::clock::MonotonicClock;
 use fracsim_transport::ports::{MergedSubscriber, PortMessage, PortOpener, Transports};
 use fracsim_transport::shutdown::{status_stop, Shutdown};
@@ -58,6 +55,16 @@ pub enum Gate {
     Shutdown,
 }
 
+/// A seq poll of every model's state topic ([`fracsim_scenario::for_each_model`]).
+macro_rules! state_polls {
+    ($(($kind:ident, $name:ident, $model:ty, $state:ty, $controlled:tt, $doc:literal)),+ $(,)?) => {
+        fn state_polls<R: PortOpener>(transports: &Transports<R>) -> Result<Vec<SeqPoll>, TransportError> {
+            Ok(vec![$(seq_poll::<$state, R>(transports)?),+])
+        }
+    };
+}
+fracsim_scenario::for_each_model!(state_polls);
+
 /// The live sim's progress, from every model's state topic (whichever the sim publishes).
 pub struct SimFollower {
     states: Vec<SeqPoll>,
@@ -72,13 +79,7 @@ impl SimFollower {
     /// Subscribes to the model state topics and the status, `lookahead` ticks ahead.
     pub fn open<R: PortOpener>(transports: &Transports<R>, lookahead: u64) -> Result<Self, TransportError> {
         Ok(Self {
-            states: vec![
-                seq_poll::<HalfCarState, R>(transports)?,
-                seq_poll::<QuarterCarState, R>(transports)?,
-                seq_poll::<MsdState, R>(transports)?,
-                seq_poll::<VdpState, R>(transports)?,
-                seq_poll::<ThirdOrderState, R>(transports)?,
-            ],
+            states: state_polls(transports)?,
             status: transports.fastest_subscriber::<SimStatus>(SimStatus::TOPIC)?,
             last_seen: None,
             lookahead,

@@ -283,7 +283,7 @@ pub fn section(ctx: &mut Context<'_>) -> Result<Section, ReportError> {
     // The paper's case through the graph.
     let duration = ctx.pick(600.0, 300.0);
     let case = GraphCase::new("seed003-graph", "seed 003: third order at η = 1", "third-order", duration)
-        .set("sim.third_order_x0=[0.0, 0.5, 0.0]");
+        .set("sim.third_order.x0=[0.0, 0.5, 0.0]");
     let path = ctx.runner.run(&case, ctx.progress)?;
     let s = states::<ThirdOrderState>(&path)?;
     let params = ThirdOrderParams::default();

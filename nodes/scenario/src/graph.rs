@@ -4,8 +4,7 @@
 //! the recorder knows what to record, from this one table.
 
 use fracsim_msgs::{
-    Command, DacOutput, FaultStatus, HalfCarState, Message, MsdState, ParameterChange, QuarterCarState,
-    Reference, RoadInput, SimStatus, ThirdOrderState, VdpState, CLOCK_TOPIC,
+    Command, DacOutput, FaultStatus, Message, ParameterChange, Reference, RoadInput, SimStatus, CLOCK_TOPIC,
 };
 use fracsim_transport::config::TransportKind;
 use fracsim_transport::matching::{self, Awaited, MatchCount};
@@ -16,13 +15,7 @@ use crate::{ControllerMode, ModelKind, NodeKind, Scenario, ScenarioError};
 
 /// The state topic of `model`.
 pub fn state_topic(model: ModelKind) -> &'static str {
-    match model {
-        ModelKind::HalfCar => HalfCarState::TOPIC,
-        ModelKind::QuarterCar => QuarterCarState::TOPIC,
-        ModelKind::Msd => MsdState::TOPIC,
-        ModelKind::Vdp => VdpState::TOPIC,
-        ModelKind::ThirdOrder => ThirdOrderState::TOPIC,
-    }
+    model.state_topic()
 }
 
 /// The measured-state topic the sim publishes when `[faults.state]` sets a fault (the state as
@@ -215,6 +208,7 @@ pub fn check_between_processes(scenario: &Scenario) -> Result<(), ScenarioError>
 #[cfg(test)]
 mod tests {
     use super::*;
+    use fracsim_msgs::{MsdState, QuarterCarState};
     use std::path::Path;
 
     fn scenario(model: &str, extra: &str) -> Scenario {

@@ -26,6 +26,7 @@ mod faults;
 mod foxglove;
 pub mod graph;
 mod load;
+mod models;
 mod recorder;
 mod road;
 mod sim;
@@ -43,14 +44,15 @@ pub use foxglove::{
     FoxgloveSection, DEFAULT_FOXGLOVE_BACKLOG, DEFAULT_FOXGLOVE_PORT, DEFAULT_FOXGLOVE_PORT_RETRIES,
     MAX_FOXGLOVE_BACKLOG, MAX_FOXGLOVE_PORT_RETRIES,
 };
+pub use models::ModelKind;
 pub use recorder::{Compression, RecorderSection, MIN_ROTATE_SIZE_BYTES};
 pub use road::{
     BumpSection, HarmonicSection, Iso8608Section, RoadProfileKind, RoadSection, StepSection,
     DEFAULT_LOOKAHEAD_TICKS, MAX_LOOKAHEAD_TICKS,
 };
 pub use sim::{
-    Mode, ModelKind, Pace, SimSection, DEFAULT_INPUT_LOST_MS, DEFAULT_LINGER_MS, MAX_CPU_INDEX,
-    MAX_LINGER_MS, MAX_PRIORITY,
+    Mode, Pace, SimSection, DEFAULT_INPUT_LOST_MS, DEFAULT_LINGER_MS, MAX_CPU_INDEX, MAX_LINGER_MS,
+    MAX_PRIORITY,
 };
 
 use std::path::{Path, PathBuf};

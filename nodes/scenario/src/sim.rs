@@ -4,60 +4,15 @@ use fracsim_dynamics::error::number_text;
 use fracsim_dynamics::fractional::soe::SoeConfig;
 use fracsim_dynamics::fractional::OperatorKind;
 use fracsim_dynamics::models::dac::DacParams;
-use fracsim_dynamics::models::vdp::VdpParams;
-use fracsim_dynamics::models::{HalfCarParams, MsdParams, QuarterCarParams, ThirdOrderParams};
+use fracsim_dynamics::models::Model;
 use fracsim_transport::clock::{OverrunPolicy, DEFAULT_SPIN_MARGIN_US};
 use serde::{Deserialize, Serialize};
 
-use crate::{ScenarioError, MAX_TIMEOUT_MS};
+use crate::{ModelKind, ScenarioError, MAX_TIMEOUT_MS};
 
 /// Highest tick rate accepted (Hz): DESIGN asks for 10 kHz; 100 kHz leaves headroom for
 /// benchmarks without letting a typo ask for a 10 ns tick.
 pub const MAX_RATE_HZ: f64 = 100_000.0;
-
-/// The model the sim integrates.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
-#[serde(rename_all = "snake_case")]
-pub enum ModelKind {
-    /// Half-car, 4 DOF, fractional tyre damping (seed 000).
-    #[default]
-    HalfCar,
-    /// Quarter-car, 2 DOF (one corner of the half-car).
-    QuarterCar,
-    /// Mass–spring–damper (seed 001).
-    Msd,
-    /// Fractional Van der Pol oscillator (seed 002).
-    Vdp,
-    /// Third-order parametric oscillator (seed 003).
-    ThirdOrder,
-}
-
-impl ModelKind {
-    /// Vehicle models take road inputs.
-    pub fn has_road(self) -> bool {
-        matches!(self, Self::HalfCar | Self::QuarterCar)
-    }
-
-    /// Number of actuator inputs (command forces) the model takes.
-    pub fn inputs(self) -> usize {
-        match self {
-            Self::HalfCar => 2,
-            Self::QuarterCar | Self::Msd => 1,
-            Self::Vdp | Self::ThirdOrder => 0,
-        }
-    }
-
-    /// Configuration name.
-    pub fn name(self) -> &'static str {
-        match self {
-            Self::HalfCar => "half_car",
-            Self::QuarterCar => "quarter_car",
-            Self::Msd => "msd",
-            Self::Vdp => "vdp",
-            Self::ThirdOrder => "third_order",
-        }
-    }
-}
 
 /// How ticks are paced.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
@@ -97,101 +52,102 @@ pub const MAX_PRIORITY: u8 = 99;
 /// Highest CPU index accepted in [`SimSection::cpu_affinity`] (the kernel's CPU set size).
 pub const MAX_CPU_INDEX: usize = 1023;
 
-/// The `[sim]` section.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(default, deny_unknown_fields)]
-pub struct SimSection {
-    /// The model.
-    pub model: ModelKind,
-    /// Tick rate (Hz); one tick = one model step h = 1/rate.
-    pub rate_hz: f64,
-    /// Realtime or lockstep.
-    pub mode: Mode,
-    /// Lockstep pace.
-    pub pace: Pace,
-    /// Fractional operator of the vehicle and third-order models (default: the fast kernel).
-    pub operator: OperatorKind,
-    /// Kernel tolerance and horizon of the fast operator and the fast VdP solver.
-    pub soe: SoeConfig,
-    /// What a late tick does (realtime and lockstep-wall).
-    pub overrun_policy: OverrunPolicy,
-    /// The clock sleeps until this long before a deadline, then spins (µs).
-    pub spin_margin_us: u64,
-    /// Lockstep: how long to wait for one tick's input before failing (ms). Realtime: how long
-    /// the sim waits, before its first tick, for the inputs of tick 0 (then it starts anyway,
-    /// holding and counting what is missing).
-    pub input_timeout_ms: u64,
-    /// Realtime: after this long without a command the actuator force goes to 0 (ms).
-    pub command_timeout_ms: u64,
-    /// Realtime: an input (road, command, reference) from which no new sample arrived for this
-    /// long is counted lost (`SimStatus.<input>_lost`, flag INPUT_LOST) until one arrives (ms).
-    pub input_lost_ms: u64,
-    /// Realtime knob (off when empty): pin the sim's tick thread to these CPUs.
-    pub cpu_affinity: Vec<usize>,
-    /// Realtime knob (off when 0): run the tick thread under SCHED_FIFO at this priority
-    /// (1..=99). Without CAP_SYS_NICE or a high enough RLIMIT_RTPRIO the sim warns and runs on.
-    pub priority: u8,
-    /// Realtime knob (off by default): lock the sim's memory (mlockall current and future) so
-    /// the tick never waits on a page fault. Without CAP_IPC_LOCK or a large enough
-    /// RLIMIT_MEMLOCK the sim warns and runs on.
-    pub lock_memory: bool,
-    /// Divergence guard: the run stops when any state's magnitude exceeds this.
-    pub state_bound: f64,
-    /// SimStatus rate (Hz); the status goes out every [`SimSection::status_every_ticks`] ticks.
-    pub status_rate_hz: f64,
-    /// After its final status the sim keeps its ports open this long (ms) before exiting: an
-    /// iceoryx2 subscriber connects to a publisher on its next receive, so one that had not yet
-    /// done so (a fast lockstep run is over in milliseconds) would lose everything the publisher
-    /// sent once it is gone; the ROS 2 writer thread also gets to send what is queued. 0 = exit
-    /// at once.
-    pub linger_ms: u64,
-    /// Half-car parameters (seed 000, Table 1).
-    pub half_car: HalfCarParams,
-    /// Quarter-car parameters.
-    pub quarter_car: QuarterCarParams,
-    /// Mass–spring–damper parameters (seed 001).
-    pub msd: MsdParams,
-    /// Van der Pol parameters (seed 002); `h` defaults to the tick.
-    pub vdp: VdpParams,
-    /// DAC output of the Van der Pol state.
-    pub dac: DacParams,
-    /// Third-order oscillator parameters (seed 003).
-    pub third_order: ThirdOrderParams,
-    /// Third-order oscillator initial state [x, x', x''] (the trivial solution x = 0 never
-    /// leaves rest, so the default starts on a small oscillation x' = 0.1 = a·ω with a = 0.1).
-    pub third_order_x0: [f64; 3],
-}
-
-impl Default for SimSection {
-    fn default() -> Self {
-        Self {
-            model: ModelKind::default(),
-            rate_hz: 1000.0,
-            mode: Mode::default(),
-            pace: Pace::default(),
-            operator: OperatorKind::default(),
-            soe: SoeConfig::default(),
-            overrun_policy: OverrunPolicy::default(),
-            spin_margin_us: DEFAULT_SPIN_MARGIN_US,
-            input_timeout_ms: 5_000,
-            command_timeout_ms: 100,
-            input_lost_ms: DEFAULT_INPUT_LOST_MS,
-            cpu_affinity: Vec::new(),
-            priority: 0,
-            lock_memory: false,
-            state_bound: 1e3,
-            status_rate_hz: 10.0,
-            linger_ms: DEFAULT_LINGER_MS,
-            half_car: HalfCarParams::default(),
-            quarter_car: QuarterCarParams::default(),
-            msd: MsdParams::default(),
-            vdp: VdpParams::default(),
-            dac: DacParams::default(),
-            third_order: ThirdOrderParams::default(),
-            third_order_x0: [0.0, 0.1, 0.0],
+/// [`SimSection`] with a `[sim.<name>]` section per model of [`crate::for_each_model`], and the
+/// validation of the selected model's section.
+macro_rules! sim_section {
+    ($(($kind:ident, $name:ident, $model:ty, $state:ty, $controlled:literal, $doc:literal)),+ $(,)?) => {
+        /// The `[sim]` section.
+        #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+        #[serde(default, deny_unknown_fields)]
+        pub struct SimSection {
+            /// The model.
+            pub model: ModelKind,
+            /// Tick rate (Hz); one tick = one model step h = 1/rate.
+            pub rate_hz: f64,
+            /// Realtime or lockstep.
+            pub mode: Mode,
+            /// Lockstep pace.
+            pub pace: Pace,
+            /// Fractional operator of the vehicle and third-order models (default: the fast kernel).
+            pub operator: OperatorKind,
+            /// Kernel tolerance and horizon of the fast operator and the fast VdP solver.
+            pub soe: SoeConfig,
+            /// What a late tick does (realtime and lockstep-wall).
+            pub overrun_policy: OverrunPolicy,
+            /// The clock sleeps until this long before a deadline, then spins (µs).
+            pub spin_margin_us: u64,
+            /// Lockstep: how long to wait for one tick's input before failing (ms). Realtime: how long
+            /// the sim waits, before its first tick, for the inputs of tick 0 (then it starts anyway,
+            /// holding and counting what is missing).
+            pub input_timeout_ms: u64,
+            /// Realtime: after this long without a command the actuator force goes to 0 (ms).
+            pub command_timeout_ms: u64,
+            /// Realtime: an input (road, command, reference) from which no new sample arrived for this
+            /// long is counted lost (`SimStatus.<input>_lost`, flag INPUT_LOST) until one arrives (ms).
+            pub input_lost_ms: u64,
+            /// Realtime knob (off when empty): pin the sim's tick thread to these CPUs.
+            pub cpu_affinity: Vec<usize>,
+            /// Realtime knob (off when 0): run the tick thread under SCHED_FIFO at this priority
+            /// (1..=99). Without CAP_SYS_NICE or a high enough RLIMIT_RTPRIO the sim warns and runs on.
+            pub priority: u8,
+            /// Realtime knob (off by default): lock the sim's memory (mlockall current and future) so
+            /// the tick never waits on a page fault. Without CAP_IPC_LOCK or a large enough
+            /// RLIMIT_MEMLOCK the sim warns and runs on.
+            pub lock_memory: bool,
+            /// Divergence guard: the run stops when any state's magnitude exceeds this.
+            pub state_bound: f64,
+            /// SimStatus rate (Hz); the status goes out every [`SimSection::status_every_ticks`] ticks.
+            pub status_rate_hz: f64,
+            /// After its final status the sim keeps its ports open this long (ms) before exiting: an
+            /// iceoryx2 subscriber connects to a publisher on its next receive, so one that had not yet
+            /// done so (a fast lockstep run is over in milliseconds) would lose everything the publisher
+            /// sent once it is gone; the ROS 2 writer thread also gets to send what is queued. 0 = exit
+            /// at once.
+            pub linger_ms: u64,
+            /// DAC output of the Van der Pol state.
+            pub dac: DacParams,
+            $(#[doc = $doc] pub $name: <$model as Model>::Params,)+
         }
-    }
+
+        impl Default for SimSection {
+            fn default() -> Self {
+                Self {
+                    model: ModelKind::default(),
+                    rate_hz: 1000.0,
+                    mode: Mode::default(),
+                    pace: Pace::default(),
+                    operator: OperatorKind::default(),
+                    soe: SoeConfig::default(),
+                    overrun_policy: OverrunPolicy::default(),
+                    spin_margin_us: DEFAULT_SPIN_MARGIN_US,
+                    input_timeout_ms: 5_000,
+                    command_timeout_ms: 100,
+                    input_lost_ms: DEFAULT_INPUT_LOST_MS,
+                    cpu_affinity: Vec::new(),
+                    priority: 0,
+                    lock_memory: false,
+                    state_bound: 1e3,
+                    status_rate_hz: 10.0,
+                    linger_ms: DEFAULT_LINGER_MS,
+                    dac: DacParams::default(),
+                    $($name: Default::default(),)+
+                }
+            }
+        }
+
+        impl SimSection {
+            /// Checks the selected model's section (`step_s` is the tick).
+            fn validate_model(&self, step_s: f64) -> Result<(), ScenarioError> {
+                let section = format!("sim.{}", self.model.name());
+                let param = |e| ScenarioError::from_param(&section, e);
+                match self.model {
+                    $(ModelKind::$kind => <$model as Model>::validate(&self.$name, step_s).map_err(param),)+
+                }
+            }
+        }
+    };
 }
+crate::for_each_model!(sim_section);
 
 impl SimSection {
     /// Checks rates, timeouts, the bound and the parameters of the selected model.
@@ -261,37 +217,9 @@ impl SimSection {
         let h = 1.0 / self.rate_hz;
         let soe_owner = "soe";
         self.soe.validate(soe_owner, h).map_err(|e| ScenarioError::from_param("sim.soe", e))?;
-        let section = format!("sim.{}", self.model.name());
-        let param = |e| ScenarioError::from_param(&section, e);
-        match self.model {
-            ModelKind::HalfCar => self.half_car.validate().map_err(param)?,
-            ModelKind::QuarterCar => self.quarter_car.validate().map_err(param)?,
-            ModelKind::Msd => self.msd.validate().map_err(param)?,
-            ModelKind::ThirdOrder => {
-                self.third_order.validate().map_err(param)?;
-                for (field, v) in ["x0", "dx0", "ddx0"].iter().zip(self.third_order_x0) {
-                    if !v.is_finite() {
-                        return Err(ScenarioError::invalid(
-                            "sim",
-                            "third_order_x0",
-                            v,
-                            format!("{field} must be finite"),
-                        ));
-                    }
-                }
-            }
-            ModelKind::Vdp => {
-                self.vdp.validate().map_err(param)?;
-                self.dac.validate().map_err(|e| ScenarioError::from_param("sim.dac", e))?;
-                if (self.vdp.h - h).abs() > 1e-12 * h {
-                    return Err(ScenarioError::invalid(
-                        "sim.vdp",
-                        "h",
-                        self.vdp.h,
-                        format!("must equal the tick 1/sim.rate_hz = {h} s (or leave it out)"),
-                    ));
-                }
-            }
+        self.validate_model(h)?;
+        if self.model == ModelKind::Vdp {
+            self.dac.validate().map_err(|e| ScenarioError::from_param("sim.dac", e))?;
         }
         Ok(())
     }

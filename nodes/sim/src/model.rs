@@ -1,59 +1,65 @@
-//! The five models behind one enum: built from the scenario, stepped with one tick's inputs,
-//! checked by the divergence guard, and published as their state message.
+//! Every model of [`fracsim_scenario::for_each_model`] as one [`Plant`]: the model
+//! ([`fracsim_dynamics::models::Model`]) with the publisher of its state message, built from its
+//! outputs by position ([`fracsim_msgs::StateMessage`]), the measured state for the models a
+//! controller drives (when `[faults.state]` sets a fault), and the DAC output of the VdP.
+
+use core::ops::{Deref, DerefMut};
 
 use fracsim_dynamics::fractional::soe::SoeKernel;
-use fracsim_dynamics::fractional::{build_operator, OperatorKind, OperatorParams};
 use fracsim_dynamics::models::dac::Dac;
-use fracsim_dynamics::models::vdp::{Vdp, VdpSolverKind};
-use fracsim_dynamics::models::{HalfCar, Msd, QuarterCar, RoadPoint, ThirdOrder};
+use fracsim_dynamics::models::{BuildContext, FractionalMemory, Model, RoadPoint, MAX_OUTPUTS};
 use fracsim_dynamics::ParamError;
-use fracsim_msgs::{
-    ControlledState, DacOutput, HalfCarState, Message, MsdState, QuarterCarState, RoadInput, ThirdOrderState,
-    Time, VdpState,
-};
+use fracsim_msgs::{ControlledState, DacOutput, Message, RoadInput, StateMessage, Time};
 use fracsim_scenario::{graph, ModelKind, Scenario, ScenarioError};
 use fracsim_transport::matching::MatchCount;
 use fracsim_transport::ports::{FanoutPublisher, PortMessage, PortOpener, Transports};
+use fracsim_transport::{Publisher, TransportError};
 
 use crate::faults::FaultCounts;
 use crate::measured::MeasuredState;
-use fracsim_transport::{Publisher, TransportError};
 
 /// Everything one step k → k+1 needs from the other nodes.
-#[derive(Debug, Clone, Copy, Default, PartialEq)]
-pub struct StepInputs {
-    /// Road [front, rear] at t_k.
-    pub road_start: [RoadPoint; 2],
-    /// Road [front, rear] at t_{k+1}.
-    pub road_end: [RoadPoint; 2],
-    /// Actuator forces [u1, u2] held over the tick (N).
-    pub forces: [f64; 2],
-    /// Reference r of the tick (m), shown in the MSD state.
-    pub reference: f64,
-}
+pub type StepInputs = fracsim_dynamics::models::TickInputs;
 
 /// Road points [front, rear] of a road sample.
 pub fn road_points(sample: &RoadInput) -> [RoadPoint; 2] {
     [RoadPoint { u: sample.u1, du: sample.du1 }, RoadPoint { u: sample.u2, du: sample.du2 }]
 }
 
-/// The measured state of a controlled model, when `[faults.state]` sets a fault (boxed: built
-/// once at start, and it keeps the delay window).
-type Measured<M, const N: usize> = Option<Box<MeasuredState<M, N>>>;
+/// A model with its publishers: what the tick loop does with it.
+pub trait Plant: Send {
+    /// The topic of the state message.
+    fn state_topic(&self) -> &'static str;
+    /// Steps k → k+1. A non-finite command is an error naming the field.
+    fn step(&mut self, inputs: &StepInputs) -> Result<(), ParamError>;
+    /// Divergence guard: the first state component that is non-finite or beyond `bound` in
+    /// magnitude, as (field name, value).
+    fn out_of_bound(&self, bound: f64) -> Option<(&'static str, f64)>;
+    /// Publishes the state of tick `seq` (then the measured state, or the DAC output).
+    fn publish(&mut self, seq: u64, stamp: Time) -> Result<(), TransportError>;
+    /// Calls `f(topic, dropped)` for each publisher (without allocating: the status sums it
+    /// every period).
+    fn each_dropped(&self, f: &mut dyn FnMut(&'static str, u64));
+    /// What the state's faults did so far (none without `[faults.state]`).
+    fn measured_counts(&self) -> FaultCounts;
+    /// The publishers with their topics (for the wait for matched subscribers).
+    fn publishers(&self) -> Vec<(&'static str, &dyn MatchCount)>;
+}
 
-/// A model with the publisher(s) of its state topic (and, for the models a controller reads,
-/// of the measured state).
-pub enum SimModel {
-    /// Half-car (seed 000).
-    HalfCar(HalfCar, FanoutPublisher<HalfCarState>, Measured<HalfCarState, 8>),
-    /// Quarter-car.
-    QuarterCar(QuarterCar, FanoutPublisher<QuarterCarState>, Measured<QuarterCarState, 4>),
-    /// Mass–spring–damper (seed 001); the last reference is kept for the state message.
-    Msd(Msd, FanoutPublisher<MsdState>, Measured<MsdState, 2>, f64),
-    /// Fractional Van der Pol (seed 002) with its DAC output.
-    Vdp(Vdp, FanoutPublisher<VdpState>, Dac, FanoutPublisher<DacOutput>),
-    /// Third-order parametric oscillator (seed 003).
-    ThirdOrder(ThirdOrder, FanoutPublisher<ThirdOrderState>),
+/// The scenario's model as a [`Plant`].
+pub struct SimModel(Box<dyn Plant>);
+
+impl Deref for SimModel {
+    type Target = dyn Plant;
+    fn deref(&self) -> &Self::Target {
+        &*self.0
+    }
+}
+
+impl DerefMut for SimModel {
+    fn deref_mut(&mut self) -> &mut Self::Target {
+        &mut *self.0
+    }
 }
 
 /// Why the model could not be built (a configuration problem: exit code 2).
@@ -67,295 +73,232 @@ pub enum BuildError {
     Transport(#[from] TransportError),
 }
 
-fn param(model: ModelKind) -> impl Fn(ParamError) -> ScenarioError {
-    move |e| ScenarioError::from_param(&format!("sim.{}", model.name()), e)
+/// The measured-state publisher, whatever the length of the controlled state.
+trait MeasuredPort<S>: Send {
+    fn publish(&mut self, truth: &S) -> Result<(), TransportError>;
+    fn counts(&self) -> FaultCounts;
+    fn dropped(&self) -> u64;
+    fn port(&self) -> (&'static str, &dyn MatchCount);
 }
 
-impl SimModel {
-    /// Builds the scenario's model (operator from `sim.operator` / `sim.soe`) and opens its
-    /// state publisher(s) on every configured transport, with the measured state's when
-    /// `[faults.state]` sets a fault.
-    pub fn build<R: PortOpener>(scenario: &Scenario, transports: &Transports<R>) -> Result<Self, BuildError> {
-        let sim = &scenario.sim;
-        let h = scenario.step_s();
-        let (kind, soe) = (sim.operator, sim.soe);
-        let op = move |p: OperatorParams| build_operator(kind, p, &soe);
-        let e = param(sim.model);
-        Ok(match sim.model {
-            ModelKind::HalfCar => Self::HalfCar(
-                HalfCar::new(sim.half_car, h, op).map_err(e)?,
-                transports.publisher(HalfCarState::TOPIC)?,
-                measured(scenario, transports)?,
-            ),
-            ModelKind::QuarterCar => Self::QuarterCar(
-                QuarterCar::new(sim.quarter_car, h, op).map_err(e)?,
-                transports.publisher(QuarterCarState::TOPIC)?,
-                measured(scenario, transports)?,
-            ),
-            ModelKind::Msd => Self::Msd(
-                Msd::new(sim.msd, h).map_err(e)?,
-                transports.publisher(MsdState::TOPIC)?,
-                measured(scenario, transports)?,
-                0.0,
-            ),
-            ModelKind::Vdp => Self::Vdp(
-                Vdp::with_soe(sim.vdp, &sim.soe).map_err(e)?,
-                transports.publisher(VdpState::TOPIC)?,
-                Dac::new(sim.dac).map_err(param_dac)?,
-                transports.publisher(DacOutput::TOPIC)?,
-            ),
-            ModelKind::ThirdOrder => Self::ThirdOrder(
-                ThirdOrder::new(sim.third_order, h, sim.third_order_x0, op).map_err(e)?,
-                transports.publisher(ThirdOrderState::TOPIC)?,
-            ),
-        })
+impl<S: PortMessage + ControlledState<N>, const N: usize> MeasuredPort<S> for MeasuredState<S, N> {
+    fn publish(&mut self, truth: &S) -> Result<(), TransportError> {
+        MeasuredState::publish(self, truth)
+    }
+    fn counts(&self) -> FaultCounts {
+        MeasuredState::counts(self)
+    }
+    fn dropped(&self) -> u64 {
+        MeasuredState::dropped(self)
+    }
+    fn port(&self) -> (&'static str, &dyn MatchCount) {
+        let (topic, port) = MeasuredState::port(self);
+        (topic, port)
+    }
+}
+
+/// The VdP's DAC and the publisher of its output.
+struct DacStage {
+    dac: Dac,
+    port: FanoutPublisher<DacOutput>,
+}
+
+/// One model with its publishers.
+struct ModelPlant<M: Model, S: PortMessage + StateMessage> {
+    model: M,
+    port: FanoutPublisher<S>,
+    measured: Option<Box<dyn MeasuredPort<S>>>,
+    dac: Option<DacStage>,
+}
+
+impl<M: Model, S: PortMessage + StateMessage> Plant for ModelPlant<M, S> {
+    fn state_topic(&self) -> &'static str {
+        S::TOPIC
     }
 
-    /// The topic of the state message.
-    pub fn state_topic(&self) -> &'static str {
-        match self {
-            Self::HalfCar(..) => HalfCarState::TOPIC,
-            Self::QuarterCar(..) => QuarterCarState::TOPIC,
-            Self::Msd(..) => MsdState::TOPIC,
-            Self::Vdp(..) => VdpState::TOPIC,
-            Self::ThirdOrder(..) => ThirdOrderState::TOPIC,
-        }
-    }
-
-    /// Steps k → k+1. A non-finite command is an error naming the field.
-    pub fn step(&mut self, inputs: &StepInputs) -> Result<(), ParamError> {
+    fn step(&mut self, inputs: &StepInputs) -> Result<(), ParamError> {
         for (field, v) in [("u1", inputs.forces[0]), ("u2", inputs.forces[1])] {
             if !v.is_finite() {
                 return Err(ParamError::new("command", field, v, "must be finite"));
             }
         }
-        match self {
-            Self::HalfCar(m, ..) => m.step(inputs.road_start, inputs.road_end, inputs.forces),
-            Self::QuarterCar(m, ..) => m.step(inputs.road_start[0], inputs.road_end[0], inputs.forces[0]),
-            Self::Msd(m, _, _, r) => {
-                m.step(inputs.forces[0])?;
-                *r = inputs.reference;
-            }
-            Self::Vdp(m, ..) => m.step(),
-            Self::ThirdOrder(m, _) => m.step(),
+        self.model.step(inputs)
+    }
+
+    fn out_of_bound(&self, bound: f64) -> Option<(&'static str, f64)> {
+        fracsim_dynamics::models::model::out_of_bound(&self.model, bound)
+    }
+
+    fn publish(&mut self, seq: u64, stamp: Time) -> Result<(), TransportError> {
+        let mut outputs = [0.0; MAX_OUTPUTS];
+        self.model.outputs(&mut outputs);
+        let state = S::from_fields(stamp, seq, &outputs[..M::OUTPUTS.len()]);
+        self.port.publish(&state)?;
+        if let Some(m) = &mut self.measured {
+            m.publish(&state)?;
+        }
+        if let Some(DacStage { dac, port }) = &mut self.dac {
+            let frame = dac.convert(outputs[0], outputs[1]);
+            port.publish(&DacOutput {
+                stamp,
+                seq,
+                code_x: frame.code_x,
+                code_y: frame.code_y,
+                volts_x: frame.volts_x,
+                volts_y: frame.volts_y,
+                clipped: dac.clipped_samples(),
+            })?;
         }
         Ok(())
     }
 
-    /// Divergence guard: the first state component that is non-finite or beyond `bound` in
-    /// magnitude, as (field name, value).
-    pub fn out_of_bound(&self, bound: f64) -> Option<(&'static str, f64)> {
-        let check = |names: &[&'static str], values: &[f64]| {
-            names
-                .iter()
-                .zip(values)
-                .find(|(_, v)| !(v.is_finite() && v.abs() <= bound))
-                .map(|(n, v)| (*n, *v))
-        };
-        match self {
-            Self::HalfCar(m, ..) => {
-                check(&["y_c", "phi", "y1", "y2", "dy_c", "dphi", "dy1", "dy2"], &m.state())
-            }
-            Self::QuarterCar(m, ..) => check(&["z_s", "z_u", "dz_s", "dz_u"], &m.state()),
-            Self::Msd(m, ..) => check(&["y", "dy"], &m.state()),
-            Self::Vdp(m, ..) => check(&["x", "y"], &m.state()),
-            Self::ThirdOrder(m, _) => check(&["x", "dx", "ddx"], &m.state()),
+    fn each_dropped(&self, f: &mut dyn FnMut(&'static str, u64)) {
+        f(S::TOPIC, self.port.dropped());
+        if let Some(m) = &self.measured {
+            f(m.port().0, m.dropped());
+        }
+        if let Some(d) = &self.dac {
+            f(DacOutput::TOPIC, d.port.dropped());
         }
     }
 
-    /// Publishes the state of tick `seq` (then the measured state, or the DAC output of the
-    /// VdP).
-    pub fn publish(&mut self, seq: u64, stamp: Time) -> Result<(), TransportError> {
-        match self {
-            Self::HalfCar(m, p, measured) => {
-                let [y_c, phi, y1, y2, dy_c, dphi, dy1, dy2] = m.state();
-                let [front, rear] = m.road();
-                let [f1, f2] = m.forces();
-                let state = HalfCarState {
-                    stamp,
-                    seq,
-                    y_c,
-                    phi,
-                    y1,
-                    y2,
-                    dy_c,
-                    dphi,
-                    dy1,
-                    dy2,
-                    ddy_c: m.body_accel(),
-                    u1: front.u,
-                    u2: rear.u,
-                    f1,
-                    f2,
-                };
-                publish_with_measured(p, measured, &state)
-            }
-            Self::QuarterCar(m, p, measured) => {
-                let [z_s, z_u, dz_s, dz_u] = m.state();
-                let state = QuarterCarState {
-                    stamp,
-                    seq,
-                    z_s,
-                    z_u,
-                    dz_s,
-                    dz_u,
-                    ddz_s: m.sprung_accel(),
-                    u: m.road().u,
-                    f: m.force(),
-                };
-                publish_with_measured(p, measured, &state)
-            }
-            Self::Msd(m, p, measured, r) => {
-                let state = MsdState { stamp, seq, y: m.y(), dy: m.dy(), u: m.input(), r: *r };
-                publish_with_measured(p, measured, &state)
-            }
-            Self::Vdp(m, p, dac, dac_pub) => {
-                let [x, y] = m.state();
-                p.publish(&VdpState { stamp, seq, x, y })?;
-                let frame = dac.convert(x, y);
-                dac_pub.publish(&DacOutput {
-                    stamp,
-                    seq,
-                    code_x: frame.code_x,
-                    code_y: frame.code_y,
-                    volts_x: frame.volts_x,
-                    volts_y: frame.volts_y,
-                    clipped: dac.clipped_samples(),
-                })
-            }
-            Self::ThirdOrder(m, p) => {
-                let [x, dx, ddx] = m.state();
-                p.publish(&ThirdOrderState { stamp, seq, x, dx, ddx })
-            }
-        }
+    fn measured_counts(&self) -> FaultCounts {
+        self.measured.as_ref().map_or_else(FaultCounts::default, |m| m.counts())
     }
 
-    /// Calls `f(topic, dropped)` for each publisher of the model: the state, and the measured
-    /// state or the DAC output (without allocating: the status sums it every period).
-    pub fn each_dropped(&self, f: &mut dyn FnMut(&'static str, u64)) {
-        let topic = self.state_topic();
-        match self {
-            Self::HalfCar(_, p, s) => {
-                f(topic, p.dropped());
-                s.iter().for_each(|m| f(m.port().0, m.dropped()));
-            }
-            Self::QuarterCar(_, p, s) => {
-                f(topic, p.dropped());
-                s.iter().for_each(|m| f(m.port().0, m.dropped()));
-            }
-            Self::Msd(_, p, s, _) => {
-                f(topic, p.dropped());
-                s.iter().for_each(|m| f(m.port().0, m.dropped()));
-            }
-            Self::Vdp(_, p, _, d) => {
-                f(topic, p.dropped());
-                f(DacOutput::TOPIC, d.dropped());
-            }
-            Self::ThirdOrder(_, p) => f(topic, p.dropped()),
-        }
-    }
-}
-
-impl SimModel {
-    /// What the state's faults did so far (none without `[faults.state]`).
-    pub fn measured_counts(&self) -> FaultCounts {
-        match self {
-            Self::HalfCar(_, _, Some(s)) => s.counts(),
-            Self::QuarterCar(_, _, Some(s)) => s.counts(),
-            Self::Msd(_, _, Some(s), _) => s.counts(),
-            _ => FaultCounts::default(),
-        }
-    }
-
-    /// The state publisher(s) with their topics (for the wait for matched subscribers).
-    pub fn publishers(&self) -> Vec<(&'static str, &dyn MatchCount)> {
-        let topic = self.state_topic();
-        let mut ports: Vec<(&'static str, &dyn MatchCount)> = match self {
-            Self::HalfCar(_, p, _) => vec![(topic, p)],
-            Self::QuarterCar(_, p, _) => vec![(topic, p)],
-            Self::Msd(_, p, ..) => vec![(topic, p)],
-            Self::Vdp(_, p, _, d) => vec![(topic, p), (DacOutput::TOPIC, d)],
-            Self::ThirdOrder(_, p) => vec![(topic, p)],
-        };
-        ports.extend(match self {
-            Self::HalfCar(_, _, Some(s)) => Some(port_of(s.port())),
-            Self::QuarterCar(_, _, Some(s)) => Some(port_of(s.port())),
-            Self::Msd(_, _, Some(s), _) => Some(port_of(s.port())),
-            _ => None,
-        });
+    fn publishers(&self) -> Vec<(&'static str, &dyn MatchCount)> {
+        let mut ports: Vec<(&'static str, &dyn MatchCount)> = vec![(S::TOPIC, &self.port)];
+        ports.extend(self.measured.as_ref().map(|m| m.port()));
+        ports.extend(self.dac.as_ref().map(|d| (DacOutput::TOPIC, &d.port as &dyn MatchCount)));
         ports
     }
 }
 
-fn port_of<'a, M: PortMessage>(
-    (topic, port): (&'static str, &'a FanoutPublisher<M>),
-) -> (&'static str, &'a dyn MatchCount) {
-    (topic, port)
+/// The build context of the scenario: the tick and the operator choice.
+pub fn build_context(scenario: &Scenario) -> BuildContext {
+    BuildContext { step_s: scenario.step_s(), operator: scenario.sim.operator, soe: scenario.sim.soe }
+}
+
+/// Builds `M` from its section and opens its publishers; `measured` is the measured-state
+/// publisher when the model has one.
+fn plant<M: Model, S: PortMessage + StateMessage, R: PortOpener>(
+    scenario: &Scenario,
+    transports: &Transports<R>,
+    params: &M::Params,
+    measured: Option<Box<dyn MeasuredPort<S>>>,
+) -> Result<SimModel, BuildError> {
+    let section = format!("sim.{}", M::NAME);
+    let model =
+        M::build(params, &build_context(scenario)).map_err(|e| ScenarioError::from_param(&section, e))?;
+    let dac = if scenario.sim.model == ModelKind::Vdp {
+        let dac = Dac::new(scenario.sim.dac).map_err(|e| ScenarioError::from_param("sim.dac", e))?;
+        Some(DacStage { dac, port: transports.publisher(DacOutput::TOPIC)? })
+    } else {
+        None
+    };
+    let port = transports.publisher(S::TOPIC)?;
+    Ok(SimModel(Box::new(ModelPlant { model, port, measured, dac })))
 }
 
 /// The measured state of the scenario's model, when `[faults.state]` sets a fault.
-fn measured<M: PortMessage + ControlledState<N>, const N: usize, R: PortOpener>(
+fn measured<S: PortMessage + ControlledState<N>, const N: usize, R: PortOpener>(
     scenario: &Scenario,
     transports: &Transports<R>,
-) -> Result<Measured<M, N>, TransportError> {
+) -> Result<Option<Box<dyn MeasuredPort<S>>>, TransportError> {
     let Some(topic) = graph::measured_state_topic(scenario) else { return Ok(None) };
     let f = &scenario.faults;
-    Ok(Some(Box::new(MeasuredState::open(transports, topic, f.state, scenario.step_s(), f.seed)?)))
+    let port = MeasuredState::<S, N>::open(transports, topic, f.state, scenario.step_s(), f.seed)?;
+    Ok(Some(Box::new(port)))
 }
 
-/// Publishes `state`, then its measured state when there is one.
-fn publish_with_measured<M: PortMessage + ControlledState<N>, const N: usize>(
-    port: &mut FanoutPublisher<M>,
-    measured: &mut Measured<M, N>,
-    state: &M,
-) -> Result<(), TransportError> {
-    port.publish(state)?;
-    measured.as_mut().map_or(Ok(()), |m| m.publish(state))
+/// The measured-state publisher of an entry of the model list: none for a controlled state of
+/// length 0.
+macro_rules! measured_of {
+    (0, $state:ty, $scenario:expr, $transports:expr) => {
+        None
+    };
+    ($n:tt, $state:ty, $scenario:expr, $transports:expr) => {
+        measured::<$state, $n, R>($scenario, $transports)?
+    };
 }
 
-fn param_dac(e: ParamError) -> ScenarioError {
-    ScenarioError::from_param("sim.dac", e)
+/// [`SimModel::build`] and [`fractional_memory`] over the model list.
+macro_rules! sim_models {
+    ($(($kind:ident, $name:ident, $model:ty, $state:ty, $controlled:tt, $doc:literal)),+ $(,)?) => {
+        impl SimModel {
+            /// Builds the scenario's model (operator from `sim.operator` / `sim.soe`) and opens
+            /// its publisher(s) on every configured transport.
+            pub fn build<R: PortOpener>(scenario: &Scenario, transports: &Transports<R>) -> Result<Self, BuildError> {
+                let sim = &scenario.sim;
+                match sim.model {
+                    $(ModelKind::$kind => plant::<$model, $state, R>(
+                        scenario,
+                        transports,
+                        &sim.$name,
+                        measured_of!($controlled, $state, scenario, transports),
+                    ),)+
+                }
+            }
+        }
+
+        /// The scenario's model's fractional memory.
+        fn memory_of(scenario: &Scenario) -> FractionalMemory {
+            let ctx = build_context(scenario);
+            match scenario.sim.model {
+                $(ModelKind::$kind => <$model as Model>::memory(&scenario.sim.$name, &ctx),)+
+            }
+        }
+    };
 }
+fracsim_scenario::for_each_model!(sim_models);
 
 /// What the scenario's fractional memory is, for the start-up log: the operator (or VdP
 /// solver) and, for the bounded-memory ones, the sum-of-exponentials size N_exp chosen for
 /// the model's order at the tick h with `sim.soe`'s tolerance and horizon.
 pub fn fractional_memory(scenario: &Scenario) -> String {
-    let sim = &scenario.sim;
-    let h = scenario.step_s();
-    let soe = sim.soe;
-    let (order, fast, name) = match sim.model {
-        ModelKind::Msd => return "integer order (no fractional memory)".to_string(),
-        ModelKind::Vdp => {
-            let fast = sim.vdp.solver == VdpSolverKind::FastL1;
-            (sim.vdp.gamma, fast, format!("vdp solver {:?}", sim.vdp.solver))
-        }
-        ModelKind::HalfCar | ModelKind::QuarterCar | ModelKind::ThirdOrder => {
-            let alpha = match sim.model {
-                ModelKind::HalfCar => sim.half_car.alpha,
-                ModelKind::QuarterCar => sim.quarter_car.alpha,
-                _ => sim.third_order.alpha,
-            };
-            let fast = matches!(sim.operator, OperatorKind::Fast | OperatorKind::FastRiemannLiouville);
-            (alpha, fast, format!("operator {:?}", sim.operator))
-        }
+    let FractionalMemory::Fractional { order, method, bounded, integral } = memory_of(scenario) else {
+        return "integer order (no fractional memory)".to_string();
     };
-    if !fast {
-        return format!("{name}, order {order}: full memory, O(n) per step");
+    if !bounded {
+        return format!("{method}, order {order}: full memory, O(n) per step");
     }
-    let kernel = if sim.model == ModelKind::Vdp {
+    let (h, soe) = (scenario.step_s(), scenario.sim.soe);
+    let kernel = if integral {
         SoeKernel::integral_kernel("sim.soe", order, h, soe)
     } else {
         SoeKernel::derivative_kernel("sim.soe", order, h, soe)
     };
     match kernel {
         Ok(k) => format!(
-            "{name}, order {order}: bounded memory, N_exp = {} exponentials (epsilon {:e}, t_max {} s, h {} s)",
+            "{method}, order {order}: bounded memory, N_exp = {} exponentials (epsilon {:e}, t_max {} s, h {} s)",
             k.n_exp(),
             soe.epsilon,
             soe.t_max_s,
             h
         ),
-        Err(e) => format!("{name}, order {order}: {e}"),
+        Err(e) => format!("{method}, order {order}: {e}"),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Each model's outputs are its state message's fields, by name and in order.
+    macro_rules! outputs_are_fields {
+        ($(($kind:ident, $name:ident, $model:ty, $state:ty, $controlled:tt, $doc:literal)),+ $(,)?) => {
+            $(
+                assert_eq!(<$model as Model>::OUTPUTS, <$state as StateMessage>::FIELDS, stringify!($kind));
+                assert_eq!(<$model as Model>::NAME, stringify!($name), stringify!($kind));
+                assert!(<$model as Model>::OUTPUTS.len() <= MAX_OUTPUTS);
+                assert!(<$model as Model>::STATE_LEN <= <$model as Model>::OUTPUTS.len());
+                assert_eq!(ModelKind::$kind.state_topic(), <$state as Message>::TOPIC);
+            )+
+        };
+    }
+
+    #[test]
+    fn every_models_outputs_are_its_messages_fields() {
+        fracsim_scenario::for_each_model!(outputs_are_fields);
     }
 }

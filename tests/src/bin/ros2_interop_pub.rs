@@ -19,8 +19,8 @@ use std::{
 use anyhow::{bail, Result};
 use clap::Parser;
 use fracsim_msgs::{
-    Command, DacOutput, FaultStatus, HalfCarState, MsdState, QuarterCarState, Reference, RoadInput,
-    SimStatus, ThirdOrderState, VdpState,
+    BagleyTorvikState, Command, DacOutput, FaultStatus, HalfCarState, MsdState, QuarterCarState, Reference,
+    RoadInput, SimStatus, ThirdOrderState, VdpState,
 };
 use fracsim_tests::ros2_pattern::{clock, Pattern};
 use fracsim_transport::cli::positive_finite;
@@ -116,6 +116,7 @@ fn streams(node: &mut Ros2Node) -> Result<Vec<Box<dyn Stream>>> {
         Box::new(port::<VdpState>(node)?),
         Box::new(port::<DacOutput>(node)?),
         Box::new(port::<ThirdOrderState>(node)?),
+        Box::new(port::<BagleyTorvikState>(node)?),
         Box::new(port::<Command>(node)?),
         Box::new(port::<Reference>(node)?),
         Box::new(port::<SimStatus>(node)?),

@@ -4,6 +4,7 @@ mod damaged_recordings;
 mod foxglove_live;
 mod fuzz_mcap;
 mod fuzz_smoke;
+mod graph_bagley_torvik;
 mod graph_clock;
 mod graph_determinism;
 mod graph_divergence;

@@ -18,10 +18,7 @@ use std::path::{Path, PathBuf};
 use std::process::Command as Process;
 
 use byteorder::LittleEndian;
-use fracsim_msgs::{
-    Command, DacOutput, FaultStatus, HalfCarState, Message, MsdState, QuarterCarState, Reference, RoadInput,
-    RosMessage, SimStatus, ThirdOrderState, VdpState, STATUS_FLAG_FINISHED,
-};
+use fracsim_msgs::{FaultStatus, Message, RosMessage, SimStatus, STATUS_FLAG_FINISHED};
 use fracsim_recorder::sink::{CDR_LE_HEADER, PROFILE, TYPE_HASH_METADATA_KEY};
 use fracsim_recorder::type_hash::type_hash_of;
 use fracsim_tests::graph::{repo_root, GraphRun};
@@ -33,7 +30,8 @@ use serde_json::{json, Value};
 const DURATION_S: f64 = 0.5;
 
 /// The scenarios in launch-scripts/scenarios (checked against the directory below).
-const SCENARIOS: [&str; 10] = [
+const SCENARIOS: [&str; 11] = [
+    "bagley-torvik",
     "half-car",
     "msd-open-loop",
     "msd-pid",
@@ -57,22 +55,30 @@ fn decode<M: Message>(data: &[u8]) -> Value {
     serde_json::to_value(msg).unwrap()
 }
 
+/// Our decode and RIHS01 hash of a payload of the fracsim type named `type_name`, if it is one
+/// of ours (every type of the one list).
+macro_rules! by_type_name {
+    ($($t:ty),*) => {
+        fn decode_named(type_name: &str, data: &[u8]) -> Option<Value> {
+            $(if type_name == <$t as RosMessage>::ROS_TYPE {
+                return Some(decode::<$t>(data));
+            })*
+            None
+        }
+
+        fn hash_of_named(type_name: &str) -> Option<String> {
+            $(if type_name == <$t as RosMessage>::ROS_TYPE {
+                return Some(type_hash_of::<$t>().unwrap());
+            })*
+            None
+        }
+    };
+}
+fracsim_msgs::for_each_message_type!(by_type_name);
+
 /// Our decode of a payload of the fracsim type `type_name`.
 fn decode_any(type_name: &str, data: &[u8]) -> Value {
-    match type_name {
-        t if t == RoadInput::ROS_TYPE => decode::<RoadInput>(data),
-        t if t == HalfCarState::ROS_TYPE => decode::<HalfCarState>(data),
-        t if t == QuarterCarState::ROS_TYPE => decode::<QuarterCarState>(data),
-        t if t == MsdState::ROS_TYPE => decode::<MsdState>(data),
-        t if t == VdpState::ROS_TYPE => decode::<VdpState>(data),
-        t if t == DacOutput::ROS_TYPE => decode::<DacOutput>(data),
-        t if t == ThirdOrderState::ROS_TYPE => decode::<ThirdOrderState>(data),
-        t if t == Command::ROS_TYPE => decode::<Command>(data),
-        t if t == Reference::ROS_TYPE => decode::<Reference>(data),
-        t if t == SimStatus::ROS_TYPE => decode::<SimStatus>(data),
-        t if t == FaultStatus::ROS_TYPE => decode::<FaultStatus>(data),
-        other => panic!("no fracsim type {other}"),
-    }
+    decode_named(type_name, data).unwrap_or_else(|| panic!("no fracsim type {type_name}"))
 }
 
 /// Per topic: type, our type hash, and every message (file order) as JSON.
@@ -97,21 +103,7 @@ fn rust_decode(bytes: &[u8]) -> BTreeMap<String, Value> {
 
 /// Our RIHS01 hash of the fracsim type `type_name`.
 fn hash_any(type_name: &str) -> String {
-    let hash = match type_name {
-        t if t == RoadInput::ROS_TYPE => type_hash_of::<RoadInput>(),
-        t if t == HalfCarState::ROS_TYPE => type_hash_of::<HalfCarState>(),
-        t if t == QuarterCarState::ROS_TYPE => type_hash_of::<QuarterCarState>(),
-        t if t == MsdState::ROS_TYPE => type_hash_of::<MsdState>(),
-        t if t == VdpState::ROS_TYPE => type_hash_of::<VdpState>(),
-        t if t == DacOutput::ROS_TYPE => type_hash_of::<DacOutput>(),
-        t if t == ThirdOrderState::ROS_TYPE => type_hash_of::<ThirdOrderState>(),
-        t if t == Command::ROS_TYPE => type_hash_of::<Command>(),
-        t if t == Reference::ROS_TYPE => type_hash_of::<Reference>(),
-        t if t == SimStatus::ROS_TYPE => type_hash_of::<SimStatus>(),
-        t if t == FaultStatus::ROS_TYPE => type_hash_of::<FaultStatus>(),
-        other => panic!("no fracsim type {other}"),
-    };
-    hash.unwrap()
+    hash_of_named(type_name).unwrap_or_else(|| panic!("no fracsim type {type_name}"))
 }
 
 /// Runs `scenario`, decodes its recording here and with the Python readers.
@@ -227,51 +219,56 @@ fn scenario_list_matches_the_directory() {
 }
 
 #[test]
-fn half_car() {
+fn bagley_torvik() {
     check_scenario(SCENARIOS[0]);
 }
 
 #[test]
-fn msd_open_loop() {
+fn half_car() {
     check_scenario(SCENARIOS[1]);
 }
 
 #[test]
-fn msd_pid() {
+fn msd_open_loop() {
     check_scenario(SCENARIOS[2]);
 }
 
 #[test]
-fn msd_square_wave() {
+fn msd_pid() {
     check_scenario(SCENARIOS[3]);
 }
 
 #[test]
-fn msd_state_feedback() {
+fn msd_square_wave() {
     check_scenario(SCENARIOS[4]);
 }
 
 #[test]
-fn quarter_car_active() {
+fn msd_state_feedback() {
     check_scenario(SCENARIOS[5]);
 }
 
 #[test]
-fn quarter_car_faults() {
+fn quarter_car_active() {
     check_scenario(SCENARIOS[6]);
 }
 
 #[test]
-fn quarter_car_passive() {
+fn quarter_car_faults() {
     check_scenario(SCENARIOS[7]);
 }
 
 #[test]
-fn third_order() {
+fn quarter_car_passive() {
     check_scenario(SCENARIOS[8]);
 }
 
 #[test]
-fn vdp() {
+fn third_order() {
     check_scenario(SCENARIOS[9]);
+}
+
+#[test]
+fn vdp() {
+    check_scenario(SCENARIOS[10]);
 }

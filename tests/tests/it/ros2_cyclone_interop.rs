@@ -22,8 +22,8 @@ use std::{
 };
 
 use fracsim_msgs::{
-    Command, DacOutput, FaultStatus, HalfCarState, Message, MsdState, QuarterCarState, Reference, RoadInput,
-    RosMessage, SimStatus, ThirdOrderState, VdpState,
+    BagleyTorvikState, Command, DacOutput, FaultStatus, HalfCarState, Message, MsdState, QuarterCarState,
+    Reference, RoadInput, RosMessage, SimStatus, ThirdOrderState, VdpState,
 };
 use fracsim_tests::graph::CYCLONE_LOOPBACK_URI;
 use fracsim_tests::ros2_pattern::Pattern;
@@ -143,6 +143,7 @@ fn cyclone_receives_and_decodes_every_type_and_clock() {
         topic_arg::<VdpState>(),
         topic_arg::<DacOutput>(),
         topic_arg::<ThirdOrderState>(),
+        topic_arg::<BagleyTorvikState>(),
         topic_arg::<Command>(),
         topic_arg::<Reference>(),
         topic_arg::<SimStatus>(),

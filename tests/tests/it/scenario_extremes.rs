@@ -12,8 +12,15 @@ use fracsim_tests::graph::repo_root;
 use toml::Value;
 
 /// One scenario per model (and per controller law), so every section is present somewhere.
-pub(crate) const SCENARIOS: [&str; 6] =
-    ["half-car", "quarter-car-active", "msd-state-feedback", "msd-pid", "vdp", "third-order"];
+pub(crate) const SCENARIOS: [&str; 7] = [
+    "half-car",
+    "quarter-car-active",
+    "msd-state-feedback",
+    "msd-pid",
+    "vdp",
+    "third-order",
+    "bagley-torvik",
+];
 /// The float values tried in every float field (TOML syntax).
 const FLOATS: [&str; 8] = ["nan", "inf", "-inf", "1e308", "-1e308", "5e-324", "0.0", "-1.0"];
 /// The integer values tried in every integer field.
@@ -53,14 +60,13 @@ fn overrides(prefix: &str, value: &Value, out: &mut Vec<(String, String)>) {
 }
 
 /// Model sections of `[sim]`, with the fields beside them that belong to one model.
-const MODEL_SECTIONS: [(&str, &str); 6] = [
-    ("half_car", "half_car"),
-    ("quarter_car", "quarter_car"),
-    ("msd", "msd"),
-    ("vdp", "vdp"),
-    ("dac", "vdp"),
-    ("third_order", "third_order"),
-];
+/// The model owning a `[sim.<section>]`: each model's own section, and the VdP's DAC.
+fn model_of_section(section: &str) -> Option<&'static str> {
+    if section == "dac" {
+        return Some("vdp");
+    }
+    fracsim_scenario::ModelKind::ALL.iter().map(|m| m.name()).find(|name| *name == section)
+}
 
 /// Whether the run of the scenario `tree` uses `field` (sections of other models, road
 /// profiles, controller laws or reference kinds are carried with their defaults but unused,
@@ -72,7 +78,7 @@ pub(crate) fn in_use(tree: &Value, field: &str) -> bool {
     let parts: Vec<&str> = field.split('.').collect();
     match parts.as_slice() {
         ["sim", section, _, ..] | ["sim", section] => {
-            let owner = MODEL_SECTIONS.iter().find(|(s, _)| section.starts_with(s)).map(|(_, m)| *m);
+            let owner = model_of_section(section);
             owner.is_none_or(|m| m == at(&["sim", "model"]))
         }
         ["road", rest @ ..] => {

@@ -4,6 +4,7 @@
 
 use nalgebra::SMatrix;
 
+use super::model::{operator_memory, BuildContext, FractionalMemory, Model, TickInputs};
 use super::road::{hermite, hermite_accel_at_end, RoadPoint};
 use super::staged_operator::StagedOperator;
 use crate::error::{require_fractional_order, require_non_negative, require_positive, ParamError};
@@ -335,3 +336,36 @@ impl HalfCar {
 
 /// Names of the state components, used in errors.
 const STATE_FIELDS: [&str; 8] = ["y_c", "phi", "y1", "y2", "dy_c", "dphi", "dy1", "dy2"];
+
+impl Model for HalfCar {
+    type Params = HalfCarParams;
+    const NAME: &'static str = OWNER;
+    const HAS_ROAD: bool = true;
+    const INPUTS: usize = 2;
+    const OUTPUTS: &'static [&'static str] =
+        &["y_c", "phi", "y1", "y2", "dy_c", "dphi", "dy1", "dy2", "ddy_c", "u1", "u2", "f1", "f2"];
+    const STATE_LEN: usize = 8;
+
+    fn validate(params: &HalfCarParams, _step_s: f64) -> Result<(), ParamError> {
+        params.validate()
+    }
+
+    fn build(params: &HalfCarParams, ctx: &BuildContext) -> Result<Self, ParamError> {
+        Self::new(*params, ctx.step_s, |p| ctx.operator(p))
+    }
+
+    fn step(&mut self, inputs: &TickInputs) -> Result<(), ParamError> {
+        HalfCar::step(self, inputs.road_start, inputs.road_end, inputs.forces);
+        Ok(())
+    }
+
+    fn outputs(&self, out: &mut [f64]) {
+        let [front, rear] = self.road;
+        out[..8].copy_from_slice(&self.state);
+        out[8..13].copy_from_slice(&[self.accel[0], front.u, rear.u, self.forces[0], self.forces[1]]);
+    }
+
+    fn memory(params: &HalfCarParams, ctx: &BuildContext) -> FractionalMemory {
+        operator_memory(params.alpha, ctx)
+    }
+}

@@ -8,6 +8,7 @@
 use nalgebra::DMatrix;
 use serde::{Deserialize, Serialize};
 
+use super::model::{BuildContext, FractionalMemory, Model, TickInputs};
 use crate::control::StateSpace;
 use crate::error::{require_finite, require_non_negative, require_positive, ParamError};
 
@@ -71,6 +72,8 @@ pub struct Msd {
     y: f64,
     dy: f64,
     u: f64,
+    /// The reference of the last tick stepped through [`Model::step`] (m), for its outputs.
+    reference: f64,
 }
 
 impl Msd {
@@ -78,7 +81,7 @@ impl Msd {
     pub fn new(params: MsdParams, step_s: f64) -> Result<Self, ParamError> {
         params.validate()?;
         require_positive(OWNER, "step_s", step_s)?;
-        Ok(Self { params, step_s, ticks: 0, y: params.y0, dy: params.dy0, u: 0.0 })
+        Ok(Self { params, step_s, ticks: 0, y: params.y0, dy: params.dy0, u: 0.0, reference: 0.0 })
     }
 
     /// Sets the state (y in m, ẏ in m/s); both must be finite.
@@ -166,5 +169,36 @@ fn state_space_of(p: &MsdParams) -> StateSpace {
         b: DMatrix::from_row_slice(2, 1, &[0.0, 1.0 / m]),
         c: DMatrix::from_row_slice(1, 2, &[1.0, 0.0]),
         d: DMatrix::zeros(1, 1),
+    }
+}
+
+impl Model for Msd {
+    type Params = MsdParams;
+    const NAME: &'static str = OWNER;
+    const INPUTS: usize = 1;
+    const OUTPUTS: &'static [&'static str] = &["y", "dy", "u", "r"];
+    const STATE_LEN: usize = 2;
+
+    fn validate(params: &MsdParams, _step_s: f64) -> Result<(), ParamError> {
+        params.validate()
+    }
+
+    fn build(params: &MsdParams, ctx: &BuildContext) -> Result<Self, ParamError> {
+        Self::new(*params, ctx.step_s)
+    }
+
+    /// Steps with force u1; keeps the tick's reference for the outputs.
+    fn step(&mut self, inputs: &TickInputs) -> Result<(), ParamError> {
+        Msd::step(self, inputs.forces[0])?;
+        self.reference = inputs.reference;
+        Ok(())
+    }
+
+    fn outputs(&self, out: &mut [f64]) {
+        out[..4].copy_from_slice(&[self.y, self.dy, self.u, self.reference]);
+    }
+
+    fn memory(_params: &MsdParams, _ctx: &BuildContext) -> FractionalMemory {
+        FractionalMemory::IntegerOrder
     }
 }

@@ -5,6 +5,7 @@
 use nalgebra::{Matrix4, Matrix4x2, Vector4};
 
 use super::half_car::HalfCarParams;
+use super::model::{operator_memory, BuildContext, FractionalMemory, Model, TickInputs};
 use super::road::{hermite, hermite_accel_at_end, RoadPoint};
 use super::staged_operator::StagedOperator;
 use crate::error::{require_fractional_order, require_non_negative, require_positive, ParamError};
@@ -228,5 +229,36 @@ impl QuarterCar {
     /// Bytes held by the model and its operator (heap included).
     pub fn memory_bytes(&self) -> usize {
         core::mem::size_of::<Self>() + self.tyre.memory_bytes()
+    }
+}
+
+impl Model for QuarterCar {
+    type Params = QuarterCarParams;
+    const NAME: &'static str = OWNER;
+    const HAS_ROAD: bool = true;
+    const INPUTS: usize = 1;
+    const OUTPUTS: &'static [&'static str] = &["z_s", "z_u", "dz_s", "dz_u", "ddz_s", "u", "f"];
+    const STATE_LEN: usize = 4;
+
+    fn validate(params: &QuarterCarParams, _step_s: f64) -> Result<(), ParamError> {
+        params.validate()
+    }
+
+    fn build(params: &QuarterCarParams, ctx: &BuildContext) -> Result<Self, ParamError> {
+        Self::new(*params, ctx.step_s, |p| ctx.operator(p))
+    }
+
+    fn step(&mut self, inputs: &TickInputs) -> Result<(), ParamError> {
+        QuarterCar::step(self, inputs.road_start[0], inputs.road_end[0], inputs.forces[0]);
+        Ok(())
+    }
+
+    fn outputs(&self, out: &mut [f64]) {
+        out[..4].copy_from_slice(&self.state);
+        out[4..7].copy_from_slice(&[self.accel[0], self.road.u, self.force]);
+    }
+
+    fn memory(params: &QuarterCarParams, ctx: &BuildContext) -> FractionalMemory {
+        operator_memory(params.alpha, ctx)
     }
 }

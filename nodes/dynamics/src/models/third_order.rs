@@ -9,6 +9,7 @@
 
 use std::f64::consts::PI;
 
+use super::model::{operator_memory, BuildContext, FractionalMemory, Model, TickInputs};
 use super::staged_operator::StagedOperator;
 use crate::error::{
     require_finite, require_fractional_order, require_non_negative, require_positive, ParamError,
@@ -44,6 +45,9 @@ pub struct ThirdOrderParams {
     pub c: f64,
     /// Frequency ratio η = Ω/(2ω).
     pub eta: f64,
+    /// Initial state [x, x', x''] of a scenario run (the trivial solution x = 0 never leaves
+    /// rest, so the default starts on a small oscillation x' = 0.1 = a·ω with a = 0.1).
+    pub x0: [f64; 3],
 }
 
 impl Default for ThirdOrderParams {
@@ -59,6 +63,7 @@ impl Default for ThirdOrderParams {
             h2: 0.01,
             c: 0.05,
             eta: 1.0,
+            x0: [0.0, 0.1, 0.0],
         }
     }
 }
@@ -175,5 +180,37 @@ impl ThirdOrder {
     /// Bytes held by the model and its operator (heap included).
     pub fn memory_bytes(&self) -> usize {
         core::mem::size_of::<Self>() + self.frac.memory_bytes()
+    }
+}
+
+impl Model for ThirdOrder {
+    type Params = ThirdOrderParams;
+    const NAME: &'static str = OWNER;
+    const OUTPUTS: &'static [&'static str] = &["x", "dx", "ddx"];
+    const STATE_LEN: usize = 3;
+
+    fn validate(params: &ThirdOrderParams, _step_s: f64) -> Result<(), ParamError> {
+        params.validate()?;
+        for (field, v) in [("x0", params.x0[0]), ("dx0", params.x0[1]), ("ddx0", params.x0[2])] {
+            require_finite(OWNER, field, v)?;
+        }
+        Ok(())
+    }
+
+    fn build(params: &ThirdOrderParams, ctx: &BuildContext) -> Result<Self, ParamError> {
+        Self::new(*params, ctx.step_s, params.x0, |p| ctx.operator(p))
+    }
+
+    fn step(&mut self, _inputs: &TickInputs) -> Result<(), ParamError> {
+        ThirdOrder::step(self);
+        Ok(())
+    }
+
+    fn outputs(&self, out: &mut [f64]) {
+        out[..3].copy_from_slice(&self.state);
+    }
+
+    fn memory(params: &ThirdOrderParams, ctx: &BuildContext) -> FractionalMemory {
+        operator_memory(params.p, ctx)
     }
 }

@@ -11,6 +11,7 @@
 //! equilibrium. Step: the GL scheme's h = 0.005 s (the paper's CFE runs use T = 0.01 s, see
 //! [`VdpSolverKind::paper_step_s`]).
 
+use super::model::{BuildContext, FractionalMemory, Model, TickInputs};
 use crate::error::{require_finite, require_fractional_order, require_non_negative, require_positive};
 use crate::fractional::soe::SoeConfig;
 use crate::fractional::{CfeCoefficientSet, OperatorParams};
@@ -165,5 +166,44 @@ impl Vdp {
     /// Bytes the solver holds (grows linearly with time for the full-memory solvers).
     pub fn memory_bytes(&self) -> usize {
         self.solver.memory_bytes()
+    }
+}
+
+impl Model for Vdp {
+    type Params = VdpParams;
+    const NAME: &'static str = VDP_OWNER;
+    const OUTPUTS: &'static [&'static str] = &["x", "y"];
+    const STATE_LEN: usize = 2;
+
+    /// As [`VdpParams::validate`], and `h` must be the tick (it defaults to it in a scenario).
+    fn validate(params: &VdpParams, step_s: f64) -> Result<(), ParamError> {
+        params.validate()?;
+        if (params.h - step_s).abs() > 1e-12 * step_s {
+            let reason = "must equal the tick 1/sim.rate_hz (or be left out)";
+            return Err(ParamError::new(VDP_OWNER, "h", params.h, reason));
+        }
+        Ok(())
+    }
+
+    fn build(params: &VdpParams, ctx: &BuildContext) -> Result<Self, ParamError> {
+        Self::with_soe(VdpParams { h: ctx.step_s, ..*params }, &ctx.soe)
+    }
+
+    fn step(&mut self, _inputs: &TickInputs) -> Result<(), ParamError> {
+        Vdp::step(self);
+        Ok(())
+    }
+
+    fn outputs(&self, out: &mut [f64]) {
+        out[..2].copy_from_slice(&self.state());
+    }
+
+    fn memory(params: &VdpParams, _ctx: &BuildContext) -> FractionalMemory {
+        FractionalMemory::Fractional {
+            order: params.gamma,
+            method: format!("vdp solver {:?}", params.solver),
+            bounded: params.solver == VdpSolverKind::FastL1,
+            integral: true,
+        }
     }
 }

@@ -3,6 +3,7 @@
 mod common;
 mod vdp_support;
 
+mod bagley_torvik_response;
 mod cfe_operator;
 mod control_lqr;
 mod control_pid;

@@ -6,9 +6,9 @@ use std::time::Duration;
 
 use crate::common::{payload, write_mcap, ChannelSpec};
 use fracsim_msgs::{
-    Clock, Command, DacOutput, FaultStatus, HalfCarState, Message, MsdState, ParameterChange,
-    QuarterCarState, Reference, RoadInput, RosMessage, SimStatus, ThirdOrderState, Time, VdpState,
-    CLOCK_TOPIC, PARAMETER_NODE_ROAD,
+    BagleyTorvikState, Clock, Command, DacOutput, FaultStatus, HalfCarState, Message, MsdState,
+    ParameterChange, QuarterCarState, Reference, RoadInput, RosMessage, SimStatus, ThirdOrderState, Time,
+    VdpState, CLOCK_TOPIC, PARAMETER_NODE_ROAD,
 };
 use fracsim_replay::outlets::PLAYABLE_TYPES;
 use fracsim_replay::recording::decode_cdr;
@@ -38,6 +38,7 @@ struct Samples {
     vdp: VdpState,
     dac: DacOutput,
     third_order: ThirdOrderState,
+    bagley_torvik: BagleyTorvikState,
     road: RoadInput,
     reference: Reference,
     command: Command,
@@ -88,6 +89,7 @@ fn samples() -> Samples {
             clipped: 7,
         },
         third_order: ThirdOrderState { stamp: stamp(6), seq: 6, x: 6.1, dx: -6.2, ddx: 6.3 },
+        bagley_torvik: BagleyTorvikState { stamp: stamp(6), seq: 6, y: 6.4, dy: -6.5, ddy: 6.6, f: -6.7 },
         road: RoadInput { stamp: stamp(7), seq: 7, u1: 7.1, u2: -7.2, du1: 7.3, du2: -7.4 },
         reference: Reference { stamp: stamp(8), seq: 8, r: 8.1 },
         command: Command { stamp: stamp(9), seq: 9, u1: 9.1, u2: -9.2 },
@@ -164,6 +166,7 @@ fn every_type_is_decoded_and_published_typed_on_its_topic() {
         ChannelSpec::of::<VdpState>(VdpState::TOPIC),
         ChannelSpec::of::<DacOutput>(DacOutput::TOPIC),
         ChannelSpec::of::<ThirdOrderState>(ThirdOrderState::TOPIC),
+        ChannelSpec::of::<BagleyTorvikState>(BagleyTorvikState::TOPIC),
         ChannelSpec::of::<RoadInput>(RoadInput::TOPIC),
         ChannelSpec::of::<Reference>(Reference::TOPIC),
         ChannelSpec::of::<Command>(Command::TOPIC),
@@ -179,13 +182,14 @@ fn every_type_is_decoded_and_published_typed_on_its_topic() {
         (3, 4_000, payload(&s.vdp)),
         (4, 5_000, payload(&s.dac)),
         (5, 6_000, payload(&s.third_order)),
-        (6, 7_000, payload(&s.road)),
-        (7, 8_000, payload(&s.reference)),
-        (8, 9_000, payload(&s.command)),
-        (9, 10_000, payload(&s.status)),
-        (10, 10_500, payload(&s.faults)),
-        (11, 10_700, payload(&s.parameter)),
-        (12, 11_000, payload(&clock)),
+        (6, 6_500, payload(&s.bagley_torvik)),
+        (7, 7_000, payload(&s.road)),
+        (8, 8_000, payload(&s.reference)),
+        (9, 9_000, payload(&s.command)),
+        (10, 10_000, payload(&s.status)),
+        (11, 10_500, payload(&s.faults)),
+        (12, 10_700, payload(&s.parameter)),
+        (13, 11_000, payload(&clock)),
     ];
     // Every playable schema name is covered by this file.
     assert_eq!(channels.len(), PLAYABLE_TYPES.len());
@@ -201,6 +205,7 @@ fn every_type_is_decoded_and_published_typed_on_its_topic() {
     let mut vdp = bus.subscriber::<VdpState>(VdpState::TOPIC).unwrap();
     let mut dac = bus.subscriber::<DacOutput>(DacOutput::TOPIC).unwrap();
     let mut third = bus.subscriber::<ThirdOrderState>(ThirdOrderState::TOPIC).unwrap();
+    let mut bagley_torvik = bus.subscriber::<BagleyTorvikState>(BagleyTorvikState::TOPIC).unwrap();
     let mut road = bus.subscriber::<RoadInput>(RoadInput::TOPIC).unwrap();
     let mut reference = bus.subscriber::<Reference>(Reference::TOPIC).unwrap();
     let mut command = bus.subscriber::<Command>(Command::TOPIC).unwrap();
@@ -210,12 +215,12 @@ fn every_type_is_decoded_and_published_typed_on_its_topic() {
 
     let options = ReplayOptions { rate: Rate::Max, ..ReplayOptions::default() };
     let replay = Replay::open(&path, options, &transports).unwrap();
-    assert_eq!(replay.recording().messages, 13);
-    // Without ROS 2 the recorded /clock has nowhere to go: 12 typed topics are played.
-    assert_eq!(replay.topics().len(), 12, "{:?}", replay.topics());
+    assert_eq!(replay.recording().messages, 14);
+    // Without ROS 2 the recorded /clock has nowhere to go: 13 typed topics are played.
+    assert_eq!(replay.topics().len(), 13, "{:?}", replay.topics());
     let summary = replay.run_with_clock(&MockClock::new(), &Shutdown::manual()).unwrap();
     assert_eq!(summary.stop, StopReason::Finished);
-    assert_eq!(summary.total_published(), 12);
+    assert_eq!(summary.total_published(), 13);
     assert!(summary.topic(CLOCK_TOPIC).is_none());
 
     expect_one(&mut half_car, &s.half_car);
@@ -224,6 +229,7 @@ fn every_type_is_decoded_and_published_typed_on_its_topic() {
     expect_one(&mut vdp, &s.vdp);
     expect_one(&mut dac, &s.dac);
     expect_one(&mut third, &s.third_order);
+    expect_one(&mut bagley_torvik, &s.bagley_torvik);
     expect_one(&mut road, &s.road);
     expect_one(&mut reference, &s.reference);
     expect_one(&mut command, &s.command);
