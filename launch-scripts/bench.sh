@@ -11,6 +11,10 @@
 #       p99(sim)/p99(control) against the 1.5 target, road and command ages against the 1-tick
 #       target) and writes recordings/bench/realtime-defaults.json and realtime-knobs.json with
 #       the machine described. Exit 1 if a target was missed or a run did not finish.
+#   launch-scripts/bench.sh lockstep [--duration S]
+#       Builds in release, then runs launch-scripts/bench-lockstep.sh: every table scenario
+#       lockstep at pace max over iceoryx2 and iceoryx2 + ROS 2, with the raw iceoryx2
+#       ping-pong as the control; a markdown table and recordings/bench/lockstep.json.
 #   launch-scripts/bench.sh -h | --help   this text (nothing is built)
 set -euo pipefail
 repo="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
@@ -25,9 +29,15 @@ case "${1:-}" in
         exit 0
         ;;
     realtime) shift ;;
+    lockstep)
+        shift
+        echo "bench.sh: cargo build --release (first build: a few minutes)" >&2
+        cargo build --release -p fracsim-sim -p fracsim-road -p fracsim-controller -p fracsim-recorder -p fracsim-plot
+        exec "$repo/launch-scripts/bench-lockstep.sh" --bin-dir "$repo/target/release" "$@"
+        ;;
     *)
         usage >&2
-        echo "bench.sh: unknown benchmark '$1' (known: realtime)" >&2
+        echo "bench.sh: unknown benchmark '$1' (known: realtime, lockstep)" >&2
         exit 2
         ;;
 esac

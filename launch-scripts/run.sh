@@ -369,6 +369,11 @@ else
     echo "$me: no recording at $out" >&2
     code=1
 fi
+# The status carries the total only; the sim's log names the publishers that dropped.
+if [ -f "$logdir/sim.err" ]; then
+    per_topic="$(sed 's/\x1b\[[0-9;]*m//g' "$logdir/sim.err" | sed -n 's/.*per topic dropped=//p' | tail -n 1)"
+    [ -z "$per_topic" ] || echo "dropped by the sim, per topic: $per_topic"
+fi
 echo "logs: $logdir"
 if [ -n "$interrupted" ] && [ "$code" -eq 0 ]; then
     signal_exit

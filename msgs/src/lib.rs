@@ -84,7 +84,7 @@ macro_rules! topics_of {
 
 /// Every topic of the message contract (DESIGN §9) carrying one of our types, in type order
 /// (besides [`CLOCK_TOPIC`], which carries rosgraph_msgs/Clock).
-pub const TOPICS: [&str; 13] = for_each_message_type!(topics_of);
+pub const TOPICS: &[&str] = &for_each_message_type!(topics_of);
 
 /// Topics the sim publishes once per status period (`sim.status_rate_hz`), not every tick: their
 /// seq advances by the status period, and they start at it.

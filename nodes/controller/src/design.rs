@@ -145,7 +145,8 @@ pub fn plant(scenario: &Scenario) -> Result<StateSpace, NodeError> {
                 d: DMatrix::zeros(2, 2),
             }
         }
-        ModelKind::Vdp | ModelKind::ThirdOrder | ModelKind::BagleyTorvik => {
+        // Every other model has no actuator input (`ModelKind::inputs` is 0).
+        _ => {
             return Err(bad(
                 "mode",
                 "state_feedback",

@@ -148,6 +148,7 @@ pub fn run_with<R: PortOpener>(
     on_ready: impl FnOnce(),
 ) -> Result<ControllerSummary, NodeError> {
     let law = design(scenario)?;
+    fracsim_transport::set_fast_lockstep_wait(scenario.runs_at_max_pace());
     let summary = summary_of(scenario, &law);
     tracing::info!(
         model = scenario.sim.model.name(),

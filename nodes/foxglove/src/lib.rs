@@ -82,7 +82,7 @@ impl LiveView {
         let mut taps = Vec::new();
         for topic in live_topics(scenario) {
             let mut tap = open_tap(transports, &context, topic)?;
-            tap.set_seq_stride(seq_stride(topic, status_every));
+            tap.set_seq_stride(seq_stride(topic, status_every, scenario.sim.clock_every_ticks()));
             taps.push(tap);
         }
         let info = HashMap::from([

@@ -55,6 +55,7 @@ fn sink_only(compression: Compression) -> Result<(), Box<dyn std::error::Error>>
         flush_interval: Duration::from_millis(100),
         overwrite: true,
         status_every_ticks: 1,
+        clock_every_ticks: 1,
         stream_delivery: fracsim_transport::ros2::Delivery::BestEffort,
         history_depth: fracsim_transport::config::DEFAULT_ROS2_HISTORY_DEPTH,
     };
@@ -173,7 +174,7 @@ fn end_to_end(compression: Compression) -> Result<(), Box<dyn std::error::Error>
         let transports = Transports::open("recorder", &sc.transport, Some(b)).map_err(|e| e.to_string())?;
         let unix_s = fracsim_transport::unix_time_ns() / 1_000_000_000;
         let recorder =
-            Recorder::open_topics(&sc, &transports, &ALL_TOPICS, unix_s).map_err(|e| e.to_string())?;
+            Recorder::open_topics(&sc, &transports, ALL_TOPICS, unix_s).map_err(|e| e.to_string())?;
         let _ = tx.send(());
         recorder.run(&sd).map_err(|e| e.to_string())
     });

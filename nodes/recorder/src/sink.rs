@@ -55,6 +55,8 @@ pub struct SinkOptions {
     pub overwrite: bool,
     /// Ticks between two SimStatus messages (gap counting on the status topic; 1 = every tick).
     pub status_every_ticks: u64,
+    /// Ticks between two `/clock` samples (gap counting on `/clock`; 1 = every tick).
+    pub clock_every_ticks: u64,
     /// How the graph offers its state/sensor streams over ROS 2 (the QoS recorded for them;
     /// `[transport.ros2] stream_delivery`).
     pub stream_delivery: Delivery,
@@ -74,14 +76,16 @@ impl SinkOptions {
             flush_interval: Duration::from_millis(section.flush_interval_ms),
             overwrite: section.overwrite,
             status_every_ticks: scenario.sim.status_every_ticks(),
+            clock_every_ticks: scenario.sim.clock_every_ticks(),
             stream_delivery: scenario.transport.ros2.effective_stream_delivery(),
             history_depth: scenario.transport.ros2.history_depth,
         }
     }
 
-    /// The `seq` stride of `topic`: the status period for the sim status, else 1.
+    /// The `seq` stride of `topic`: the status period for the sim status, the `/clock` period
+    /// for `/clock`, else 1.
     pub fn seq_stride(&self, topic: &str) -> u64 {
-        seq_stride(topic, self.status_every_ticks)
+        seq_stride(topic, self.status_every_ticks, self.clock_every_ticks)
     }
 }
 
@@ -158,6 +162,7 @@ pub struct McapSink {
     buf: Vec<u8>,
     flush_interval: Duration,
     status_every_ticks: u64,
+    clock_every_ticks: u64,
     /// The streams' ROS 2 delivery (their recorded QoS).
     stream_delivery: Delivery,
     /// The DDS writers' least history depth (their recorded depth).
@@ -192,6 +197,7 @@ impl McapSink {
             buf: Vec::with_capacity(256),
             flush_interval: options.flush_interval,
             status_every_ticks: options.status_every_ticks,
+            clock_every_ticks: options.clock_every_ticks,
             stream_delivery: options.stream_delivery,
             history_depth: options.history_depth,
             last_flush: Instant::now(),
@@ -238,8 +244,12 @@ impl McapSink {
             .writer
             .add_channel(schema_id, topic, MESSAGE_ENCODING, &metadata)
             .map_err(|e| self.mcap_err(e))?;
-        let stats =
-            TopicStats::new(topic, M::ROS_TYPE, channel_id, seq_stride(topic, self.status_every_ticks));
+        let stats = TopicStats::new(
+            topic,
+            M::ROS_TYPE,
+            channel_id,
+            seq_stride(topic, self.status_every_ticks, self.clock_every_ticks),
+        );
         self.topics.push(stats.with_tick_source(tick));
         self.channel_meta.push((QosProfile::offered(qos), hash));
         Ok(TopicHandle(self.topics.len() - 1))

@@ -18,6 +18,7 @@ fn options() -> SinkOptions {
         flush_interval: Duration::from_millis(100),
         overwrite: true,
         status_every_ticks: 1,
+        clock_every_ticks: 1,
         stream_delivery: fracsim_transport::ros2::Delivery::BestEffort,
         history_depth: fracsim_transport::config::DEFAULT_ROS2_HISTORY_DEPTH,
     }

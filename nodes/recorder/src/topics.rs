@@ -23,7 +23,7 @@ pub const MAX_DRAIN_PER_PASS: usize = 4096;
 
 /// Every fracsim message topic of the contract (DESIGN §9) that the recorder can record
 /// (besides [`CLOCK_TOPIC`], which is ROS 2 only).
-pub const ALL_TOPICS: [&str; fracsim_msgs::TOPICS.len()] = fracsim_msgs::TOPICS;
+pub const ALL_TOPICS: &[&str] = fracsim_msgs::TOPICS;
 
 /// What one pass over a tap found.
 #[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]

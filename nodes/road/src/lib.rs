@@ -130,6 +130,7 @@ pub fn run_with<R: PortOpener>(
 ) -> Result<RoadSummary, NodeError> {
     let source = RoadSource::from_scenario(scenario)?;
     let run = Run { scenario, transports, shutdown, changes };
+    fracsim_transport::set_fast_lockstep_wait(scenario.runs_at_max_pace());
     match scenario.sim.model {
         ModelKind::HalfCar => run_for::<HalfCarState, R>(run, source, on_ready),
         ModelKind::QuarterCar => run_for::<QuarterCarState, R>(run, source, on_ready),

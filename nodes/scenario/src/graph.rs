@@ -106,11 +106,13 @@ pub fn recorded_topics(scenario: &Scenario) -> Result<Vec<&'static str>, Scenari
 }
 
 /// The `seq` stride of `topic`: `status_every_ticks` for the sim status and the fault counts
-/// ([`fracsim_msgs::STATUS_PERIOD_TOPICS`]), `u64::MAX` (no step is a gap) for event topics
-/// ([`fracsim_msgs::EVENT_TOPICS`]), else 1.
-pub fn seq_stride(topic: &str, status_every_ticks: u64) -> u64 {
+/// ([`fracsim_msgs::STATUS_PERIOD_TOPICS`]), `clock_every_ticks` for `/clock`, `u64::MAX` (no
+/// step is a gap) for event topics ([`fracsim_msgs::EVENT_TOPICS`]), else 1.
+pub fn seq_stride(topic: &str, status_every_ticks: u64, clock_every_ticks: u64) -> u64 {
     if fracsim_msgs::STATUS_PERIOD_TOPICS.contains(&topic) {
         status_every_ticks
+    } else if topic == CLOCK_TOPIC {
+        clock_every_ticks
     } else if fracsim_msgs::EVENT_TOPICS.contains(&topic) {
         // Any step is no gap.
         u64::MAX

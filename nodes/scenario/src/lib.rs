@@ -212,6 +212,12 @@ impl Scenario {
         nodes
     }
 
+    /// Whether the run is lockstep at pace max: every node waits on the others each tick and
+    /// nothing waits on the wall clock (their waits may then keep the CPU).
+    pub fn runs_at_max_pace(&self) -> bool {
+        self.sim.mode == Mode::Lockstep && self.sim.pace == Pace::Max
+    }
+
     /// Step h = 1/rate (s).
     pub fn step_s(&self) -> f64 {
         1.0 / self.sim.rate_hz

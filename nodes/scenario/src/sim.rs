@@ -36,6 +36,13 @@ pub enum Pace {
     Max,
 }
 
+/// Default [`SimSection::max_pace_clock_rate_hz`] (Hz of simulation time): every 100th tick
+/// at 1 kHz, 1.7 kHz of wall time at 170× real time. Measured (bagley-torvik, iceoryx2 +
+/// ROS 2, 200 000 ticks at 170× real time): sent every tick, `/clock` lost 77 % of its samples;
+/// at 100 Hz, 42 % (its DDS thread shares the CPU with the state's, which drops most of its
+/// own); at 10 Hz, 1 of 2001.
+pub const DEFAULT_MAX_PACE_CLOCK_RATE_HZ: f64 = 10.0;
+
 /// Default [`SimSection::linger_ms`] (ms): far longer than a subscriber's polling pass (the
 /// recorder's is ≤ 0.5 ms idle) even through this VM's stalls of up to ~28 ms (DESIGN §8).
 pub const DEFAULT_LINGER_MS: u64 = 300;
@@ -98,6 +105,11 @@ macro_rules! sim_section {
             pub state_bound: f64,
             /// SimStatus rate (Hz); the status goes out every [`SimSection::status_every_ticks`] ticks.
             pub status_rate_hz: f64,
+            /// `/clock` rate (Hz of simulation time) of a lockstep run at pace max: `/clock`
+            /// goes out every [`SimSection::clock_every_ticks`] ticks (and at the last), not
+            /// every tick, so the DDS writer keeps up with a graph running at a hundred times
+            /// real time and more. Realtime and pace-wall runs publish it every tick.
+            pub max_pace_clock_rate_hz: f64,
             /// After its final status the sim keeps its ports open this long (ms) before exiting: an
             /// iceoryx2 subscriber connects to a publisher on its next receive, so one that had not yet
             /// done so (a fast lockstep run is over in milliseconds) would lose everything the publisher
@@ -128,6 +140,7 @@ macro_rules! sim_section {
                     lock_memory: false,
                     state_bound: 1e3,
                     status_rate_hz: 10.0,
+                    max_pace_clock_rate_hz: DEFAULT_MAX_PACE_CLOCK_RATE_HZ,
                     linger_ms: DEFAULT_LINGER_MS,
                     dac: DacParams::default(),
                     $($name: Default::default(),)+
@@ -157,6 +170,16 @@ impl SimSection {
         ((self.rate_hz / self.status_rate_hz).round() as u64).max(1)
     }
 
+    /// Ticks between two `/clock` samples: `rate_hz / max_pace_clock_rate_hz`, rounded, at
+    /// least 1, in a lockstep run at pace max; 1 otherwise.
+    pub fn clock_every_ticks(&self) -> u64 {
+        if self.mode == Mode::Lockstep && self.pace == Pace::Max {
+            ((self.rate_hz / self.max_pace_clock_rate_hz).round() as u64).max(1)
+        } else {
+            1
+        }
+    }
+
     pub fn validate(&self) -> Result<(), ScenarioError> {
         let bad = |field: &str, value: f64, reason: &str| {
             ScenarioError::invalid("sim", field, number_text(&value), reason)
@@ -169,6 +192,10 @@ impl SimSection {
             && self.status_rate_hz <= self.rate_hz)
         {
             return Err(bad("status_rate_hz", self.status_rate_hz, "must be in (0, rate_hz]"));
+        }
+        let clock = self.max_pace_clock_rate_hz;
+        if !(clock.is_finite() && clock > 0.0 && clock <= self.rate_hz) {
+            return Err(bad("max_pace_clock_rate_hz", clock, "must be in (0, rate_hz]"));
         }
         if !(self.state_bound.is_finite() && self.state_bound > 0.0) {
             return Err(bad("state_bound", self.state_bound, "must be finite and > 0"));

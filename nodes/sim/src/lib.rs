@@ -238,6 +238,7 @@ pub fn run<R: PortOpener + ClockOpener>(
     // A CPU this machine lacks is refused before any port opens.
     realtime_knobs::check(&knobs)?;
     let mut sim = SimLoop::open(scenario, transports, SystemClock::new())?;
+    fracsim_transport::set_fast_lockstep_wait(scenario.runs_at_max_pace());
     tracing::info!(memory = %model::fractional_memory(scenario), "fracsim-sim fractional memory");
     // On the tick thread, once every other thread of ours exists (they must not inherit it).
     let report = realtime_knobs::apply(&knobs)?;

@@ -34,6 +34,10 @@ struct Outputs {
     faults: Option<FanoutPublisher<FaultStatus>>,
     clock: Option<Ros2Publisher<Clock>>,
     step_ns: u64,
+    /// `/clock` goes out every this many ticks (`sim.max_pace_clock_rate_hz` at pace max)...
+    clock_every: u64,
+    /// ... and at this last tick.
+    last_tick: u64,
 }
 
 impl Outputs {
@@ -41,7 +45,9 @@ impl Outputs {
         let stamp = Time::from_tick(k, self.step_ns);
         self.model.publish(k, stamp)?;
         if let Some(clock) = &self.clock {
-            clock.offer(&Clock { clock: stamp })?;
+            if k.is_multiple_of(self.clock_every) || k == self.last_tick {
+                clock.offer(&Clock { clock: stamp })?;
+            }
         }
         Ok(())
     }
@@ -124,7 +130,15 @@ impl<C: MonotonicClock> SimLoop<C> {
             .any()
             .then(|| transports.publisher::<FaultStatus>(FaultStatus::TOPIC))
             .transpose()?;
-        let out = Outputs { model, status, faults, clock: ros_clock, step_ns: scenario.step_ns() };
+        let out = Outputs {
+            model,
+            status,
+            faults,
+            clock: ros_clock,
+            step_ns: scenario.step_ns(),
+            clock_every: sim.clock_every_ticks(),
+            last_tick: scenario.ticks(),
+        };
         let ports = InputPorts::open(InputSet::of(scenario), transports)?;
         let inputs = match sim.mode {
             Mode::Lockstep => ModeInputs::Lockstep(Box::new(LockstepInputs::new(

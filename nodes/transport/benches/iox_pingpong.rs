@@ -184,7 +184,7 @@ fn main() -> Result<(), BoxErr> {
     let ns = format!("bench_pingpong_{}", std::process::id());
     for r in 0..ROUNDS {
         for (i, v) in variants.iter().enumerate() {
-            lost[i] += round(*v, &format!("{ns}-{r}"), &mut hists[i])?;
+            lost[i] += round(*v, &format!("{ns}_{r}"), &mut hists[i])?;
         }
     }
     let us = |h: &Histogram<u64>, q: f64| h.value_at_quantile(q) as f64 * 1e-3;

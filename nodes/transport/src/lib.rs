@@ -26,6 +26,7 @@ pub mod shutdown;
 pub use error::TransportError;
 pub use seq_gap::SeqGapCounter;
 
+use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::{Duration, Instant, SystemTime, UNIX_EPOCH};
 
 use fracsim_msgs::Message;
@@ -33,6 +34,23 @@ use fracsim_msgs::Message;
 /// Polls this long with a spin hint before [`Subscriber::recv_timeout`]'s default falls back to
 /// yielding and short sleeps (a 1 kHz producer's sample usually lands within this window).
 pub const RECV_SPIN_US: u64 = 50;
+/// With [`set_fast_lockstep_wait`]: how long [`poll_until`] polls, yielding the CPU between
+/// polls, before it falls back to short sleeps. A lockstep tick at pace max takes ~25 µs, so a
+/// reply lands within it; a sleep instead costs ≥ 60 µs per hop (the kernel's timer slack),
+/// which made the closed loop 3.3× slower (measured, quarter-car-active over iceoryx2).
+pub const FAST_LOCKSTEP_POLL_US: u64 = 1000;
+
+/// Whether [`poll_until`] yields for [`FAST_LOCKSTEP_POLL_US`] (a lockstep run at pace max: as
+/// fast as the graph allows, CPU no object) instead of spinning for [`RECV_SPIN_US`].
+static FAST_LOCKSTEP_WAIT: AtomicBool = AtomicBool::new(false);
+
+/// Makes every wait of this process ([`poll_until`], the default [`Subscriber::recv_timeout`])
+/// poll for [`FAST_LOCKSTEP_POLL_US`], yielding between polls, before sleeping: for the nodes
+/// of a lockstep run at pace max, whose every tick waits for the others. Real-time runs keep
+/// the short spin, which leaves the CPU to the sim's deadline loop.
+pub fn set_fast_lockstep_wait(on: bool) {
+    FAST_LOCKSTEP_WAIT.store(on, Ordering::Relaxed);
+}
 /// Longest sleep between polls in [`Subscriber::recv_timeout`]'s default implementation.
 pub const RECV_MAX_SLEEP_US: u64 = 100;
 
@@ -108,14 +126,16 @@ pub trait Subscriber<M: Message>: Send {
     fn set_seq_stride(&mut self, _stride_ticks: u64) {}
 }
 
-/// Calls `try_recv` until it yields a sample or `timeout` passes: spinning for [`RECV_SPIN_US`],
-/// then sleeping at most [`RECV_MAX_SLEEP_US`] between calls.
+/// Calls `try_recv` until it yields a sample or `timeout` passes: spinning for [`RECV_SPIN_US`]
+/// (yielding for [`FAST_LOCKSTEP_POLL_US`] after [`set_fast_lockstep_wait`]), then sleeping at
+/// most [`RECV_MAX_SLEEP_US`] between calls.
 pub fn poll_until<M>(
     timeout: Duration,
     mut try_recv: impl FnMut() -> Result<Option<M>, TransportError>,
 ) -> Result<Option<M>, TransportError> {
     let start = Instant::now();
-    let spin = Duration::from_micros(RECV_SPIN_US);
+    let fast = FAST_LOCKSTEP_WAIT.load(Ordering::Relaxed);
+    let spin = Duration::from_micros(if fast { FAST_LOCKSTEP_POLL_US } else { RECV_SPIN_US });
     loop {
         if let Some(msg) = try_recv()? {
             return Ok(Some(msg));
@@ -125,7 +145,11 @@ pub fn poll_until<M>(
             return Ok(None);
         }
         if waited < spin {
-            std::hint::spin_loop();
+            if fast {
+                std::thread::yield_now();
+            } else {
+                std::hint::spin_loop();
+            }
         } else {
             std::thread::sleep((timeout - waited).min(Duration::from_micros(RECV_MAX_SLEEP_US)));
         }

@@ -67,3 +67,40 @@ fn realtime_graph_over_ros2_records_the_sims_clock() {
     // 1 s at 1 kHz: the stream reaches the end of the run.
     assert!(last >= 990, "last tick {last}");
 }
+
+/// A lockstep run at pace max sends `/clock` every `rate_hz / max_pace_clock_rate_hz` ticks and
+/// at the last, not every tick: the recorder gets that stream whole (no gap counted on its
+/// stride) while the graph runs far faster than real time.
+#[test]
+fn lockstep_at_pace_max_decimates_the_clock_to_its_documented_rate() {
+    let domain = fracsim_transport::ros2::claim_domain().expect("a free DDS domain");
+    let run = GraphRun::new("clkmax", "msd-open-loop")
+        .unwrap()
+        .duration(10.0)
+        .set("transport.transports=[\"iceoryx2\",\"ros2\"]")
+        .set(&format!("transport.ros2.domain_id={domain}"))
+        .set("sim.mode=\"lockstep\"")
+        .set("sim.pace=\"max\"")
+        .set("sim.max_pace_clock_rate_hz=20.0");
+    run.run().unwrap();
+    let rec = Recording::open(&run.recording).unwrap();
+    let ticks: Vec<u64> = rec.topics[CLOCK_TOPIC].messages.iter().map(|m| u64::from(m.sequence)).collect();
+    // 1 kHz / 20 Hz: every 50th tick of 0..=10 000.
+    let every: Vec<u64> = (0..=10_000).step_by(50).collect();
+    let bytes = std::fs::read(&run.recording).unwrap();
+    let summary = mcap::Summary::read(&bytes).unwrap().unwrap();
+    let index = summary.metadata_indexes.iter().find(|i| i.name == SUMMARY_METADATA_NAME).unwrap();
+    let meta = mcap::read::metadata(&bytes, index).unwrap().metadata;
+    let gaps: u64 = meta["/clock.gaps"].parse().unwrap();
+    eprintln!("/clock at pace max: {} samples, gaps {gaps}", ticks.len());
+    assert!(ticks.iter().all(|k| k.is_multiple_of(50)), "a /clock sample off the 50-tick grid: {ticks:?}");
+    assert_eq!(
+        ticks.len() as u64 + gaps,
+        ticks.last().unwrap() / 50 - ticks[0] / 50 + 1,
+        "gaps on the stride"
+    );
+    // DDS may lose a sample of a run this fast; 95 % of the 201 arrive (the same bound as in
+    // real time), and the stream reaches the last tick.
+    assert!(ticks.len() as f64 >= MIN_FRACTION * every.len() as f64, "{} of {}", ticks.len(), every.len());
+    assert_eq!(ticks.last(), Some(&10_000));
+}

@@ -33,6 +33,7 @@ fn good_file(name: &str, n: u64) -> Vec<u8> {
         flush_interval: Duration::from_secs(3600),
         overwrite: true,
         status_every_ticks: 1,
+        clock_every_ticks: 1,
         stream_delivery: fracsim_transport::ros2::Delivery::BestEffort,
         history_depth: fracsim_transport::config::DEFAULT_ROS2_HISTORY_DEPTH,
     };

@@ -43,6 +43,7 @@ fn size_rotation_splits_into_complete_files_and_counts_gaps_across_them() {
         flush_interval: Duration::ZERO,
         overwrite: true,
         status_every_ticks: 1,
+        clock_every_ticks: 1,
         stream_delivery: fracsim_transport::ros2::Delivery::BestEffort,
         history_depth: fracsim_transport::config::DEFAULT_ROS2_HISTORY_DEPTH,
     };

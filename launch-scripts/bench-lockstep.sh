@@ -1,0 +1,102 @@
+#!/usr/bin/env bash
+# The lockstep benchmark (run by `bench.sh lockstep`): how fast the whole graph runs at pace max.
+#
+#   launch-scripts/bench-lockstep.sh [--duration S] [--bin-dir DIR]
+#       For each scenario — half-car (sim, road, recorder), quarter-car-active (+ controller,
+#       closed loop), msd-state-feedback (sim, controller, recorder), bagley-torvik (sim,
+#       recorder) — runs the graph through run.sh, lockstep at pace max, 1 kHz, for S seconds
+#       of simulation time (default 60) over iceoryx2, then over iceoryx2 + ROS 2. The control,
+#       measured in the same run: the raw iceoryx2 ping-pong round trip between two threads
+#       (cargo bench iox_pingpong). Prints a markdown table (real-time factor, ticks/s, wall µs
+#       per tick, the sim's step cost, dropped samples) and writes recordings/bench/lockstep.json.
+#       Exit 1 if a run did not finish.
+#   launch-scripts/bench-lockstep.sh -h | --help   this text
+set -euo pipefail
+repo="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
+cd "$repo"
+
+usage() { awk 'NR == 1 { next } /^#/ { sub(/^# ?/, ""); print; next } { exit }' "${BASH_SOURCE[0]}"; }
+
+duration=60
+bin_dir="$repo/target/release"
+while [ $# -gt 0 ]; do
+    case "$1" in
+        -h | --help) usage; exit 0 ;;
+        --duration) duration="${2:?--duration needs seconds}"; shift 2 ;;
+        --bin-dir) bin_dir="${2:?--bin-dir needs a directory}"; shift 2 ;;
+        *) usage >&2; echo "bench-lockstep.sh: unknown argument '$1'" >&2; exit 2 ;;
+    esac
+done
+case "$duration" in
+    '' | *[!0-9.]* | *.*.*) echo "bench-lockstep.sh: --duration '$duration' is not a number of seconds" >&2; exit 2 ;;
+esac
+
+scenarios=(half-car quarter-car-active msd-state-feedback bagley-torvik)
+transports=('["iceoryx2"]' '["iceoryx2","ros2"]')
+out_dir="$repo/recordings/bench"
+mkdir -p "$out_dir"
+work="$(mktemp -d /tmp/fracsim-bench-lockstep.XXXXXX)"
+trap 'rm -rf "$work"' EXIT
+
+echo "bench-lockstep.sh: control — raw iceoryx2 ping-pong (cargo bench iox_pingpong)" >&2
+pingpong="$(cargo bench -q -p fracsim-transport --bench iox_pingpong 2>/dev/null | tee "$work/pingpong.txt")"
+# The raw variant's median round trip (µs), from the bench's markdown table.
+raw_rtt_us="$(awk -F'|' '/^\| raw iceoryx2, `ipc::Service`/ { gsub(/ /, "", $3); print $3; exit }' <<<"$pingpong")"
+echo "$pingpong" >&2
+
+rows=()
+json_rows=()
+rc=0
+for scenario in "${scenarios[@]}"; do
+    for t in "${transports[@]}"; do
+        label="$(sed 's/[]["]//g; s/,/ + /g' <<<"$t")"
+        rec="$work/$scenario.mcap"
+        rm -f "$rec"
+        echo "bench-lockstep.sh: $scenario over $label, ${duration} s" >&2
+        started="$(date +%s.%N)"
+        if ! FRACSIM_BIN_DIR="$bin_dir" FRACSIM_LOG_DIR="$work/logs-$scenario" ./launch-scripts/run.sh "$scenario" \
+            --duration "$duration" --out "$rec" --set "transport.transports=$t" --set foxglove.enabled=false \
+            --set sim.mode=\"lockstep\" --set sim.pace=\"max\" --set sim.rate_hz=1000 >"$work/run.txt" 2>&1; then
+            echo "bench-lockstep.sh: $scenario over $label did not finish (see below)" >&2
+            tail -n 20 "$work/run.txt" >&2
+            rc=1
+            continue
+        fi
+        wall_s="$(awk -v a="$started" -v b="$(date +%s.%N)" 'BEGIN { printf "%.1f", b - a }')"
+        status="$(grep 'sim status (last' "$work/run.txt" | tail -n 1)"
+        rtf="$(sed -n 's/.*real-time factor \([0-9.]*\).*/\1/p' <<<"$status")"
+        step_us="$(sed -n 's/.*step cost \([0-9.]*\) µs.*/\1/p' <<<"$status")"
+        dropped="$(sed -n 's/.*dropped \([0-9]*\).*/\1/p' <<<"$status")"
+        per_topic="$(sed -n 's/^dropped by the sim, per topic: //p' "$work/run.txt")"
+        if [ -z "$rtf" ]; then
+            echo "bench-lockstep.sh: $scenario over $label: no final status in the summary" >&2
+            rc=1
+            continue
+        fi
+        ticks_per_s="$(awk -v r="$rtf" 'BEGIN { printf "%.0f", r * 1000 }')"
+        us_per_tick="$(awk -v r="$rtf" 'BEGIN { printf "%.1f", 1000 / r }')"
+        rows+=("| $scenario | $label | $rtf | $ticks_per_s | $us_per_tick | $step_us | $dropped${per_topic:+ ($per_topic)} | $wall_s |")
+        json_rows+=("{\"scenario\": \"$scenario\", \"transports\": $t, \"real_time_factor\": $rtf, \"ticks_per_s\": $ticks_per_s, \"wall_us_per_tick\": $us_per_tick, \"step_cost_us\": $step_us, \"dropped\": $dropped, \"dropped_per_topic\": \"$per_topic\", \"launcher_wall_s\": $wall_s}")
+    done
+done
+
+echo
+echo "Lockstep at pace max, 1 kHz, ${duration} s of simulation time per run, $(nproc) CPUs ($(date -u +%F))."
+echo "Control: raw iceoryx2 ping-pong round trip, median ${raw_rtt_us:-?} µs (two threads, same run)."
+echo
+echo "| scenario | transports | real-time factor | ticks/s | wall µs per tick | sim step µs | dropped | launcher wall s |"
+echo "|---|---|---:|---:|---:|---:|---|---:|"
+printf '%s\n' "${rows[@]}"
+{
+    echo "{\"date\": \"$(date -u +%FT%TZ)\", \"cpus\": $(nproc), \"duration_s\": $duration, \"raw_iceoryx2_round_trip_us\": ${raw_rtt_us:-null},"
+    echo " \"runs\": ["
+    for i in "${!json_rows[@]}"; do
+        sep=","
+        [ "$i" -lt $((${#json_rows[@]} - 1)) ] || sep=""
+        echo "  ${json_rows[$i]}$sep"
+    done
+    echo " ]}"
+} >"$out_dir/lockstep.json"
+echo
+echo "bench-lockstep.sh: wrote $out_dir/lockstep.json" >&2
+exit "$rc"
