@@ -63,11 +63,6 @@ macro_rules! model_kind {
             pub fn state_topic(self) -> &'static str {
                 match self { $(Self::$kind => <$state as ::fracsim_msgs::Message>::TOPIC,)+ }
             }
-
-            /// The length of the state a controller feeds back (0: no controller can drive it).
-            pub fn controlled_states(self) -> usize {
-                match self { $(Self::$kind => $controlled,)+ }
-            }
         }
     };
 }

@@ -28,8 +28,6 @@ pub fn road_points(sample: &RoadInput) -> [RoadPoint; 2] {
 
 /// A model with its publishers: what the tick loop does with it.
 pub trait Plant: Send {
-    /// The topic of the state message.
-    fn state_topic(&self) -> &'static str;
     /// Steps k → k+1. A non-finite command is an error naming the field.
     fn step(&mut self, inputs: &StepInputs) -> Result<(), ParamError>;
     /// Divergence guard: the first state component that is non-finite or beyond `bound` in
@@ -112,10 +110,6 @@ struct ModelPlant<M: Model, S: PortMessage + StateMessage> {
 }
 
 impl<M: Model, S: PortMessage + StateMessage> Plant for ModelPlant<M, S> {
-    fn state_topic(&self) -> &'static str {
-        S::TOPIC
-    }
-
     fn step(&mut self, inputs: &StepInputs) -> Result<(), ParamError> {
         for (field, v) in [("u1", inputs.forces[0]), ("u2", inputs.forces[1])] {
             if !v.is_finite() {
