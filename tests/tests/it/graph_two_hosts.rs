@@ -153,9 +153,10 @@ fn realtime_across_a_2ms_link_the_command_age_grows_by_the_round_trip() {
     );
     // A command cannot come back before the 4 ms round trip: growth ≥ 3 with a tick of
     // rounding, stalls or not (they only age commands more, and p50 ignores a few of them).
-    assert!(growth >= 3, "command age p50 grew by {growth} ticks only");
+    let ages = format!("command age p50 {} → {} ticks", direct.command_age_p50, delayed.command_age_p50);
+    assert!(growth >= 3, "{ages}: grew by {growth} ticks only");
     if kept_time(&direct) && kept_time(&delayed) {
         // On time, the emulator's and the DDS threads' scheduling add at most ~4 ms on top.
-        assert!(growth <= 8, "command age p50 grew by {growth} ticks");
+        assert!(growth <= 8, "{ages}: grew by {growth} ticks");
     }
 }
