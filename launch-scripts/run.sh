@@ -2,7 +2,8 @@
 # Runs one fracsim scenario: every node it needs, the recording, a summary.
 #
 #   launch-scripts/run.sh SCENARIO [--duration S] [--out FILE.mcap] [--set section.key=value ...]
-#                         [--external road|controller|foxglove ...] [--release | --debug]
+#                         [--external road|controller|foxglove ...] [--in-process]
+#                         [--release | --debug]
 #
 # SCENARIO is a name from launch-scripts/scenarios/ (half-car, msd-pid, vdp, ...) or a path.
 # The scenario is validated first (a bad one: the node, section and field are named, exit 2,
@@ -14,6 +15,11 @@
 # recording is finalised; the nodes also die with this script if it is killed (SIGKILL).
 # Then the recording's summary is printed ("run incomplete" instead of metrics when the sim did
 # not reach its last tick).
+#
+# --in-process runs the same nodes as threads of one process (fracsim-run), over crossbeam
+# channels instead of iceoryx2 and ROS 2: the same recording, without the process hops, for
+# batch runs (docs/lockstep.md). Nothing outside the process can join it: no ROS 2 topics, no
+# /clock, no live view (refused unless foxglove.enabled = false), no --external node.
 #
 # Supervision: a node that exits before the sim's final status, whatever its exit code, stops
 # the whole graph (exit 1, the node named). --external NODE leaves that node (road, controller
@@ -54,12 +60,14 @@ profile="release"
 sets=()
 duration=""
 out=""
+in_process=""
 declare -A external=()
 while [ $# -gt 0 ]; do
     case "$1" in
         -h | --help) usage; exit 0 ;;
         --release) profile="release" ;;
         --debug) profile="debug" ;;
+        --in-process) in_process=1 ;;
         --duration) [ $# -ge 2 ] || die 2 "--duration needs a value"; duration="$2"; shift ;;
         --duration=*) duration="${1#--duration=}" ;;
         --out) [ $# -ge 2 ] || die 2 "--out needs a value"; out="$2"; shift ;;
@@ -123,7 +131,7 @@ if [ ! -x "$plot" ]; then
     fracsim_preflight "$me" build
     echo "$me: building the node binaries ($profile)..." >&2
     (cd "$repo" && cargo build $flag -p fracsim-plot -p fracsim-sim -p fracsim-road -p fracsim-controller \
-        -p fracsim-recorder -p fracsim-foxglove) || die 1 "build failed"
+        -p fracsim-recorder -p fracsim-foxglove -p fracsim-run) || die 1 "build failed"
 fi
 
 # Validate the whole scenario and learn its graph (exit 2 names node, section, field).
@@ -165,6 +173,14 @@ mkdir -p "$(dirname "$out")" || die 1 "cannot create the directory of $out"
 for n in "${!external[@]}"; do
     printf '%s\n' "${nodes[@]}" | grep -qx "$n" || die 2 "--external $n: scenario $name has no $n node"
 done
+if [ -n "$in_process" ]; then
+    [ "${#external[@]}" -eq 0 ] ||
+        die 2 "--in-process runs every node in one process: --external ${!external[*]} cannot join it"
+    if printf '%s\n' "${nodes[@]}" | grep -qx foxglove; then
+        die 2 "--in-process: scenario $name has the live view (foxglove), which does not run in-process: add --set foxglove.enabled=false"
+    fi
+    [ -x "$bindir/fracsim-run" ] || die 1 "$bindir/fracsim-run missing (cargo build --$profile --bins)"
+fi
 supervised=()
 for n in "${nodes[@]}"; do
     [ -n "${external[$n]:-}" ] || supervised+=("$n")
@@ -227,6 +243,74 @@ show_log() { # show_log NODE: the node's own error line first (`fracsim-NODE: ..
     tail -n 15 "$logdir/$1.err" >&2
 }
 
+summarize() { # summarize FILE: exit 3 of fracsim-plot (run incomplete) is expected after a signal
+    "$plot" summary "$1" --scenario "$scenario" "${sets[@]}" 2>&1
+    local rc=$?
+    if [ "$rc" -ne 0 ] && ! { [ "$rc" -eq 3 ] && [ -n "$interrupted" ]; }; then
+        code=1
+    fi
+}
+
+signal_exit() { # the exit code after SIG$interrupted
+    case "$interrupted" in INT) exit 130 ;; HUP) exit 129 ;; *) exit 143 ;; esac
+}
+
+report() { # report SIM_LOG: the recording's summary (one per file of a rotated one), the sim's
+    # drops per topic (the status carries the total only; SIM_LOG names the publishers that
+    # dropped), the logs; then exit with $code (or the signal's code)
+    local rotated=() bag_dir="${out%.mcap}" f per_topic # recorder.rotate_*: a rosbag2 bag directory of <stem>_N.mcap files
+    for f in "$bag_dir/$(basename "$bag_dir")"_[0-9]*.mcap; do [ -f "$f" ] && rotated+=("$f"); done
+    if [ -f "$out" ]; then
+        echo
+        summarize "$out"
+    elif [ "${#rotated[@]}" -gt 0 ]; then
+        # One summary per file, in order.
+        echo
+        echo "bag directory: $bag_dir (metadata.yaml and ${#rotated[@]} files)"
+        mapfile -t rotated < <(printf '%s\n' "${rotated[@]}" | sort -V)
+        for f in "${rotated[@]}"; do
+            echo
+            summarize "$f"
+        done
+    else
+        echo "$me: no recording at $out" >&2
+        code=1
+    fi
+    if [ -f "$1" ]; then
+        per_topic="$(sed 's/\x1b\[[0-9;]*m//g' "$1" | sed -n 's/.*per topic dropped=//p' | tail -n 1)"
+        [ -z "$per_topic" ] || echo "dropped by the sim, per topic: $per_topic"
+    fi
+    echo "logs: $logdir"
+    if [ -n "$interrupted" ] && [ "$code" -eq 0 ]; then
+        signal_exit
+    fi
+    exit "$code"
+}
+
+if [ -n "$in_process" ]; then
+    echo "$me: running $name in-process (fracsim-run: ${nodes[*]} as threads; logs in $logdir), recording to $out" >&2
+    "$bindir/fracsim-run" "${node_args[@]}" >"$logdir/run.out" 2>"$logdir/run.err" </dev/null &
+    pid[run]=$!
+    while alive run; do
+        if [ -n "$interrupted" ]; then
+            echo "$me: SIG$interrupted: stopping the in-process graph" >&2
+            stop run
+            break
+        fi
+        sleep 0.1
+    done
+    reap run
+    code=0
+    s="${status[run]:-1}"
+    if [ "$s" -ne 0 ] && ! { [ -n "$interrupted" ] && [ "$s" -ge 129 ] && [ "$s" -le 143 ]; }; then
+        show_log run
+        echo "$me: fracsim-run exited with $s" >&2
+        [ "$s" -eq 2 ] && exit 2
+        code=1
+    fi
+    report "$logdir/run.err"
+fi
+
 failed_start=""
 for n in "${supervised[@]}"; do
     "$bindir/fracsim-$n" "${node_args[@]}" >"$logdir/$n.out" 2>"$logdir/$n.err" </dev/null &
@@ -253,10 +337,6 @@ for n in "${supervised[@]}"; do
         echo "$me: live view at $live (Foxglove: Open connection → Foxglove WebSocket; layouts in launch-scripts/foxglove/)" >&2
     fi
 done
-
-signal_exit() { # the exit code after SIG$interrupted
-    case "$interrupted" in INT) exit 130 ;; HUP) exit 129 ;; *) exit 143 ;; esac
-}
 
 if [ -n "$failed_start" ]; then
     stop_all
@@ -343,39 +423,4 @@ for n in "${supervised[@]}"; do
     fi
 done
 
-summarize() { # summarize FILE: exit 3 of fracsim-plot (run incomplete) is expected after a signal
-    "$plot" summary "$1" --scenario "$scenario" "${sets[@]}" 2>&1
-    local rc=$?
-    if [ "$rc" -ne 0 ] && ! { [ "$rc" -eq 3 ] && [ -n "$interrupted" ]; }; then
-        code=1
-    fi
-}
-rotated=()
-bag_dir="${out%.mcap}" # recorder.rotate_*: a rosbag2 bag directory of <stem>_N.mcap files
-for f in "$bag_dir/$(basename "$bag_dir")"_[0-9]*.mcap; do [ -f "$f" ] && rotated+=("$f"); done
-if [ -f "$out" ]; then
-    echo
-    summarize "$out"
-elif [ "${#rotated[@]}" -gt 0 ]; then
-    # One summary per file, in order.
-    echo
-    echo "bag directory: $bag_dir (metadata.yaml and ${#rotated[@]} files)"
-    mapfile -t rotated < <(printf '%s\n' "${rotated[@]}" | sort -V)
-    for f in "${rotated[@]}"; do
-        echo
-        summarize "$f"
-    done
-else
-    echo "$me: no recording at $out" >&2
-    code=1
-fi
-# The status carries the total only; the sim's log names the publishers that dropped.
-if [ -f "$logdir/sim.err" ]; then
-    per_topic="$(sed 's/\x1b\[[0-9;]*m//g' "$logdir/sim.err" | sed -n 's/.*per topic dropped=//p' | tail -n 1)"
-    [ -z "$per_topic" ] || echo "dropped by the sim, per topic: $per_topic"
-fi
-echo "logs: $logdir"
-if [ -n "$interrupted" ] && [ "$code" -eq 0 ]; then
-    signal_exit
-fi
-exit "$code"
+report "$logdir/sim.err"

@@ -92,6 +92,8 @@ pub struct GraphRun {
     pub env: Vec<(String, String)>,
     /// The network namespace the launcher runs in (`ip netns exec`), if not this process's.
     pub netns: Option<String>,
+    /// Whether the launcher runs the graph in one process (`--in-process`).
+    pub in_process: bool,
 }
 
 impl GraphRun {
@@ -116,6 +118,7 @@ impl GraphRun {
             isolated: true,
             env: Vec::new(),
             netns: None,
+            in_process: false,
         })
     }
 
@@ -135,6 +138,12 @@ impl GraphRun {
     /// [`crate::two_hosts::TwoHosts`].
     pub fn on_host(mut self, ns: &str) -> Self {
         self.netns = Some(ns.to_string());
+        self
+    }
+
+    /// Runs the graph as threads of one process (`run.sh --in-process`, `fracsim-run`).
+    pub fn in_process(mut self) -> Self {
+        self.in_process = true;
         self
     }
 
@@ -232,6 +241,9 @@ impl GraphRun {
         }
         for node in &self.external {
             c.arg("--external").arg(node);
+        }
+        if self.in_process {
+            c.arg("--in-process");
         }
         if self.isolated {
             c.env("FRACSIM_NAMESPACE", &self.id).env("FRACSIM_IOX_PREFIX", format!("{}_", self.id));

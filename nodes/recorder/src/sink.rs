@@ -41,6 +41,8 @@ pub const TYPE_HASH_METADATA_KEY: &str = "topic_type_hash";
 pub const SUMMARY_METADATA_NAME: &str = "fracsim_recorder";
 /// Output buffer between the MCAP writer and the file (bytes).
 pub const FILE_BUFFER_BYTES: usize = 256 * 1024;
+/// zstd level of the chunks: 1, the fastest of the standard levels (the writer's default is 3).
+pub const ZSTD_LEVEL: u32 = 1;
 
 /// How the file is written (from the `[recorder]` section).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -186,6 +188,7 @@ impl McapSink {
             .library(concat!("fracsim-recorder/", env!("CARGO_PKG_VERSION")))
             .compression(compression)
             .compression_threads(0)
+            .compression_level(ZSTD_LEVEL)
             .chunk_size(Some(options.chunk_size_bytes))
             .create(BufWriter::with_capacity(FILE_BUFFER_BYTES, file))
             .map_err(|source| NodeError::Mcap { path: path.to_path_buf(), source })?;

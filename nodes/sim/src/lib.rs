@@ -202,6 +202,33 @@ pub struct Summary {
     pub faults: faults::FaultTotals,
 }
 
+/// Logs what a run did (`fracsim-sim done`: ticks, real-time factor, lateness, input ages,
+/// drops), the publishers that dropped samples, per topic, and the faults injected.
+pub fn log_summary(summary: &Summary) {
+    let i = &summary.inputs;
+    tracing::info!(
+        ticks = summary.ticks,
+        finished = summary.finished,
+        rtf = summary.rtf,
+        overruns = summary.lateness.overruns,
+        lateness_p99_us = summary.lateness.p99_us,
+        step_cost_mean_us = summary.step_cost_mean_us,
+        held_ticks = summary.stale_inputs,
+        road = %format_args!("age p50/p99/max {}/{}/{}, held {}, lost {}", i.road.age_p50, i.road.age_p99, i.road.age_max, i.road.held, i.road.lost),
+        command = %format_args!("age p50/p99/max {}/{}/{}, held {}, lost {}", i.command.age_p50, i.command.age_p99, i.command.age_max, i.command.held, i.command.lost),
+        dropped = summary.dropped,
+        "fracsim-sim done"
+    );
+    if !summary.dropped_by_topic.is_empty() {
+        let list: Vec<String> = summary.dropped_by_topic.iter().map(|(t, n)| format!("{t} {n}")).collect();
+        tracing::warn!(dropped = %list.join(", "), "samples dropped by the sim's publishers, per topic");
+    }
+    let f = summary.faults;
+    if f.any() {
+        tracing::info!(road = ?f.road, command = ?f.command, state = ?f.state, "faults injected");
+    }
+}
+
 /// The real-time knobs of the scenario's `[sim]` section.
 pub fn knobs_of(scenario: &Scenario) -> RealtimeKnobs {
     RealtimeKnobs {

@@ -51,29 +51,7 @@ fn main() -> ExitCode {
     });
     match result {
         Ok(summary) => {
-            let i = &summary.inputs;
-            tracing::info!(
-                ticks = summary.ticks,
-                finished = summary.finished,
-                rtf = summary.rtf,
-                overruns = summary.lateness.overruns,
-                lateness_p99_us = summary.lateness.p99_us,
-                step_cost_mean_us = summary.step_cost_mean_us,
-                held_ticks = summary.stale_inputs,
-                road = %format_args!("age p50/p99/max {}/{}/{}, held {}, lost {}", i.road.age_p50, i.road.age_p99, i.road.age_max, i.road.held, i.road.lost),
-                command = %format_args!("age p50/p99/max {}/{}/{}, held {}, lost {}", i.command.age_p50, i.command.age_p99, i.command.age_max, i.command.held, i.command.lost),
-                dropped = summary.dropped,
-                "fracsim-sim done"
-            );
-            if !summary.dropped_by_topic.is_empty() {
-                let list: Vec<String> =
-                    summary.dropped_by_topic.iter().map(|(t, n)| format!("{t} {n}")).collect();
-                tracing::warn!(dropped = %list.join(", "), "samples dropped by the sim's publishers, per topic");
-            }
-            let f = summary.faults;
-            if f.any() {
-                tracing::info!(road = ?f.road, command = ?f.command, state = ?f.state, "faults injected");
-            }
+            fracsim_sim::log_summary(&summary);
             match summary.final_status.exit_code() {
                 0 => ExitCode::SUCCESS,
                 code => fail(PROGRAM, code, &summary.final_status),

@@ -39,6 +39,12 @@ pub const RECV_SPIN_US: u64 = 50;
 /// reply lands within it; a sleep instead costs ≥ 60 µs per hop (the kernel's timer slack),
 /// which made the closed loop 3.3× slower (measured, quarter-car-active over iceoryx2).
 pub const FAST_LOCKSTEP_POLL_US: u64 = 1000;
+/// With [`set_fast_lockstep_wait`]: how long [`poll_until`] first spins (a spin hint between
+/// polls, no system call) before it starts yielding. A partner running on the other CPU
+/// answers within this (a crossbeam hop is well under 1 µs); each yield is a system call and
+/// often a context switch. Yielding from the first poll, an in-process quarter-car-active
+/// closed loop ran at 84 000 ticks/s; spinning first, at 98 000 (release, 2 CPUs).
+pub const FAST_LOCKSTEP_SPIN_US: u64 = 5;
 
 /// Whether [`poll_until`] yields for [`FAST_LOCKSTEP_POLL_US`] (a lockstep run at pace max: as
 /// fast as the graph allows, CPU no object) instead of spinning for [`RECV_SPIN_US`].
@@ -50,6 +56,11 @@ static FAST_LOCKSTEP_WAIT: AtomicBool = AtomicBool::new(false);
 /// the short spin, which leaves the CPU to the sim's deadline loop.
 pub fn set_fast_lockstep_wait(on: bool) {
     FAST_LOCKSTEP_WAIT.store(on, Ordering::Relaxed);
+}
+
+/// Whether [`set_fast_lockstep_wait`] is on in this process.
+pub fn fast_lockstep_wait() -> bool {
+    FAST_LOCKSTEP_WAIT.load(Ordering::Relaxed)
 }
 /// Longest sleep between polls in [`Subscriber::recv_timeout`]'s default implementation.
 pub const RECV_MAX_SLEEP_US: u64 = 100;
@@ -145,7 +156,7 @@ pub fn poll_until<M>(
             return Ok(None);
         }
         if waited < spin {
-            if fast {
+            if fast && waited >= Duration::from_micros(FAST_LOCKSTEP_SPIN_US) {
                 std::thread::yield_now();
             } else {
                 std::hint::spin_loop();

@@ -4,7 +4,10 @@
 //! A [`LocalBus`] maps topics to subscriber lists; cloning it shares the same topics. Each
 //! subscriber owns a bounded channel of `capacity` samples. A publisher never blocks: when a
 //! subscriber's channel is full the sample is dropped for that subscriber and counted in
-//! [`Publisher::dropped`] (the subscriber keeps the older samples it has not read yet). Like
+//! [`Publisher::dropped`] (the subscriber keeps the older samples it has not read yet), unless
+//! the bus was made with [`LocalBus::with_backpressure`]: then the publisher waits for room, up
+//! to a timeout, as an iceoryx2 publisher with back-pressure does (lockstep runs in one
+//! process, where nothing may be lost however far the recorder falls behind). Like
 //! iceoryx2 with history 0 and ROS 2 volatile QoS, a late subscriber gets only samples published
 //! after it joined. Each sample carries its send time (the publisher's system clock).
 
@@ -13,7 +16,7 @@ use std::collections::HashMap;
 use std::sync::{Arc, Mutex, PoisonError, RwLock};
 use std::time::Duration;
 
-use crossbeam_channel::{Receiver, RecvTimeoutError, Sender, TryRecvError, TrySendError};
+use crossbeam_channel::{Receiver, RecvTimeoutError, SendTimeoutError, Sender, TryRecvError, TrySendError};
 use fracsim_msgs::Message;
 
 use crate::seq_gap::SeqGapCounter;
@@ -31,18 +34,30 @@ pub struct LocalBus {
     /// Topic → (payload type name, its `SenderList`).
     topics: Arc<Mutex<HashMap<String, TopicEntry>>>,
     capacity: usize,
+    /// With back-pressure: the longest a publisher waits for room in one full channel.
+    backpressure: Option<Duration>,
 }
 
 impl std::fmt::Debug for LocalBus {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        f.debug_struct("LocalBus").field("capacity", &self.capacity).finish_non_exhaustive()
+        f.debug_struct("LocalBus")
+            .field("capacity", &self.capacity)
+            .field("backpressure", &self.backpressure)
+            .finish_non_exhaustive()
     }
 }
 
 impl LocalBus {
     /// A bus whose subscribers each queue `capacity` samples (at least 1).
     pub fn new(capacity: usize) -> Self {
-        Self { topics: Arc::default(), capacity: capacity.max(1) }
+        Self { topics: Arc::default(), capacity: capacity.max(1), backpressure: None }
+    }
+
+    /// This bus, its publishers waiting up to `timeout` for room in a full subscriber channel
+    /// before they drop that subscriber's copy (and count it).
+    pub fn with_backpressure(mut self, timeout: Duration) -> Self {
+        self.backpressure = Some(timeout);
+        self
     }
 
     /// Samples each subscriber queues.
@@ -67,7 +82,12 @@ impl LocalBus {
 
     /// A publisher of `M` on `topic`.
     pub fn publisher<M: Message>(&self, topic: &str) -> Result<LocalPublisher<M>, TransportError> {
-        Ok(LocalPublisher { topic: topic.to_string(), subscribers: self.senders(topic)?, dropped: 0 })
+        Ok(LocalPublisher {
+            topic: topic.to_string(),
+            subscribers: self.senders(topic)?,
+            backpressure: self.backpressure,
+            dropped: 0,
+        })
     }
 
     /// A subscriber of `M` on `topic` with its own channel of [`LocalBus::capacity`] samples.
@@ -83,6 +103,7 @@ impl LocalBus {
 pub struct LocalPublisher<M: Message> {
     topic: String,
     subscribers: SenderList<M>,
+    backpressure: Option<Duration>,
     dropped: u64,
 }
 
@@ -98,9 +119,14 @@ impl<M: Message> Publisher<M> for LocalPublisher<M> {
         let subscribers = self.subscribers.read().unwrap_or_else(PoisonError::into_inner);
         let sent = unix_time_ns();
         for tx in subscribers.iter() {
-            match tx.try_send((*msg, sent)) {
-                Ok(()) | Err(TrySendError::Disconnected(_)) => {}
-                Err(TrySendError::Full(_)) => self.dropped += 1,
+            match (tx.try_send((*msg, sent)), self.backpressure) {
+                (Ok(()) | Err(TrySendError::Disconnected(_)), _) => {}
+                (Err(TrySendError::Full(sample)), Some(timeout)) => {
+                    if let Err(SendTimeoutError::Timeout(_)) = tx.send_timeout(sample, timeout) {
+                        self.dropped += 1;
+                    }
+                }
+                (Err(TrySendError::Full(_)), None) => self.dropped += 1,
             }
         }
         Ok(())
@@ -148,7 +174,16 @@ impl<M: Message> Subscriber<M> for LocalSubscriber<M> {
         }
     }
 
+    /// Parks the thread on the channel until a sample or the timeout — except in a lockstep run
+    /// at pace max ([`crate::fast_lockstep_wait`]), where it polls as every other port does
+    /// ([`crate::poll_until`]): waking a parked thread costs the publisher a futex call and the
+    /// receiver a scheduler wake-up at every hop; parked, an in-process closed loop
+    /// (quarter-car-active, sim → controller → sim every tick) ran at 67 000 ticks/s, polling
+    /// at 84 000 (release, 2 CPUs).
     fn recv_timeout(&mut self, timeout: Duration) -> Result<Option<M>, TransportError> {
+        if crate::fast_lockstep_wait() {
+            return crate::poll_until(timeout, || self.try_recv());
+        }
         match self.rx.recv_timeout(timeout) {
             Ok(sample) => Ok(Some(self.got(sample).msg)),
             Err(RecvTimeoutError::Timeout) => Ok(None),

@@ -117,7 +117,8 @@ pub fn apply(knobs: &RealtimeKnobs) -> Result<KnobReport, KnobError> {
     Ok(report)
 }
 
-fn pin(cpus: &[usize]) -> Result<(), KnobError> {
+/// Pins the calling thread to `cpus` (each must be one this process may use).
+pub fn pin(cpus: &[usize]) -> Result<(), KnobError> {
     check(&RealtimeKnobs { cpu_affinity: cpus.to_vec(), ..RealtimeKnobs::default() })?;
     let mut set = CpuSet::new();
     for &cpu in cpus {

@@ -11,6 +11,7 @@ mod graph_divergence;
 mod graph_faults;
 mod graph_guard;
 mod graph_half_car;
+mod graph_in_process;
 mod graph_isolation;
 mod graph_mixed_runs;
 mod graph_msd;

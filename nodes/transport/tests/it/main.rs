@@ -7,5 +7,6 @@ mod conformance_iox;
 mod conformance_ros2;
 mod fixed_rate_clock;
 mod iox_backpressure;
+mod local_backpressure;
 mod no_alloc;
 mod ports_facade;
