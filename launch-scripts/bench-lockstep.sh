@@ -5,9 +5,12 @@
 #       For each scenario — half-car (sim, road, recorder), quarter-car-active (+ controller,
 #       closed loop), msd-state-feedback (sim, controller, recorder), bagley-torvik (sim,
 #       recorder) — runs the graph through run.sh, lockstep at pace max, 1 kHz, for S seconds
-#       of simulation time (default 60) over iceoryx2, then over iceoryx2 + ROS 2. The control,
-#       measured in the same run: the raw iceoryx2 ping-pong round trip between two threads
-#       (cargo bench iox_pingpong). Prints a markdown table (real-time factor, ticks/s, wall µs
+#       of simulation time (default 60) over iceoryx2, then over iceoryx2 + ROS 2, then
+#       in-process (run.sh --in-process: every node a thread of fracsim-run, over crossbeam),
+#       then in-process with uncompressed recording chunks (what zstd costs).
+#       The controls, measured in the same run: the raw iceoryx2 and our in-process bus's
+#       ping-pong round trips between two threads (cargo bench iox_pingpong). Prints a markdown
+#       table (real-time factor, ticks/s, wall µs
 #       per tick, the sim's step cost, dropped samples) and writes recordings/bench/lockstep.json.
 #       Exit 1 if a run did not finish.
 #   launch-scripts/bench-lockstep.sh -h | --help   this text
@@ -32,7 +35,7 @@ case "$duration" in
 esac
 
 scenarios=(half-car quarter-car-active msd-state-feedback bagley-torvik)
-transports=('["iceoryx2"]' '["iceoryx2","ros2"]')
+transports=('["iceoryx2"]' '["iceoryx2","ros2"]' in-process in-process-uncompressed)
 out_dir="$repo/recordings/bench"
 mkdir -p "$out_dir"
 work="$(mktemp -d /tmp/fracsim-bench-lockstep.XXXXXX)"
@@ -42,6 +45,7 @@ echo "bench-lockstep.sh: control — raw iceoryx2 ping-pong (cargo bench iox_pin
 pingpong="$(cargo bench -q -p fracsim-transport --bench iox_pingpong 2>/dev/null | tee "$work/pingpong.txt")"
 # The raw variant's median round trip (µs), from the bench's markdown table.
 raw_rtt_us="$(awk -F'|' '/^\| raw iceoryx2, `ipc::Service`/ { gsub(/ /, "", $3); print $3; exit }' <<<"$pingpong")"
+local_rtt_us="$(awk -F'|' '/^\| our in-process bus/ { gsub(/ /, "", $3); print $3; exit }' <<<"$pingpong")"
 echo "$pingpong" >&2
 
 rows=()
@@ -49,13 +53,25 @@ json_rows=()
 rc=0
 for scenario in "${scenarios[@]}"; do
     for t in "${transports[@]}"; do
-        label="$(sed 's/[]["]//g; s/,/ + /g' <<<"$t")"
+        if [ "$t" = in-process ]; then
+            label="in-process (crossbeam)"
+            how=(--in-process)
+            json_t='"in-process"'
+        elif [ "$t" = in-process-uncompressed ]; then
+            label="in-process, chunks uncompressed"
+            how=(--in-process --set 'recorder.compression="none"')
+            json_t='"in-process, recorder.compression = none"'
+        else
+            label="$(sed 's/[]["]//g; s/,/ + /g' <<<"$t")"
+            how=(--set "transport.transports=$t")
+            json_t="$t"
+        fi
         rec="$work/$scenario.mcap"
         rm -f "$rec"
         echo "bench-lockstep.sh: $scenario over $label, ${duration} s" >&2
         started="$(date +%s.%N)"
         if ! FRACSIM_BIN_DIR="$bin_dir" FRACSIM_LOG_DIR="$work/logs-$scenario" ./launch-scripts/run.sh "$scenario" \
-            --duration "$duration" --out "$rec" --set "transport.transports=$t" --set foxglove.enabled=false \
+            --duration "$duration" --out "$rec" "${how[@]}" --set foxglove.enabled=false \
             --set sim.mode=\"lockstep\" --set sim.pace=\"max\" --set sim.rate_hz=1000 >"$work/run.txt" 2>&1; then
             echo "bench-lockstep.sh: $scenario over $label did not finish (see below)" >&2
             tail -n 20 "$work/run.txt" >&2
@@ -76,19 +92,19 @@ for scenario in "${scenarios[@]}"; do
         ticks_per_s="$(awk -v r="$rtf" 'BEGIN { printf "%.0f", r * 1000 }')"
         us_per_tick="$(awk -v r="$rtf" 'BEGIN { printf "%.1f", 1000 / r }')"
         rows+=("| $scenario | $label | $rtf | $ticks_per_s | $us_per_tick | $step_us | $dropped${per_topic:+ ($per_topic)} | $wall_s |")
-        json_rows+=("{\"scenario\": \"$scenario\", \"transports\": $t, \"real_time_factor\": $rtf, \"ticks_per_s\": $ticks_per_s, \"wall_us_per_tick\": $us_per_tick, \"step_cost_us\": $step_us, \"dropped\": $dropped, \"dropped_per_topic\": \"$per_topic\", \"launcher_wall_s\": $wall_s}")
+        json_rows+=("{\"scenario\": \"$scenario\", \"transports\": $json_t, \"real_time_factor\": $rtf, \"ticks_per_s\": $ticks_per_s, \"wall_us_per_tick\": $us_per_tick, \"step_cost_us\": $step_us, \"dropped\": $dropped, \"dropped_per_topic\": \"$per_topic\", \"launcher_wall_s\": $wall_s}")
     done
 done
 
 echo
 echo "Lockstep at pace max, 1 kHz, ${duration} s of simulation time per run, $(nproc) CPUs ($(date -u +%F))."
-echo "Control: raw iceoryx2 ping-pong round trip, median ${raw_rtt_us:-?} µs (two threads, same run)."
+echo "Controls (two threads, same run): raw iceoryx2 ping-pong round trip, median ${raw_rtt_us:-?} µs; our in-process bus, ${local_rtt_us:-?} µs."
 echo
 echo "| scenario | transports | real-time factor | ticks/s | wall µs per tick | sim step µs | dropped | launcher wall s |"
 echo "|---|---|---:|---:|---:|---:|---|---:|"
 printf '%s\n' "${rows[@]}"
 {
-    echo "{\"date\": \"$(date -u +%FT%TZ)\", \"cpus\": $(nproc), \"duration_s\": $duration, \"raw_iceoryx2_round_trip_us\": ${raw_rtt_us:-null},"
+    echo "{\"date\": \"$(date -u +%FT%TZ)\", \"cpus\": $(nproc), \"duration_s\": $duration, \"raw_iceoryx2_round_trip_us\": ${raw_rtt_us:-null}, \"in_process_bus_round_trip_us\": ${local_rtt_us:-null},"
     echo " \"runs\": ["
     for i in "${!json_rows[@]}"; do
         sep=","

@@ -13,8 +13,9 @@
 #       the machine described. Exit 1 if a target was missed or a run did not finish.
 #   launch-scripts/bench.sh lockstep [--duration S]
 #       Builds in release, then runs launch-scripts/bench-lockstep.sh: every table scenario
-#       lockstep at pace max over iceoryx2 and iceoryx2 + ROS 2, with the raw iceoryx2
-#       ping-pong as the control; a markdown table and recordings/bench/lockstep.json.
+#       lockstep at pace max over iceoryx2, iceoryx2 + ROS 2 and in-process (fracsim-run), with
+#       the raw iceoryx2 and in-process ping-pongs as the controls; a markdown table and
+#       recordings/bench/lockstep.json.
 #   launch-scripts/bench.sh -h | --help   this text (nothing is built)
 set -euo pipefail
 repo="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
@@ -32,7 +33,9 @@ case "${1:-}" in
     lockstep)
         shift
         echo "bench.sh: cargo build --release (first build: a few minutes)" >&2
-        cargo build --release -p fracsim-sim -p fracsim-road -p fracsim-controller -p fracsim-recorder -p fracsim-plot
+        # The packages run.sh builds, so both builds resolve the same features.
+        cargo build --release -p fracsim-plot -p fracsim-sim -p fracsim-road -p fracsim-controller \
+            -p fracsim-recorder -p fracsim-foxglove -p fracsim-run
         exec "$repo/launch-scripts/bench-lockstep.sh" --bin-dir "$repo/target/release" "$@"
         ;;
     *)

@@ -33,7 +33,7 @@ fracsim_preflight demo.sh build fonts
 
 echo "demo.sh: cargo build --release (first build: a few minutes)" >&2
 cargo build --release -p fracsim-sim -p fracsim-road -p fracsim-controller -p fracsim-recorder -p fracsim-plot \
-    -p fracsim-foxglove
+    -p fracsim-foxglove -p fracsim-run
 
 stamp="$(date -u +%Y%m%d-%H%M%S)"
 mkdir -p recordings

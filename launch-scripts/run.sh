@@ -123,7 +123,7 @@ dur_args=()
 
 bindir="${FRACSIM_BIN_DIR:-$repo/target/$profile}"
 plot="$bindir/fracsim-plot"
-if [ ! -x "$plot" ]; then
+if [ ! -x "$plot" ] || { [ -n "$in_process" ] && [ ! -x "$bindir/fracsim-run" ]; }; then
     flag=""
     [ "$profile" = release ] && flag="--release"
     # shellcheck source=launch-scripts/preflight.sh

@@ -1,4 +1,5 @@
-//! Ping-pong round trip through our iceoryx2 ports vs raw iceoryx2, in the same run.
+//! Ping-pong round trip through our iceoryx2 ports vs raw iceoryx2, in the same run, and through
+//! our in-process bus (crossbeam, the ports of `fracsim-run`).
 //!
 //! Two threads busy-poll: the pinger publishes `RoadInput{seq}` on `ping` and spins on `pong`
 //! until the echo of that seq returns; the echoer copies every ping back to `pong`. Variants run
@@ -15,10 +16,14 @@ use std::time::{Duration, Instant};
 use fracsim_msgs::RoadInput;
 use fracsim_transport::config::{Iceoryx2Config, TransportConfig, TransportKind};
 use fracsim_transport::iox::IoxNode;
+use fracsim_transport::local::LocalBus;
 use fracsim_transport::ports::Transports;
 use fracsim_transport::{Publisher, Subscriber};
 use hdrhistogram::Histogram;
 use iceoryx2::prelude::*;
+
+/// The bus of the [`Variant::Local`] rounds (both threads of a round share it).
+static LOCAL_BUS: std::sync::OnceLock<LocalBus> = std::sync::OnceLock::new();
 
 /// Round trips per round and variant.
 const TRIPS_PER_ROUND: u64 = 5_000;
@@ -35,6 +40,7 @@ enum Variant {
     RawThreadsafe,
     Ports,
     Facade,
+    Local,
 }
 
 impl Variant {
@@ -44,6 +50,7 @@ impl Variant {
             Variant::RawThreadsafe => "raw iceoryx2, `ipc_threadsafe::Service` (the flavour our ports use)",
             Variant::Ports => "our `IoxPublisher` / `IoxSubscriber`",
             Variant::Facade => "our facade (`Transports`, iceoryx2 only, `dyn` ports)",
+            Variant::Local => "our in-process bus (`LocalBus`, crossbeam; `fracsim-run`)",
         }
     }
 }
@@ -116,6 +123,11 @@ fn open_side(v: Variant, ns: &str, out: &str, inp: &str) -> Result<Box<dyn Side>
             let s = node.subscriber::<RoadInput>(&topic(inp))?;
             Box::new(Ours(p, s))
         }
+        Variant::Local => {
+            let bus = LOCAL_BUS.get_or_init(|| LocalBus::new(Iceoryx2Config::default().subscriber_buffer));
+            let (t_out, t_in) = (format!("{ns}{}", topic(out)), format!("{ns}{}", topic(inp)));
+            Box::new(Ours(bus.publisher::<RoadInput>(&t_out)?, bus.subscriber::<RoadInput>(&t_in)?))
+        }
         Variant::Facade => {
             let mut cfg = TransportConfig::with_transports(&[TransportKind::Iceoryx2]);
             cfg.namespace = ns.to_string();
@@ -175,12 +187,12 @@ fn round(v: Variant, ns: &str, hist: &mut Histogram<u64>) -> Result<u64, BoxErr>
 
 fn main() -> Result<(), BoxErr> {
     set_log_level(LogLevel::Error);
-    let variants = [Variant::Raw, Variant::RawThreadsafe, Variant::Ports, Variant::Facade];
+    let variants = [Variant::Raw, Variant::RawThreadsafe, Variant::Ports, Variant::Facade, Variant::Local];
     let mut hists: Vec<Histogram<u64>> = variants
         .iter()
         .map(|_| Histogram::new_with_bounds(1, 10_000_000_000, 3))
         .collect::<Result<_, _>>()?;
-    let mut lost = [0u64; 4];
+    let mut lost = [0u64; 5];
     let ns = format!("bench_pingpong_{}", std::process::id());
     for r in 0..ROUNDS {
         for (i, v) in variants.iter().enumerate() {
@@ -205,6 +217,6 @@ fn main() -> Result<(), BoxErr> {
             lost[i]
         );
     }
-    println!("\nTarget: our ports within 1.2× of raw iceoryx2 at p50.");
+    println!("\nTarget: our iceoryx2 ports within 1.2× of raw iceoryx2 at p50.");
     Ok(())
 }
