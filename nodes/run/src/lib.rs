@@ -18,7 +18,7 @@
 #![forbid(unsafe_code)]
 
 use std::thread::ScopedJoinHandle;
-use std::time::Duration;
+use std::time::{Duration, Instant};
 
 use crossbeam_channel::{Receiver, Sender};
 use fracsim_controller::ControllerSummary;
@@ -30,6 +30,10 @@ use fracsim_transport::local::LocalBus;
 use fracsim_transport::ports::Transports;
 use fracsim_transport::realtime_knobs;
 use fracsim_transport::shutdown::Shutdown;
+
+/// How long the other nodes may go on after the sim has ended before they are stopped (s): as
+/// run.sh's `FRACSIM_STOP_TIMEOUT_S` default.
+pub const STOP_TIMEOUT_S: u64 = 10;
 
 /// Why an in-process run failed.
 #[derive(Debug, thiserror::Error)]
@@ -183,6 +187,23 @@ pub fn run(
             let t = transports(fracsim_sim::NODE_NAME, scenario, bus)?;
             let sim = fracsim_sim::run(scenario, &t, shutdown, || {}, on_final);
             if sim.is_err() {
+                shutdown.request();
+            }
+            // The others stop on the final status; one that has not within STOP_TIMEOUT_S
+            // (it never got it) is stopped, as run.sh stops a node that outlives the sim.
+            let deadline = Instant::now() + Duration::from_secs(STOP_TIMEOUT_S);
+            let running = || {
+                !recorder.is_finished()
+                    || controller.as_ref().is_some_and(|h| !h.is_finished())
+                    || road.as_ref().is_some_and(|h| !h.is_finished())
+            };
+            while running() && Instant::now() < deadline {
+                std::thread::sleep(Duration::from_millis(10));
+            }
+            if running() {
+                tracing::warn!(
+                    "in-process: a node still running {STOP_TIMEOUT_S} s after the sim ended; stopping it"
+                );
                 shutdown.request();
             }
             Some(sim)

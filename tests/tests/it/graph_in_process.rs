@@ -1,14 +1,16 @@
 //! The in-process graph (`run.sh --in-process`, `fracsim-run`): the same nodes as threads of
 //! one process over crossbeam give the recording of the multi-process lockstep run over
 //! iceoryx2 — the same topics, and on each the same payload at every tick, byte for byte (the
-//! status but for its two wall-clock fields). A run it cannot do is refused, exit 2.
+//! status but for its two wall-clock fields). A run it cannot do is refused, exit 2; Ctrl-C
+//! stops it with the recording finalised.
 
 use std::collections::BTreeMap;
+use std::time::Duration;
 
-use fracsim_msgs::{Message, SimStatus};
+use fracsim_msgs::{Command, Message, SimStatus, STATUS_FLAGS_FINAL, STATUS_FLAG_STOPPED};
 use fracsim_plot::recording::Recording;
 use fracsim_plot::series::by_tick;
-use fracsim_tests::graph::GraphRun;
+use fracsim_tests::graph::{send_signal, wait_until, GraphRun};
 
 use crate::graph_ros2_only::payloads;
 
@@ -104,4 +106,48 @@ fn what_cannot_run_in_process_is_refused_with_exit_2() {
         stderr.contains("half-car.toml") && stderr.contains("foxglove") && stderr.contains("enabled"),
         "{stderr}"
     );
+}
+
+#[test]
+fn ctrl_c_stops_the_in_process_graph_with_its_recording_finalised() {
+    // Wall pace: 60 s of simulated time cannot finish before the signal.
+    let run = GraphRun::new("ipc_int", "quarter-car-active")
+        .unwrap()
+        .set("sim.pace=\"wall\"")
+        .duration(60.0)
+        .in_process();
+    let child = run.spawn().unwrap();
+    let started = wait_until(Duration::from_secs(30), || {
+        std::fs::metadata(&run.recording).map(|m| m.len() > 0).unwrap_or(false)
+    });
+    assert!(started, "recording never appeared");
+    std::thread::sleep(Duration::from_millis(1500));
+    send_signal(child.id(), "INT").unwrap();
+    let out = child.wait_with_output().unwrap();
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(130), "run.sh --in-process after SIGINT: {stderr}");
+    assert!(run.processes_left().is_empty(), "left running: {:?}", run.processes_left());
+    let rec = Recording::open(&run.recording).unwrap();
+    assert!(rec.finalised, "no footer/summary");
+    let last = *by_tick::<SimStatus>(&rec).unwrap().last().unwrap();
+    assert_eq!(last.flags & STATUS_FLAGS_FINAL, STATUS_FLAG_STOPPED, "{last:?}");
+    // ≥ 1 s of wall-paced ticks, every one answered by the controller before the stop.
+    let states = payloads(&rec, "/fracsim/quarter_car/state");
+    assert!(states.len() > 1000, "{} states", states.len());
+    assert!(payloads(&rec, Command::TOPIC).len() + 1 >= states.len(), "a command for every state");
+}
+
+#[test]
+fn an_output_it_cannot_write_is_refused_naming_it_with_nothing_started() {
+    let scenario = fracsim_tests::graph::repo_root().join("launch-scripts/scenarios/half-car.toml");
+    let out = std::process::Command::new(fracsim_tests::graph::node_binary("run").unwrap())
+        .arg("--scenario")
+        .arg(&scenario)
+        .args(["--out", "/proc/fracsim-cannot-write/x.mcap", "--duration", "0.5"])
+        .output()
+        .unwrap();
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(2), "{stderr}");
+    assert!(stderr.contains("/proc/fracsim-cannot-write"), "{stderr}");
+    assert!(!stderr.contains("fracsim-sim final"), "nothing ran: {stderr}");
 }
