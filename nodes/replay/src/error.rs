@@ -2,9 +2,20 @@
 
 use std::path::PathBuf;
 
-use fracsim_dynamics::ParamError;
 use fracsim_scenario::ScenarioError;
 use fracsim_transport::TransportError;
+
+/// An option given a value it cannot take.
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+#[error("--{option} {value:?}: {reason}")]
+pub struct OptionError {
+    /// The option, without its dashes.
+    pub option: &'static str,
+    /// The value given.
+    pub value: String,
+    /// What it must be.
+    pub reason: &'static str,
+}
 
 /// Exit code for bad input: a missing or unreadable recording, a file that is not MCAP, a
 /// channel of unknown type, a bad option or transport configuration.
@@ -87,9 +98,9 @@ pub enum ReplayError {
         /// What is wrong with it.
         reason: String,
     },
-    /// A numeric option is out of range (`--rate`).
-    #[error("--{} {}: {}", .0.field, .0.value, .0.reason)]
-    Param(#[from] ParamError),
+    /// An option's value is out of range (`--rate`).
+    #[error(transparent)]
+    Option(#[from] OptionError),
     /// A `--set` override or the `[transport]` section of `--scenario` is invalid.
     #[error(transparent)]
     Config(#[from] ScenarioError),

@@ -26,7 +26,7 @@ pub mod recording;
 pub mod schedule;
 pub mod summary;
 
-pub use error::{ReplayError, EXIT_INPUT, EXIT_RUNTIME};
+pub use error::{OptionError, ReplayError, EXIT_INPUT, EXIT_RUNTIME};
 pub use recording::{ChannelInfo, Recording};
 pub use schedule::{parse_topics, Rate, Schedule};
 pub use summary::{ReplaySummary, StopReason, TopicCount};

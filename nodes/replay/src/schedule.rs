@@ -4,14 +4,9 @@
 
 use std::time::Duration;
 
-use fracsim_dynamics::error::require_non_negative;
-use fracsim_dynamics::ParamError;
 use fracsim_transport::clock::MonotonicClock;
 
-use crate::ReplayError;
-
-/// Owner name of replay's options in [`ParamError`]s.
-pub const OPTIONS_OWNER: &str = "replay";
+use crate::{OptionError, ReplayError};
 /// The deadline wait sleeps until this close to the deadline, then spins (µs): the host's sleep
 /// overshoots by tens of µs, spinning the last stretch keeps lateness at the µs level.
 pub const SPIN_MARGIN_US: u64 = 200;
@@ -30,16 +25,21 @@ pub enum Rate {
 
 impl Rate {
     /// Parses `--rate`: a finite number ≥ 0 (0 means [`Rate::Max`]) or `max`.
-    pub fn parse(text: &str) -> Result<Self, ParamError> {
+    pub fn parse(text: &str) -> Result<Self, OptionError> {
         let text = text.trim();
         if text.eq_ignore_ascii_case("max") {
             return Ok(Self::Max);
         }
-        let value: f64 = text.parse().map_err(|_| {
-            ParamError::new(OPTIONS_OWNER, "rate", f64::NAN, "must be a number >= 0 or `max`")
-        })?;
-        let value = require_non_negative(OPTIONS_OWNER, "rate", value)?;
-        Ok(if value == 0.0 { Self::Max } else { Self::Factor(value) })
+        match text.parse::<f64>() {
+            Ok(value) if value.is_finite() && value >= 0.0 => {
+                Ok(if value == 0.0 { Self::Max } else { Self::Factor(value) })
+            }
+            _ => Err(OptionError {
+                option: "rate",
+                value: text.to_string(),
+                reason: "must be a finite number >= 0, or `max`",
+            }),
+        }
     }
 }
 

@@ -16,7 +16,7 @@ fn rate_parses_factors_and_max_and_rejects_the_rest() {
     assert_eq!(Rate::parse("max").unwrap(), Rate::Max);
     for bad in ["-1", "nan", "inf", "fast", ""] {
         let e = Rate::parse(bad).err().unwrap_or_else(|| panic!("{bad} accepted"));
-        assert_eq!((e.owner, e.field), ("replay", "rate"), "{bad}");
+        assert_eq!((e.option, e.value.as_str()), ("rate", bad), "{bad}");
         let shown = ReplayError::from(e).to_string();
         assert!(shown.starts_with("--rate"), "{shown}");
     }
