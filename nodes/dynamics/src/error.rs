@@ -10,8 +10,9 @@ pub struct ParamError {
     pub field: &'static str,
     /// The rejected value.
     pub value: f64,
-    /// What the value must satisfy, e.g. `must be > 0`.
-    pub reason: &'static str,
+    /// What the value must satisfy, e.g. `must be > 0` (built at run time where it names a
+    /// value of its own, e.g. the tick a step must equal).
+    pub reason: std::borrow::Cow<'static, str>,
 }
 
 /// `value` as a person would write it: plain for everyday magnitudes, in exponent form for tiny
@@ -27,8 +28,13 @@ pub fn number_text(value: &f64) -> String {
 
 impl ParamError {
     /// Builds an error for `owner.field = value`.
-    pub fn new(owner: &'static str, field: &'static str, value: f64, reason: &'static str) -> Self {
-        Self { owner, field, value, reason }
+    pub fn new(
+        owner: &'static str,
+        field: &'static str,
+        value: f64,
+        reason: impl Into<std::borrow::Cow<'static, str>>,
+    ) -> Self {
+        Self { owner, field, value, reason: reason.into() }
     }
 }
 

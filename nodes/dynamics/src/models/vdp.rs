@@ -179,7 +179,10 @@ impl Model for Vdp {
     fn validate(params: &VdpParams, step_s: f64) -> Result<(), ParamError> {
         params.validate()?;
         if (params.h - step_s).abs() > 1e-12 * step_s {
-            let reason = "must equal the tick 1/sim.rate_hz (or be left out)";
+            let reason = format!(
+                "must equal the tick 1/sim.rate_hz ({step_s} s at {} Hz), or be left out",
+                1.0 / step_s
+            );
             return Err(ParamError::new(VDP_OWNER, "h", params.h, reason));
         }
         Ok(())

@@ -41,6 +41,10 @@ fn defaults_and_overrides() {
             .unwrap();
     assert!((vdp.sim.vdp.h - 0.005).abs() < 1e-15, "the VdP step follows the tick");
     assert_eq!(vdp.nodes(), vec![NodeKind::Sim, NodeKind::Recorder]);
+    // A step pinned to another value names the tick it must equal.
+    let text = "[scenario]\nname = \"vdp\"\nduration_s = 1.0\n[sim]\nmodel = \"vdp\"\nrate_hz = 200.0\n";
+    let pinned = load(text, &["sim.vdp.h=0.002"]).unwrap_err();
+    assert!(pinned.contains("h = 0.002") && pinned.contains("(0.005 s at 200 Hz)"), "{pinned}");
 }
 
 #[test]
