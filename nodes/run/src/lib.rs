@@ -38,9 +38,6 @@ pub const STOP_TIMEOUT_S: u64 = 10;
 /// Why an in-process run failed.
 #[derive(Debug, thiserror::Error)]
 pub enum GraphError {
-    /// The scenario cannot run in-process.
-    #[error(transparent)]
-    Scenario(#[from] ScenarioError),
     /// The sim node failed.
     #[error("sim: {0}")]
     Sim(#[from] fracsim_sim::NodeError),
@@ -70,10 +67,10 @@ pub enum GraphError {
 }
 
 impl GraphError {
-    /// The process exit code: the failing node's own (2 for bad input), 1 for a panic.
+    /// The process exit code: the failing node's own (2 for bad input), 1 for a panic, 128 +
+    /// the signal for a stop before the sim started.
     pub fn exit_code(&self) -> u8 {
         match self {
-            Self::Scenario(_) => fracsim_transport::cli::EXIT_BAD_INPUT,
             Self::Sim(e) => e.exit_code(),
             Self::Road(e) => e.exit_code(),
             Self::Controller(e) => e.exit_code(),

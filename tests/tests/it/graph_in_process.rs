@@ -76,32 +76,37 @@ fn a_fractional_msd_under_state_feedback_in_process_matches_too() {
     same_recording(&multi, &single, 2000);
 }
 
+/// Runs `command` to its end; it must exit 2. Returns its stderr.
+fn refused(mut command: std::process::Command) -> String {
+    let out = command.output().unwrap();
+    let stderr = String::from_utf8_lossy(&out.stderr).into_owned();
+    assert_eq!(out.status.code(), Some(2), "{stderr}");
+    stderr
+}
+
 #[test]
 fn what_cannot_run_in_process_is_refused_with_exit_2() {
     // The live view of a real-time run serves clients outside the process.
     let run =
         GraphRun::new("ipc_fox", "half-car").unwrap().duration(0.5).set("sim.mode=\"realtime\"").in_process();
-    let out = run.command().output().unwrap();
-    let stderr = String::from_utf8_lossy(&out.stderr);
-    assert_eq!(out.status.code(), Some(2), "{stderr}");
+    let stderr = refused(run.command());
     assert!(stderr.contains("foxglove.enabled=false"), "{stderr}");
     assert!(!run.recording.exists(), "nothing recorded");
     // An external node could not join a graph of threads.
     let run = GraphRun::new("ipc_ext", "half-car").unwrap().duration(0.5).external("road").in_process();
-    let out = run.command().output().unwrap();
-    let stderr = String::from_utf8_lossy(&out.stderr);
-    assert_eq!(out.status.code(), Some(2), "{stderr}");
+    let stderr = refused(run.command());
     assert!(stderr.contains("--external road cannot join"), "{stderr}");
     // fracsim-run itself, given the live view: file, section, field and value named.
     let scenario = fracsim_tests::graph::repo_root().join("launch-scripts/scenarios/half-car.toml");
-    let out = std::process::Command::new(fracsim_tests::graph::node_binary("run").unwrap())
-        .arg("--scenario")
-        .arg(&scenario)
-        .args(["--set", "sim.mode=\"realtime\"", "--set", "foxglove.enabled=true", "--check"])
-        .output()
-        .unwrap();
-    let stderr = String::from_utf8_lossy(&out.stderr);
-    assert_eq!(out.status.code(), Some(2), "{stderr}");
+    let mut command = std::process::Command::new(fracsim_tests::graph::node_binary("run").unwrap());
+    command.arg("--scenario").arg(&scenario).args([
+        "--set",
+        "sim.mode=\"realtime\"",
+        "--set",
+        "foxglove.enabled=true",
+        "--check",
+    ]);
+    let stderr = refused(command);
     assert!(
         stderr.contains("half-car.toml") && stderr.contains("foxglove") && stderr.contains("enabled"),
         "{stderr}"
@@ -140,14 +145,14 @@ fn ctrl_c_stops_the_in_process_graph_with_its_recording_finalised() {
 #[test]
 fn an_output_it_cannot_write_is_refused_naming_it_with_nothing_started() {
     let scenario = fracsim_tests::graph::repo_root().join("launch-scripts/scenarios/half-car.toml");
-    let out = std::process::Command::new(fracsim_tests::graph::node_binary("run").unwrap())
-        .arg("--scenario")
-        .arg(&scenario)
-        .args(["--out", "/proc/fracsim-cannot-write/x.mcap", "--duration", "0.5"])
-        .output()
-        .unwrap();
-    let stderr = String::from_utf8_lossy(&out.stderr);
-    assert_eq!(out.status.code(), Some(2), "{stderr}");
+    let mut command = std::process::Command::new(fracsim_tests::graph::node_binary("run").unwrap());
+    command.arg("--scenario").arg(&scenario).args([
+        "--out",
+        "/proc/fracsim-cannot-write/x.mcap",
+        "--duration",
+        "0.5",
+    ]);
+    let stderr = refused(command);
     assert!(stderr.contains("/proc/fracsim-cannot-write"), "{stderr}");
     assert!(!stderr.contains("fracsim-sim final"), "nothing ran: {stderr}");
 }
