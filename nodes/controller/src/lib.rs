@@ -34,7 +34,7 @@ use fracsim_msgs::{
     PARAMETER_NODE_CONTROLLER,
 };
 use fracsim_scenario::{graph, ControllerMode, ModelKind, Scenario, ScenarioError};
-use fracsim_transport::matching::MatchCount;
+use fracsim_transport::matching::{self, MatchCount};
 use fracsim_transport::ports::{FanoutPublisher, PortOpener, Transports};
 use fracsim_transport::shutdown::Shutdown;
 pub use fracsim_transport::shutdown::{status_stop, StopReason};
@@ -269,7 +269,9 @@ impl Loop<'_> {
         // Over ROS 2, the first command must not go out before the sim (and recorder) matched.
         let publishers: [(&str, &dyn MatchCount); 2] =
             [(Reference::TOPIC, &references), (Command::TOPIC, &commands)];
-        graph::wait_for_subscribers(self.scenario, &publishers, &|| shutdown.requested())?;
+        let readers = |topic: &str| graph::ros2_readers(self.scenario, topic);
+        let timeout = graph::match_timeout(self.scenario);
+        matching::wait_for_readers(&publishers, readers, timeout, &|| shutdown.requested())?;
         let last_tick = self.scenario.ticks();
         let grace = Duration::from_millis(self.scenario.sim.input_timeout_ms);
         let mut finished_at: Option<Instant> = None;

@@ -33,7 +33,7 @@ use fracsim_msgs::{
     HalfCarState, Message, ParameterChange, QuarterCarState, RoadInput, SimStatus, Time, PARAMETER_NODE_ROAD,
 };
 use fracsim_scenario::{graph, Mode, ModelKind, Scenario, ScenarioError};
-use fracsim_transport::matching::MatchCount;
+use fracsim_transport::matching::{self, MatchCount};
 use fracsim_transport::ports::{FanoutPublisher, MergedSubscriber, PortMessage, PortOpener, Transports};
 use fracsim_transport::shutdown::Shutdown;
 pub use fracsim_transport::shutdown::{status_stop, StopReason};
@@ -266,7 +266,10 @@ fn run_for<M: PortMessage, R: PortOpener>(
     on_ready();
     // Over ROS 2, the first sample must not go out before the sim (and recorder) matched.
     let publishers: [(&str, &dyn MatchCount); 1] = [(RoadInput::TOPIC, &node.publisher)];
-    graph::wait_for_subscribers(scenario, &publishers, &|| shutdown.requested())?;
+    let readers = |topic: &str| graph::ros2_readers(scenario, topic);
+    matching::wait_for_readers(&publishers, readers, graph::match_timeout(scenario), &|| {
+        shutdown.requested()
+    })?;
     let stop = follow(&mut node, &mut states, scenario.road.lookahead_ticks, scenario.sim.mode, shutdown)?;
     node.summary.stop = stop;
     tracing::info!(published = node.summary.published, stop = ?stop, "road node stopped");

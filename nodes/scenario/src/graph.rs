@@ -6,10 +6,7 @@
 use fracsim_msgs::{
     Command, DacOutput, FaultStatus, Message, ParameterChange, Reference, RoadInput, SimStatus, CLOCK_TOPIC,
 };
-use fracsim_transport::config::TransportKind;
-use fracsim_transport::matching::{self, Awaited, MatchCount};
-use fracsim_transport::ros2::ros_topic_name;
-use fracsim_transport::TransportError;
+use fracsim_transport_config::{ros_topic_name, TransportKind};
 
 use crate::{ControllerMode, ModelKind, NodeKind, Scenario, ScenarioError};
 
@@ -163,26 +160,18 @@ pub fn ros2_subscribers_of(scenario: &Scenario, topic: &str) -> Vec<NodeKind> {
     }
 }
 
-/// Before a node's first sample: waits (at most `transport.ros2.match_timeout_ms`, or until
-/// `stop()`) until each of its `publishers`, given as (topic, port), has matched every node of
-/// the graph that reads the topic over ROS 2 ([`ros2_subscribers_of`]); see
-/// [`fracsim_transport::matching`]. Returns the time waited.
-pub fn wait_for_subscribers(
-    scenario: &Scenario,
-    publishers: &[(&str, &dyn MatchCount)],
-    stop: &dyn Fn() -> bool,
-) -> Result<std::time::Duration, TransportError> {
-    let awaited: Vec<Awaited<'_>> = publishers
-        .iter()
-        .map(|&(topic, port)| Awaited {
-            topic: ros_topic_name(&scenario.transport.namespace, topic),
-            subscribers: ros2_subscribers_of(scenario, topic).iter().map(|n| n.name()).collect(),
-            port,
-        })
-        .filter(|a| !a.subscribers.is_empty())
-        .collect();
-    let timeout = std::time::Duration::from_millis(scenario.transport.ros2.match_timeout_ms);
-    matching::wait_for_subscribers(&awaited, timeout, stop)
+/// What a publisher of `topic` waits for before its first sample: the topic as the ROS 2 graph
+/// shows it (the run's namespace included) and the names of the nodes that read it over ROS 2
+/// ([`ros2_subscribers_of`]; none: nothing to wait for). A node passes it, with its port, to
+/// `fracsim_transport::matching::wait_for_subscribers`, for at most [`match_timeout`].
+pub fn ros2_readers(scenario: &Scenario, topic: &str) -> (String, Vec<&'static str>) {
+    let readers = ros2_subscribers_of(scenario, topic).iter().map(|n| n.name()).collect();
+    (ros_topic_name(&scenario.transport.namespace, topic), readers)
+}
+
+/// How long a publisher waits for its ROS 2 readers to match (`transport.ros2.match_timeout_ms`).
+pub fn match_timeout(scenario: &Scenario) -> std::time::Duration {
+    std::time::Duration::from_millis(scenario.transport.ros2.match_timeout_ms)
 }
 
 /// Refuses a transport set that cannot connect the graph's nodes when each runs as its own

@@ -57,7 +57,7 @@ pub use sim::{
 
 use std::path::{Path, PathBuf};
 
-use fracsim_transport::config::TransportConfig;
+use fracsim_transport_config::TransportConfig;
 use serde::{Deserialize, Serialize};
 
 /// Longest time any field may give (s): 365 days, for durations, periods, start times and

@@ -5,8 +5,7 @@ use std::path::Path;
 use serde::Deserialize;
 use toml::{Table, Value};
 
-use fracsim_transport::config::IoxDelivery;
-use fracsim_transport::ros2::Delivery;
+use fracsim_transport_config::{Delivery, IoxDelivery, TransportConfig};
 
 use crate::sim::Mode;
 use crate::{Scenario, ScenarioError};
@@ -72,7 +71,7 @@ fn section_defaults() -> Table {
     put("controller", Value::try_from(crate::ControllerSection::default()));
     put("recorder", Value::try_from(crate::RecorderSection::default()));
     put("faults", Value::try_from(crate::FaultsSection::default()));
-    put("transport", Value::try_from(fracsim_transport::config::TransportConfig::default()));
+    put("transport", Value::try_from(TransportConfig::default()));
     t
 }
 

@@ -5,7 +5,7 @@ use fracsim_dynamics::fractional::soe::SoeConfig;
 use fracsim_dynamics::fractional::OperatorKind;
 use fracsim_dynamics::models::dac::DacParams;
 use fracsim_dynamics::models::Model;
-use fracsim_transport::clock::{OverrunPolicy, DEFAULT_SPIN_MARGIN_US};
+use fracsim_transport_config::{OverrunPolicy, DEFAULT_SPIN_MARGIN_US};
 use serde::{Deserialize, Serialize};
 
 use crate::{ModelKind, ScenarioError, MAX_TIMEOUT_MS};

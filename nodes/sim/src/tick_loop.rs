@@ -11,6 +11,7 @@ use fracsim_msgs::{
 };
 use fracsim_scenario::{graph, Mode, Pace, Scenario};
 use fracsim_transport::clock::{FixedRateClock, LatenessSummary, MonotonicClock};
+use fracsim_transport::matching;
 use fracsim_transport::ports::{FanoutPublisher, PortOpener, Transports};
 use fracsim_transport::ros2::{open_clock, ClockOpener, Ros2Publisher};
 use fracsim_transport::shutdown::Shutdown;
@@ -175,7 +176,7 @@ impl<C: MonotonicClock> SimLoop<C> {
 
     /// Before state 0: waits until every publisher of the loop (state, DAC, status, `/clock`)
     /// has matched the graph's nodes that read it over ROS 2 (see
-    /// [`fracsim_scenario::graph::wait_for_subscribers`]); nothing to wait for over iceoryx2.
+    /// [`fracsim_scenario::graph::ros2_readers`]); nothing to wait for over iceoryx2.
     /// Returns the time waited.
     pub fn wait_for_subscribers(
         &self,
@@ -190,7 +191,9 @@ impl<C: MonotonicClock> SimLoop<C> {
         if let Some(clock) = &self.out.clock {
             ports.push((CLOCK_TOPIC, clock));
         }
-        Ok(graph::wait_for_subscribers(scenario, &ports, &|| shutdown.requested())?)
+        let readers = |topic: &str| graph::ros2_readers(scenario, topic);
+        let timeout = graph::match_timeout(scenario);
+        Ok(matching::wait_for_readers(&ports, readers, timeout, &|| shutdown.requested())?)
     }
 
     /// The tick reached (the last state published).

@@ -98,3 +98,9 @@ pub enum TransportError {
         detail: String,
     },
 }
+
+impl From<crate::config::ConfigError> for TransportError {
+    fn from(e: crate::config::ConfigError) -> Self {
+        Self::InvalidConfig { field: e.field, value: e.value, reason: e.reason }
+    }
+}

@@ -9,7 +9,6 @@
 
 pub mod cli;
 pub mod clock;
-pub mod config;
 mod error;
 pub mod iox;
 pub mod local;
@@ -24,6 +23,8 @@ mod seq_gap;
 pub mod shutdown;
 
 pub use error::TransportError;
+/// The `[transport]` settings and the tick clock's knobs (the `fracsim-transport-config` crate).
+pub use fracsim_transport_config as config;
 pub use seq_gap::SeqGapCounter;
 
 use std::sync::atomic::{AtomicBool, Ordering};

@@ -54,6 +54,27 @@ pub struct Awaited<'a> {
     pub port: &'a dyn MatchCount,
 }
 
+/// [`wait_for_subscribers`] for a node's `publishers`, given as (topic, port): `readers_of(topic)`
+/// names the topic as the ROS 2 graph shows it and the nodes expected to read it over ROS 2
+/// (the scenario's graph, `fracsim_scenario::graph::ros2_readers`); topics nobody reads over
+/// ROS 2 are not waited for.
+pub fn wait_for_readers(
+    publishers: &[(&str, &dyn MatchCount)],
+    readers_of: impl Fn(&str) -> (String, Vec<&'static str>),
+    timeout: Duration,
+    stop: &dyn Fn() -> bool,
+) -> Result<Duration, TransportError> {
+    let awaited: Vec<Awaited<'_>> = publishers
+        .iter()
+        .map(|&(topic, port)| {
+            let (topic, subscribers) = readers_of(topic);
+            Awaited { topic, subscribers, port }
+        })
+        .filter(|a| !a.subscribers.is_empty())
+        .collect();
+    wait_for_subscribers(&awaited, timeout, stop)
+}
+
 /// Waits until every publisher of `awaited` has at least as many matched subscriptions as it
 /// expects subscribers (publishers without a ROS 2 port are skipped), or `stop()` holds (then
 /// `Ok`: the caller sees its own stop request). After `timeout`, fails with
@@ -128,6 +149,21 @@ mod tests {
             .to_string();
         assert!(e.contains("/ns/fracsim/road") && e.contains("1 of 2") && e.contains("sim, recorder"), "{e}");
         assert!(e.contains("30 ms") && e.contains("match_timeout_ms"), "{e}");
+    }
+
+    #[test]
+    fn readers_are_asked_per_topic_and_unread_topics_are_not_waited_for() {
+        let (road, status) = (Fake(Cell::new(0), Some(0)), Fake(Cell::new(0), Some(0)));
+        let readers = |t: &str| {
+            let nodes = if t == "/fracsim/road" { vec!["sim"] } else { Vec::new() };
+            (format!("/ns{t}"), nodes)
+        };
+        let ports: [(&str, &dyn MatchCount); 2] =
+            [("/fracsim/road", &road), ("/fracsim/sim/status", &status)];
+        let e =
+            wait_for_readers(&ports, readers, Duration::from_millis(20), &|| false).unwrap_err().to_string();
+        assert!(e.contains("/ns/fracsim/road") && e.contains("0 of 1") && e.contains("sim"), "{e}");
+        assert_eq!(status.0.get(), 0, "nobody reads the status over ROS 2: never looked at");
     }
 
     #[test]

@@ -78,7 +78,7 @@ fn errors_name_file_section_field_and_value() {
 
 #[test]
 fn iceoryx2_delivery_follows_the_mode_unless_set() {
-    use fracsim_transport::config::IoxDelivery;
+    use fracsim_transport_config::IoxDelivery;
     let delivery = |sets: &[&str]| load(HALF_CAR, sets).unwrap().transport.iceoryx2.delivery;
     // Lockstep must not lose a sample to a slow recorder; real time must never wait for one.
     assert_eq!(delivery(&[]), Some(IoxDelivery::Backpressure));

@@ -33,6 +33,7 @@ pub use publisher::{ClockPublisher, PublisherCounts, Ros2Publisher, MATCH_REFRES
 pub use qos::{Delivery, TopicQos, CLOCK_DEPTH, COMMAND_DEPTH, RELIABLE_WRITE_WAIT_MS, STATE_DEPTH};
 pub use subscriber::{Ros2Subscriber, SubscriberCounts};
 
+pub use crate::config::{ros_topic_name, validate_namespace};
 use crate::config::{Ros2Config, TransportKind, DEFAULT_ROS2_HISTORY_DEPTH};
 use crate::port_message::PortMessage;
 use crate::ports::PortOpener;
@@ -61,37 +62,6 @@ pub fn domain_id_of(config: &Ros2Config) -> Result<u16, TransportError> {
     match config.domain_id {
         Some(d) => Ok(d),
         None => domain_id_from_env(),
-    }
-}
-
-/// Checks a run namespace: empty, or ROS 2 name tokens (a letter or `_`, then letters, digits
-/// and `_`, no `__`) joined by `/`, with no leading or trailing `/`.
-pub fn validate_namespace(namespace: &str) -> Result<(), TransportError> {
-    let token_ok = |t: &str| {
-        let mut chars = t.chars();
-        chars.next().is_some_and(|c| c.is_ascii_alphabetic() || c == '_')
-            && chars.all(|c| c.is_ascii_alphanumeric() || c == '_')
-            && !t.contains("__")
-    };
-    if namespace.is_empty() || namespace.split('/').all(token_ok) {
-        return Ok(());
-    }
-    Err(TransportError::InvalidConfig {
-        field: "transport.namespace",
-        value: format!("{namespace:?}"),
-        reason: "must be ROS 2 name tokens (a letter or '_', then letters, digits or '_'; no '__') \
-                 joined by '/', e.g. \"rig_a\" or \"lab/rig_a\""
-            .into(),
-    })
-}
-
-/// The ROS 2 name of `topic` in the run's `namespace`: `/<namespace><topic>`, or `topic` itself
-/// without a namespace (see [`Ros2Node::ros_name`]).
-pub fn ros_topic_name(namespace: &str, topic: &str) -> String {
-    if namespace.is_empty() {
-        topic.to_string()
-    } else {
-        format!("/{namespace}{topic}")
     }
 }
 

@@ -24,7 +24,6 @@ use ros2_client::{
     qos::{Durability, History, Reliability, WhenFull},
     QosProfile,
 };
-use serde::{Deserialize, Serialize};
 
 /// History depth of state/sensor topics.
 pub const STATE_DEPTH: usize = 5;
@@ -36,15 +35,7 @@ pub const CLOCK_DEPTH: usize = 1;
 /// never on the real-time thread).
 pub const RELIABLE_WRITE_WAIT_MS: u64 = 100;
 
-/// Delivery guarantee of a topic (`"best_effort"` / `"reliable"` in config files).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
-#[serde(rename_all = "snake_case")]
-pub enum Delivery {
-    /// Samples may be lost; nothing is retransmitted.
-    BestEffort,
-    /// Lost samples are retransmitted (within the history depth).
-    Reliable,
-}
+pub use crate::config::Delivery;
 
 /// The QoS of one topic: delivery and keep-last depth (always volatile).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]

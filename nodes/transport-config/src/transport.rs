@@ -1,4 +1,4 @@
-//! Transport selection and settings, shared by every node's config (`[transport]` section).
+//! The `[transport]` section: which transports the ports use, and their settings.
 //!
 //! ```toml
 //! [transport]
@@ -11,8 +11,7 @@
 
 use serde::{Deserialize, Serialize};
 
-use crate::ros2::Delivery;
-use crate::TransportError;
+use crate::{validate_namespace, ConfigError, Delivery};
 
 /// One transport a port can use.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]
@@ -95,7 +94,7 @@ pub enum IoxDelivery {
     OverwriteOldest,
     /// The publisher waits until the subscriber has room (iceoryx2 back-pressure), at most
     /// [`Iceoryx2Config::backpressure_timeout_ms`] per sample, then drops that subscriber's
-    /// copy and counts it in [`crate::Publisher::dropped`]. Lossless: for lockstep runs, where a
+    /// copy and counts it in the publisher's `dropped()` count. Lossless: for lockstep runs, where a
     /// publisher at pace max would otherwise outrun the recorder.
     Backpressure,
 }
@@ -125,7 +124,7 @@ pub struct Iceoryx2Config {
     /// What a publisher does when a subscriber's queue is full. `None` (unset) means
     /// [`IoxDelivery::OverwriteOldest`] here; the scenario loader sets it from the sim's mode
     /// (lockstep: back-pressure). The process that creates a service fixes its overflow
-    /// behaviour; see [`crate::iox::IoxNode`].
+    /// behaviour; see `fracsim_transport::iox::IoxNode`.
     pub delivery: Option<IoxDelivery>,
     /// With [`IoxDelivery::Backpressure`]: the longest a publisher waits for one full
     /// subscriber queue (ms) before dropping that subscriber's copy.
@@ -173,7 +172,7 @@ impl Default for CrossbeamConfig {
     }
 }
 
-/// ROS 2 settings (used by the ROS 2 ports in `ros2/`).
+/// ROS 2 settings (used by the transport's ROS 2 ports).
 #[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct Ros2Config {
@@ -190,7 +189,7 @@ pub struct Ros2Config {
     /// Delivery of the state/sensor streams (model states, road, status, DAC output; commands
     /// are always reliable, `/clock` always best-effort). `None` (unset) means best-effort
     /// (DESIGN §6) here; the scenario loader sets it from the sim's mode (lockstep: reliable,
-    /// where a lost sample would stall the graph or the recording). See [`crate::ros2::TopicQos::for_type_with`].
+    /// where a lost sample would stall the graph or the recording). See `fracsim_transport::ros2::TopicQos::for_type_with`.
     pub stream_delivery: Option<Delivery>,
     /// How long a publisher waits, before its first sample, for the graph's subscribers that
     /// read it over ROS 2 to match (ms); then the node fails naming the topic. DDS topics are
@@ -248,12 +247,12 @@ impl Default for TransportConfig {
     }
 }
 
-fn invalid(field: &'static str, value: impl ToString, reason: impl Into<String>) -> TransportError {
-    TransportError::InvalidConfig { field, value: value.to_string(), reason: reason.into() }
+fn invalid(field: &'static str, value: impl ToString, reason: impl Into<String>) -> ConfigError {
+    ConfigError { field, value: value.to_string(), reason: reason.into() }
 }
 
 /// `value` must be in 1..=`max`.
-fn require_count(field: &'static str, value: usize, max: usize) -> Result<(), TransportError> {
+fn require_count(field: &'static str, value: usize, max: usize) -> Result<(), ConfigError> {
     if value == 0 || value > max {
         return Err(invalid(field, value, format!("must be in 1..={max}")));
     }
@@ -280,7 +279,7 @@ impl TransportConfig {
     }
 
     /// Checks every setting; the error names the field.
-    pub fn validate(&self) -> Result<(), TransportError> {
+    pub fn validate(&self) -> Result<(), ConfigError> {
         if self.transports.is_empty() {
             return Err(invalid("transport.transports", "[]", "select at least one transport"));
         }
@@ -289,7 +288,7 @@ impl TransportConfig {
                 return Err(invalid("transport.transports", kind.name(), "listed twice"));
             }
         }
-        crate::ros2::validate_namespace(&self.namespace)?;
+        validate_namespace(&self.namespace)?;
         let i = &self.iceoryx2;
         require_count("transport.iceoryx2.max_publishers", i.max_publishers, MAX_IOX_PORTS)?;
         require_count("transport.iceoryx2.max_subscribers", i.max_subscribers, MAX_IOX_PORTS)?;
