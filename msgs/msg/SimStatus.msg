@@ -4,7 +4,9 @@
 # overruns: ticks that started after their deadline; lateness_*: start lateness statistics (us);
 # step_cost_us: mean cost of one model step over the last window; rtf: real-time factor;
 # stale_inputs: ticks at which some input's own sample had not arrived (it was held);
-# dropped: samples dropped on the way to slow consumers (ROS 2, recorder);
+# dropped: samples the sim's publishers dropped on the way to slow consumers (ROS 2, recorder),
+# all topics; per topic in dropped_state, _measured_state, _dac, _status (earlier statuses),
+# _fault_status and _clock (their sum is dropped);
 # flags: the FLAG_* bits below; DIVERGED, FINISHED, FAILED and STOPPED mark the final status.
 # Per input topic (road, command, reference; all 0 for an input the graph does not have), over
 # the run so far, in ticks: <input>_age_p50 / _p99 / _max: age of the sample applied, i.e. the
@@ -59,3 +61,9 @@ uint64 reference_held
 uint64 reference_late
 uint64 reference_lost
 uint64 reference_resumed
+uint64 dropped_state
+uint64 dropped_measured_state
+uint64 dropped_dac
+uint64 dropped_status
+uint64 dropped_fault_status
+uint64 dropped_clock

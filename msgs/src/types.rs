@@ -345,7 +345,8 @@ pub struct SimStatus {
     pub rtf: f64,
     /// Ticks at which some input's own sample had not arrived (it was held).
     pub stale_inputs: u64,
-    /// Samples dropped on the way to slow consumers.
+    /// Samples the sim's publishers dropped on the way to slow consumers (all topics; per topic
+    /// in `dropped_state` ... `dropped_clock`).
     pub dropped: u64,
     /// Bit flags, see the `STATUS_FLAG_*` constants.
     pub flags: u32,
@@ -391,6 +392,19 @@ pub struct SimStatus {
     pub reference_lost: u64,
     /// Times a lost reference input came back.
     pub reference_resumed: u64,
+    /// Of `dropped`: samples of the model's state (`/fracsim/<model>/state`) its publisher
+    /// could not deliver.
+    pub dropped_state: u64,
+    /// Of `dropped`: samples of the measured state (with `[faults.state]`).
+    pub dropped_measured_state: u64,
+    /// Of `dropped`: samples of the DAC output (vdp).
+    pub dropped_dac: u64,
+    /// Of `dropped`: earlier statuses.
+    pub dropped_status: u64,
+    /// Of `dropped`: fault counts (`/fracsim/faults`).
+    pub dropped_fault_status: u64,
+    /// Of `dropped`: `/clock` samples (ROS 2 only; keep-last 1, best-effort).
+    pub dropped_clock: u64,
 }
 
 message_impls!(SimStatus, "/fracsim/status");

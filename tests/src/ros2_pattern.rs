@@ -200,6 +200,12 @@ impl Pattern for SimStatus {
             reference_late: u64_field(seq, 28),
             reference_lost: u64_field(seq, 29),
             reference_resumed: u64_field(seq, 30),
+            dropped_state: u64_field(seq, 31),
+            dropped_measured_state: u64_field(seq, 32),
+            dropped_dac: u64_field(seq, 33),
+            dropped_status: u64_field(seq, 34),
+            dropped_fault_status: u64_field(seq, 35),
+            dropped_clock: u64_field(seq, 36),
         }
     }
 }

@@ -107,14 +107,23 @@ fn hand_checked_layouts() {
     assert_eq!(&bytes[24..32], &1.5f64.to_le_bytes());
     assert_eq!(&bytes[40..44], &9u32.to_le_bytes());
     // SimStatus: flags (uint32) @80 is followed by padding to 88, where road_age_p50 (int64)
-    // starts; 21 input fields of 8 bytes end at 256.
-    let status = SimStatus { flags: 0x55, road_age_p50: -3, reference_resumed: 11, ..Default::default() };
+    // starts; 21 input fields of 8 bytes end at 256, then 6 drop counts at 304.
+    let status = SimStatus {
+        flags: 0x55,
+        road_age_p50: -3,
+        reference_resumed: 11,
+        dropped_state: 12,
+        dropped_clock: 13,
+        ..Default::default()
+    };
     let bytes = cdr_encoding::to_vec::<_, LittleEndian>(&status).unwrap();
-    assert_eq!(bytes.len(), 256);
+    assert_eq!(bytes.len(), 304);
     assert_eq!(&bytes[80..84], &0x55u32.to_le_bytes());
     assert_eq!(&bytes[84..88], &[0, 0, 0, 0]);
     assert_eq!(&bytes[88..96], &(-3i64).to_le_bytes());
     assert_eq!(&bytes[248..256], &11u64.to_le_bytes());
+    assert_eq!(&bytes[256..264], &12u64.to_le_bytes());
+    assert_eq!(&bytes[296..304], &13u64.to_le_bytes());
     // Clock: just the time, 8 bytes.
     let clock = Clock { clock: Time { sec: 1, nanosec: 500_000_000 } };
     assert_eq!(cdr_encoding::to_vec::<_, LittleEndian>(&clock).unwrap().len(), 8);

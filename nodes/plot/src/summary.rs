@@ -370,6 +370,28 @@ impl fmt::Display for ModelMetrics {
     }
 }
 
+/// The status's drop count, with the publishers that dropped: `0`, or
+/// `36708 (/clock 36700, state 8)`.
+pub fn dropped_text(s: &SimStatus) -> String {
+    let parts: Vec<String> = [
+        ("state", s.dropped_state),
+        ("measured state", s.dropped_measured_state),
+        ("DAC", s.dropped_dac),
+        ("status", s.dropped_status),
+        ("faults", s.dropped_fault_status),
+        ("/clock", s.dropped_clock),
+    ]
+    .iter()
+    .filter(|(_, n)| *n > 0)
+    .map(|(what, n)| format!("{what} {n}"))
+    .collect();
+    if parts.is_empty() {
+        s.dropped.to_string()
+    } else {
+        format!("{} ({})", s.dropped, parts.join(", "))
+    }
+}
+
 fn flags(bits: u32) -> String {
     let names: Vec<&str> = [
         (STATUS_FLAG_FINISHED, "finished"),
@@ -458,7 +480,7 @@ impl fmt::Display for Summary {
                     s.step_cost_us,
                     s.rtf,
                     s.stale_inputs,
-                    s.dropped,
+                    dropped_text(s),
                     flags(s.flags)
                 )?;
                 for topic in &self.input_topics {

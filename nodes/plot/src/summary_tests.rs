@@ -1,4 +1,4 @@
-use super::{incomplete_reason, topic_stats, TopicStats};
+use super::{dropped_text, incomplete_reason, topic_stats, TopicStats};
 use crate::recording::CDR_LE_HEADER;
 use crate::scan::{ConflictCheck, Scan, ScanResult};
 use byteorder::LittleEndian;
@@ -145,4 +145,12 @@ fn parameter_changes_are_events_and_a_change_while_running_is_named() {
         (0, (0, 0), 0, 0),
         "events, not ticks"
     );
+}
+
+#[test]
+fn the_drop_count_names_the_publishers_that_dropped() {
+    let none = SimStatus { dropped: 0, ..Default::default() };
+    assert_eq!(dropped_text(&none), "0");
+    let some = SimStatus { dropped: 36_708, dropped_clock: 36_700, dropped_state: 8, ..Default::default() };
+    assert_eq!(dropped_text(&some), "36708 (state 8, /clock 36700)");
 }

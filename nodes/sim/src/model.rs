@@ -17,6 +17,7 @@ use fracsim_transport::{Publisher, TransportError};
 
 use crate::faults::FaultCounts;
 use crate::measured::MeasuredState;
+use crate::status::SimPort;
 
 /// Everything one step k → k+1 needs from the other nodes.
 pub type StepInputs = fracsim_dynamics::models::TickInputs;
@@ -35,9 +36,9 @@ pub trait Plant: Send {
     fn out_of_bound(&self, bound: f64) -> Option<(&'static str, f64)>;
     /// Publishes the state of tick `seq` (then the measured state, or the DAC output).
     fn publish(&mut self, seq: u64, stamp: Time) -> Result<(), TransportError>;
-    /// Calls `f(topic, dropped)` for each publisher (without allocating: the status sums it
-    /// every period).
-    fn each_dropped(&self, f: &mut dyn FnMut(&'static str, u64));
+    /// Calls `f(port, topic, dropped)` for each publisher (without allocating: the status sums
+    /// it every period).
+    fn each_dropped(&self, f: &mut dyn FnMut(SimPort, &'static str, u64));
     /// What the state's faults did so far (none without `[faults.state]`).
     fn measured_counts(&self) -> FaultCounts;
     /// The publishers with their topics (for the wait for matched subscribers).
@@ -146,13 +147,13 @@ impl<M: Model, S: PortMessage + StateMessage> Plant for ModelPlant<M, S> {
         Ok(())
     }
 
-    fn each_dropped(&self, f: &mut dyn FnMut(&'static str, u64)) {
-        f(S::TOPIC, self.port.dropped());
+    fn each_dropped(&self, f: &mut dyn FnMut(SimPort, &'static str, u64)) {
+        f(SimPort::State, S::TOPIC, self.port.dropped());
         if let Some(m) = &self.measured {
-            f(m.port().0, m.dropped());
+            f(SimPort::MeasuredState, m.port().0, m.dropped());
         }
         if let Some(d) = &self.dac {
-            f(DacOutput::TOPIC, d.port.dropped());
+            f(SimPort::Dac, DacOutput::TOPIC, d.port.dropped());
         }
     }
 

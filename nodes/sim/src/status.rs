@@ -9,6 +9,60 @@ use fracsim_transport::clock::LatenessSummary;
 
 use crate::inputs::InputSummaries;
 
+/// One of the sim's publishers, as the status counts its drops.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum SimPort {
+    /// The model's state.
+    State,
+    /// The measured state (`[faults.state]`).
+    MeasuredState,
+    /// The DAC output (vdp).
+    Dac,
+    /// The sim status.
+    Status,
+    /// The fault counts.
+    FaultStatus,
+    /// `/clock` (ROS 2).
+    Clock,
+}
+
+/// Samples the sim's publishers dropped so far, per publisher: the status's `dropped_*`.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+pub struct PublisherDrops {
+    /// Of the model's state.
+    pub state: u64,
+    /// Of the measured state.
+    pub measured_state: u64,
+    /// Of the DAC output.
+    pub dac: u64,
+    /// Of the status.
+    pub status: u64,
+    /// Of the fault counts.
+    pub fault_status: u64,
+    /// Of `/clock`.
+    pub clock: u64,
+}
+
+impl PublisherDrops {
+    /// Adds `n` drops of `port`.
+    pub fn add(&mut self, port: SimPort, n: u64) {
+        let count = match port {
+            SimPort::State => &mut self.state,
+            SimPort::MeasuredState => &mut self.measured_state,
+            SimPort::Dac => &mut self.dac,
+            SimPort::Status => &mut self.status,
+            SimPort::FaultStatus => &mut self.fault_status,
+            SimPort::Clock => &mut self.clock,
+        };
+        *count += n;
+    }
+
+    /// Drops of every publisher.
+    pub fn total(&self) -> u64 {
+        self.state + self.measured_state + self.dac + self.status + self.fault_status + self.clock
+    }
+}
+
 /// Counters of one run; recording never allocates.
 #[derive(Debug, Clone)]
 pub struct StatusAccount {
@@ -115,7 +169,7 @@ impl StatusAccount {
         seq: u64,
         stamp: Time,
         lateness: &LatenessSummary,
-        dropped: u64,
+        drops: &PublisherDrops,
         flags: u32,
         inputs: &InputSummaries,
     ) -> SimStatus {
@@ -136,7 +190,7 @@ impl StatusAccount {
             step_cost_us,
             rtf: self.rtf(),
             stale_inputs: self.stale_inputs,
-            dropped,
+            dropped: drops.total(),
             flags,
             road_age_p50: inputs.road.age_p50,
             road_age_p99: inputs.road.age_p99,
@@ -159,6 +213,12 @@ impl StatusAccount {
             reference_late: inputs.reference.late,
             reference_lost: inputs.reference.lost,
             reference_resumed: inputs.reference.resumed,
+            dropped_state: drops.state,
+            dropped_measured_state: drops.measured_state,
+            dropped_dac: drops.dac,
+            dropped_status: drops.status,
+            dropped_fault_status: drops.fault_status,
+            dropped_clock: drops.clock,
         }
     }
 }

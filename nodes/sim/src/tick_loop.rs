@@ -21,7 +21,7 @@ use crate::faults::Faults;
 use crate::inputs::{InputPorts, InputSet, InputSummaries, LockstepInputs};
 use crate::model::SimModel;
 use crate::realtime_inputs::RealtimeInputs;
-use crate::status::StatusAccount;
+use crate::status::{PublisherDrops, SimPort, StatusAccount};
 use crate::{FinalStatus, NodeError, Summary};
 
 /// Pause between polls of the real-time start-up wait for tick 0's inputs (µs).
@@ -53,29 +53,29 @@ impl Outputs {
         Ok(())
     }
 
-    /// Calls `f(topic, dropped)` for every publisher of the loop, without allocating.
-    fn each_dropped(&self, f: &mut dyn FnMut(&'static str, u64)) {
+    /// Calls `f(port, topic, dropped)` for every publisher of the loop, without allocating.
+    fn each_dropped(&self, f: &mut dyn FnMut(SimPort, &'static str, u64)) {
         self.model.each_dropped(f);
-        f(SimStatus::TOPIC, self.status.dropped());
+        f(SimPort::Status, SimStatus::TOPIC, self.status.dropped());
         if let Some(p) = &self.faults {
-            f(FaultStatus::TOPIC, p.dropped());
+            f(SimPort::FaultStatus, FaultStatus::TOPIC, p.dropped());
         }
         if let Some(c) = &self.clock {
-            f(CLOCK_TOPIC, c.lost());
+            f(SimPort::Clock, CLOCK_TOPIC, c.lost());
         }
     }
 
-    /// Samples dropped by every publisher of the loop.
-    fn dropped(&self) -> u64 {
-        let mut total = 0;
-        self.each_dropped(&mut |_, n| total += n);
-        total
+    /// Samples dropped so far, per publisher of the loop.
+    fn drops(&self) -> PublisherDrops {
+        let mut drops = PublisherDrops::default();
+        self.each_dropped(&mut |port, _, n| drops.add(port, n));
+        drops
     }
 
     /// The publishers that dropped samples, with their counts (for the summary).
     fn dropped_by_topic(&self) -> Vec<(&'static str, u64)> {
         let mut by_topic = Vec::new();
-        self.each_dropped(&mut |topic, n| {
+        self.each_dropped(&mut |_, topic, n| {
             if n > 0 {
                 by_topic.push((topic, n));
             }
@@ -292,9 +292,9 @@ impl<C: MonotonicClock> SimLoop<C> {
         if inputs.road.lost + inputs.command.lost + inputs.reference.lost > 0 {
             flags |= STATUS_FLAG_INPUT_LOST;
         }
-        let (lateness, dropped, k) = (self.lateness(), self.out.dropped(), self.k);
+        let (lateness, drops, k) = (self.lateness(), self.out.drops(), self.k);
         let stamp = Time::from_tick(k, self.out.step_ns);
-        let msg = self.account.status(k, stamp, &lateness, dropped, flags, &inputs);
+        let msg = self.account.status(k, stamp, &lateness, &drops, flags, &inputs);
         self.out.status.publish(&msg)?;
         if let Some(port) = &mut self.out.faults {
             port.publish(&self.faults.status(k, stamp, self.out.model.measured_counts()))?;
@@ -347,7 +347,7 @@ impl<C: MonotonicClock> SimLoop<C> {
             stale_inputs: self.account.stale_inputs(),
             command_timeout_ticks: self.account.timeout_ticks(),
             inputs: self.inputs.summaries(),
-            dropped: self.out.dropped(),
+            dropped: self.out.drops().total(),
             dropped_by_topic: self.out.dropped_by_topic(),
             faults: self.faults.totals(self.out.model.measured_counts()),
         })

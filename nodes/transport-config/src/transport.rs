@@ -77,10 +77,10 @@ pub const MAX_BACKPRESSURE_TIMEOUT_MS: u64 = 60_000;
 /// management segments by them.
 pub const MAX_IOX_PORTS: usize = 256;
 /// Largest accepted iceoryx2 `subscriber_buffer` (samples): 65 s at 1 kHz; the shared memory
-/// of one publisher grows with it times `max_subscribers` times the sample size (≤ 256 bytes).
+/// of one publisher grows with it times `max_subscribers` times the sample size (≤ 304 bytes).
 pub const MAX_IOX_SUBSCRIBER_BUFFER: usize = 1 << 16;
 /// Largest accepted in-process queue depth (`crossbeam.capacity`, `ros2.queue`,
-/// `ros2.history_depth`; samples): 17 min at 1 kHz, at most 256 MiB of our largest message.
+/// `ros2.history_depth`; samples): 17 min at 1 kHz, at most 304 MiB of our largest message (the sim status).
 /// These queues are allocated whole when a port opens.
 pub const MAX_QUEUE_SAMPLES: usize = 1 << 20;
 

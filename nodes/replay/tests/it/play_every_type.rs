@@ -126,6 +126,12 @@ fn samples() -> Samples {
             reference_late: 35,
             reference_lost: 36,
             reference_resumed: 37,
+            dropped_state: 38,
+            dropped_measured_state: 39,
+            dropped_dac: 40,
+            dropped_status: 41,
+            dropped_fault_status: 42,
+            dropped_clock: 43,
         },
         faults: FaultStatus {
             stamp: stamp(11),

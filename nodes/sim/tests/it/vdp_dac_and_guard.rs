@@ -72,15 +72,31 @@ fn third_order_runs_free_and_publishes_its_state() {
     }
 }
 
+/// Readers of the state and the DAC output that never read, on a bus that queues 16 samples:
+/// all but 16 of the n + 1 samples of each are dropped. The status counts them per publisher
+/// (`dropped_state`, `dropped_dac`; the statuses, which are read, lose nothing) at every
+/// status, and the summary lists the same topics and counts.
 #[test]
-fn samples_a_slow_reader_misses_are_counted_per_topic() {
-    // A DAC reader that never reads, on a bus that queues 8 samples: all but 8 of the n + 1 DAC
-    // frames are dropped, and the summary says which topic dropped them.
+fn samples_a_slow_reader_misses_are_counted_per_topic_in_status_and_summary() {
+    const CAPACITY: u64 = 16;
     let sc = scenario("[sim]\nmodel = \"vdp\"\n");
     let n = sc.ticks();
-    let bus = LocalBus::new(8);
-    let _stuck = bus.subscriber::<DacOutput>(DacOutput::TOPIC).unwrap();
+    let bus = LocalBus::new(CAPACITY as usize);
+    let _stuck_state = bus.subscriber::<VdpState>(VdpState::TOPIC).unwrap();
+    let _stuck_dac = bus.subscriber::<DacOutput>(DacOutput::TOPIC).unwrap();
+    let mut status = bus.subscriber::<SimStatus>(SimStatus::TOPIC).unwrap();
     let summary = start_sim(&sc, &bus).join().unwrap();
-    assert_eq!(summary.dropped_by_topic, [(DacOutput::TOPIC, n + 1 - 8)]);
-    assert_eq!(summary.dropped, n + 1 - 8);
+    let statuses = drain_status(&mut status);
+    assert_finished(&statuses, n);
+    let each = n + 1 - CAPACITY;
+    assert_eq!(summary.dropped_by_topic, [(VdpState::TOPIC, each), (DacOutput::TOPIC, each)]);
+    assert_eq!(summary.dropped, 2 * each);
+    for s in &statuses {
+        // States and DAC frames 0..=seq were published before the status of tick seq.
+        let lost = (s.seq + 1).saturating_sub(CAPACITY);
+        assert_eq!((s.dropped_state, s.dropped_dac, s.dropped), (lost, lost, 2 * lost), "at tick {}", s.seq);
+        let others = [s.dropped_measured_state, s.dropped_status, s.dropped_fault_status, s.dropped_clock];
+        assert_eq!(others, [0; 4], "at tick {}", s.seq);
+    }
+    assert_eq!(statuses.last().map(|s| s.dropped_state), Some(each));
 }
