@@ -126,7 +126,10 @@ impl Transports<Ros2Node> {
         parameters: Option<crate::ros2::NodeParameters>,
     ) -> Result<Self, TransportError> {
         let ros2 = if config.uses(TransportKind::Ros2) {
-            Some(Ros2Node::from_config_with(node_name, &config.ros2, &config.namespace, parameters)?)
+            let mut ros2 =
+                Ros2Node::from_config_with(node_name, &config.ros2, &config.namespace, parameters)?;
+            ros2.set_mirror_only(config.between_nodes() != Some(TransportKind::Ros2));
+            Some(ros2)
         } else {
             None
         };

@@ -29,7 +29,7 @@ pub use domain_claim::{claim_domain, domain_lock_path, CLAIM_FIRST_DOMAIN};
 pub use parameters::{
     parameters_with_changes, Accepted, NodeParameters, ParamFn, ParamValue, PENDING_CHANGES,
 };
-pub use publisher::{ClockPublisher, PublisherCounts, Ros2Publisher, MATCH_REFRESH_MS};
+pub use publisher::{ClockPublisher, PublisherCounts, Ros2Publisher, MATCH_REFRESH_MS, MIRROR_BATCH_US};
 pub use qos::{Delivery, TopicQos, CLOCK_DEPTH, COMMAND_DEPTH, RELIABLE_WRITE_WAIT_MS, STATE_DEPTH};
 pub use subscriber::{Ros2Subscriber, SubscriberCounts};
 
@@ -93,6 +93,10 @@ pub struct Ros2Node {
     history_depth: usize,
     /// Delivery of the state/sensor streams (`[transport.ros2] stream_delivery`).
     stream_delivery: Delivery,
+    /// ROS 2 only serves outside tools (the graph's nodes read each other over another
+    /// transport): the publishers' DDS threads write in batches at pace max
+    /// ([`MIRROR_BATCH_US`]).
+    mirror_only: bool,
     /// The run's namespace (`transport.namespace`): every topic is opened as
     /// `/<namespace><topic>`; empty for none.
     namespace: String,
@@ -165,6 +169,7 @@ impl Ros2Node {
             queue_capacity: DEFAULT_QUEUE_CAPACITY,
             history_depth: DEFAULT_ROS2_HISTORY_DEPTH,
             stream_delivery: Delivery::BestEffort,
+            mirror_only: false,
             namespace: namespace.to_string(),
             topic_types: Mutex::default(),
         })
@@ -210,6 +215,15 @@ impl Ros2Node {
         ros2.history_depth = config.history_depth;
         ros2.stream_delivery = config.effective_stream_delivery();
         Ok(ros2)
+    }
+
+    /// Tells the node that ROS 2 only serves outside tools in this run (the graph's nodes read
+    /// each other over iceoryx2 or crossbeam): while [`crate::fast_lockstep_wait`] is on, the
+    /// DDS threads of the publishers opened afterwards write what queued every
+    /// [`MIRROR_BATCH_US`] instead of waking for each sample. Nothing is lost or reordered;
+    /// the samples reach DDS up to that much later, which no one in a run at pace max waits for.
+    pub fn set_mirror_only(&mut self, mirror_only: bool) {
+        self.mirror_only = mirror_only;
     }
 
     /// The QoS this node gives `M`'s topics: DESIGN §6's, the streams delivered as
@@ -261,7 +275,7 @@ impl Ros2Node {
             .lock(topic)?
             .create_publisher::<M>(&dds_topic, Some(writer_qos.profile()))
             .map_err(|e| open_failed(topic, "ROS 2 publisher", e.to_string()))?;
-        Ros2Publisher::start(topic, writer, Arc::clone(&self.node), capacity)
+        Ros2Publisher::start(topic, writer, Arc::clone(&self.node), capacity, self.mirror_only)
     }
 
     /// A subscriber on `topic` (absolute ROS 2 name) with `qos`; `capacity` samples may wait for

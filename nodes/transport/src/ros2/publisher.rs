@@ -13,7 +13,7 @@ use std::{
     time::{Duration, Instant},
 };
 
-use crossbeam_channel::{Receiver, RecvTimeoutError, Sender, TrySendError};
+use crossbeam_channel::{Receiver, RecvTimeoutError, Sender, TryRecvError, TrySendError};
 use fracsim_msgs::{Clock, Message, Time};
 use serde::Serialize;
 
@@ -21,6 +21,15 @@ use crate::{Publisher, TransportError};
 
 /// How often the DDS threads refresh their matched-peer counts (ms).
 pub const MATCH_REFRESH_MS: u64 = 20;
+/// How long the DDS thread of a publisher whose topic only outside tools read sleeps between
+/// two batches while [`crate::fast_lockstep_wait`] is on (µs; see
+/// [`super::Ros2Node::set_mirror_only`]). Blocked on its channel instead, the thread woke for
+/// every sample, and crossbeam's receive spins and yields between samples that arrive every
+/// few µs: the DDS threads took 41 % of the CPU samples of a closed-loop run at pace max
+/// (`perf`, quarter-car-active over iceoryx2 + ROS 2, 17 500 ticks/s against 45 600 without
+/// ROS 2). 500 µs of the bagley–torvik's 190 000 ticks/s is 95 samples, well within the
+/// default queue of 256.
+pub const MIRROR_BATCH_US: u64 = 500;
 /// How often `flush` and `wait_for_*` look at the counters (ms).
 const WAIT_POLL_MS: u64 = 2;
 
@@ -71,12 +80,15 @@ pub struct Ros2Publisher<M> {
 
 impl<M: Serialize + Copy + Send + 'static> Ros2Publisher<M> {
     /// Starts the DDS thread that owns `writer`. `node` is only locked every
-    /// [`MATCH_REFRESH_MS`] to refresh the matched-subscription count.
+    /// [`MATCH_REFRESH_MS`] to refresh the matched-subscription count. With `mirror_only`, the
+    /// thread writes in batches every [`MIRROR_BATCH_US`] while the process runs lockstep at
+    /// pace max ([`crate::fast_lockstep_wait`]).
     pub(crate) fn start(
         topic: &str,
         writer: ros2_client::Publisher<M>,
         node: Arc<Mutex<ros2_client::Node>>,
         capacity: usize,
+        mirror_only: bool,
     ) -> Result<Self, TransportError> {
         let (tx, rx) = crossbeam_channel::bounded::<M>(capacity);
         let evict = rx.clone();
@@ -87,16 +99,31 @@ impl<M: Serialize + Copy + Send + 'static> Ros2Publisher<M> {
             .spawn(move || {
                 let refresh = Duration::from_millis(MATCH_REFRESH_MS);
                 let mut last_refresh: Option<Instant> = None;
+                let batch = Duration::from_micros(MIRROR_BATCH_US);
                 loop {
-                    match rx.recv_timeout(refresh) {
-                        Ok(msg) => match writer.publish(msg) {
+                    let next = if mirror_only && crate::fast_lockstep_wait() {
+                        match rx.try_recv() {
+                            Ok(msg) => Some(msg),
+                            Err(TryRecvError::Empty) => {
+                                thread::sleep(batch);
+                                None
+                            }
+                            Err(TryRecvError::Disconnected) => break,
+                        }
+                    } else {
+                        match rx.recv_timeout(refresh) {
+                            Ok(msg) => Some(msg),
+                            Err(RecvTimeoutError::Timeout) => None,
+                            // Only after the channel is empty: everything queued was written.
+                            Err(RecvTimeoutError::Disconnected) => break,
+                        }
+                    };
+                    if let Some(msg) = next {
+                        match writer.publish(msg) {
                             Ok(()) => thread_stats.written.fetch_add(1, Ordering::Relaxed),
                             Err(_) => thread_stats.write_failures.fetch_add(1, Ordering::Relaxed),
-                        },
-                        Err(RecvTimeoutError::Timeout) => 0,
-                        // Only after the channel is empty: everything queued was written.
-                        Err(RecvTimeoutError::Disconnected) => break,
-                    };
+                        };
+                    }
                     if last_refresh.is_none_or(|t| t.elapsed() >= refresh) {
                         if let Ok(node) = node.lock() {
                             let n = writer.get_subscription_count(&node);

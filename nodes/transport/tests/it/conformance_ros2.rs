@@ -15,11 +15,24 @@ struct Ros2 {
     /// Claimed per test function, so no two tests (processes or threads) share a domain.
     domain: u16,
     settings: Ros2Config,
+    /// The node's publishers write in batches, as a node whose ROS 2 topics only outside tools
+    /// read does at pace max (`Ros2Node::set_mirror_only` with the fast lockstep wait on).
+    batched: bool,
 }
 
 impl Ros2 {
     fn new(_k: u32) -> Self {
-        Self { domain: fracsim_transport::ros2::claim_domain().unwrap(), settings: Ros2Config::default() }
+        Self {
+            domain: fracsim_transport::ros2::claim_domain().unwrap(),
+            settings: Ros2Config::default(),
+            batched: false,
+        }
+    }
+
+    /// [`Ros2::new`] with batched writes (each test runs in a process of its own: nextest).
+    fn batched(k: u32) -> Self {
+        fracsim_transport::set_fast_lockstep_wait(true);
+        Self { batched: true, ..Self::new(k) }
     }
 
     /// The claimed domain (0 stays free for real ROS 2 graphs).
@@ -32,7 +45,9 @@ impl Harness for Ros2 {
     type Opener = Ros2Node;
     fn opener(&self, test: &str) -> Ros2Node {
         let cfg = Ros2Config { domain_id: Some(self.domain()), ..self.settings.clone() };
-        Ros2Node::from_config(&format!("conf_{test}"), &cfg, "").unwrap()
+        let mut node = Ros2Node::from_config(&format!("conf_{test}"), &cfg, "").unwrap();
+        node.set_mirror_only(self.batched);
+        node
     }
     /// The smallest queue on the way: the publisher queue, or the best-effort DDS writer's
     /// keep-last history (the topic's QoS depth, raised to `history_depth`); the reader holds
@@ -61,6 +76,23 @@ fn ordering() {
 #[test]
 fn no_loss_at_1khz() {
     crate::conformance::no_loss_at_1khz(&Ros2::new(1));
+}
+
+/// The batched writes of a mirror at pace max keep every promise of the suite: order, no loss
+/// at 1 kHz, bursts within the queue whole and every loss beyond it counted.
+#[test]
+fn batched_ordering() {
+    crate::conformance::ordering(&Ros2::batched(10));
+}
+
+#[test]
+fn batched_no_loss_at_1khz() {
+    crate::conformance::no_loss_at_1khz(&Ros2::batched(11));
+}
+
+#[test]
+fn batched_large_bursts() {
+    crate::conformance::large_bursts(&Ros2::batched(12));
 }
 
 #[test]
