@@ -2,12 +2,10 @@
 
 Usage: ros2_cyclone_receive.py --domain D --msg-dir msgs/msg
            --topic ROS_TYPE,TOPIC,QOS [--topic ...] [--clock] [--idle-s S] [--timeout-s S]
-           [--any-values]
 QOS is ``reliable`` or ``best_effort``. Prints ``READY`` once the readers exist, then, when no
 sample arrived for ``--idle-s`` after the first one (or at ``--timeout-s``), one line per topic:
 ``RESULT topic=... received=N distinct=N min=SEQ max=SEQ bad=N out_of_order=N``. Exit code 1 if any sample
-differs from the pattern (details on stderr). With ``--any-values`` (samples of a real run, not
-of the test pattern) only the seqs are checked.
+differs from the pattern (details on stderr).
 """
 
 import argparse
@@ -42,8 +40,7 @@ def reader_qos(kind):
 class Stream:
     """One topic being received and checked."""
 
-    def __init__(self, dp, ros_type, topic, kind, msg_dir, any_values=False):
-        self.any_values = any_values
+    def __init__(self, dp, ros_type, topic, kind, msg_dir):
         if ros_type == "rosgraph_msgs/msg/Clock":
             self.cls, self.spec = fd.Clock, None
         else:
@@ -61,7 +58,7 @@ class Stream:
         if self.spec is None:  # Clock: the time is the pattern, seq = clock / STEP_NS
             ns = sample.clock.sec * fd.NANOS_PER_SECOND + sample.clock.nanosec
             return ns // fd.STEP_NS, ([] if ns % fd.STEP_NS == 0 else [f"clock {ns} ns off grid"])
-        return sample.seq, ([] if self.any_values else fd.check_sample(self.cls, self.spec, sample))
+        return sample.seq, fd.check_sample(self.cls, self.spec, sample)
 
     def drain(self):
         got = 0
@@ -102,14 +99,13 @@ def main():
     ap.add_argument("--clock", action="store_true")
     ap.add_argument("--idle-s", type=float, default=1.0)
     ap.add_argument("--timeout-s", type=float, default=20.0)
-    ap.add_argument("--any-values", action="store_true")
     a = ap.parse_args()
 
     dp = DomainParticipant(a.domain)
     streams = []
     for spec in a.topic:
         ros_type, topic, kind = spec.split(",")
-        streams.append(Stream(dp, ros_type, topic, kind, a.msg_dir, a.any_values))
+        streams.append(Stream(dp, ros_type, topic, kind, a.msg_dir))
     if a.clock:
         streams.append(Stream(dp, "rosgraph_msgs/msg/Clock", "/clock", "best_effort", a.msg_dir))
     print("READY", flush=True)
