@@ -5,7 +5,7 @@ use std::path::Path;
 use serde::Deserialize;
 use toml::{Table, Value};
 
-use fracsim_transport_config::{Delivery, IoxDelivery, TransportConfig};
+use fracsim_transport_config::{Delivery, IoxDelivery, TransportConfig, DEFAULT_MAX_PACE_ROS2_QUEUE};
 
 use crate::sim::Mode;
 use crate::{Scenario, ScenarioError};
@@ -22,9 +22,9 @@ pub(crate) fn from_str(text: &str, path: &Path, overrides: &[String]) -> Result<
         path: path.to_path_buf(),
         message: e.to_string(),
     })?;
-    // Whether the file or an override pins the VdP step (before overrides seed sections).
-    let vdp_step_given = table.get("sim").and_then(|s| s.get("vdp")).and_then(|v| v.get("h")).is_some()
-        || overrides.iter().any(|o| o.split_once('=').is_some_and(|(k, _)| k.trim() == "sim.vdp.h"));
+    // Whether the file or an override sets these (before overrides seed sections).
+    let vdp_step_given = given(&table, overrides, "sim.vdp.h");
+    let ros2_queue_given = given(&table, overrides, "transport.ros2.queue");
     let defaults = section_defaults();
     for spec in overrides {
         apply_override(&mut table, &defaults, spec).map_err(in_file)?;
@@ -36,6 +36,10 @@ pub(crate) fn from_str(text: &str, path: &Path, overrides: &[String]) -> Result<
     if !vdp_step_given && scenario.sim.rate_hz > 0.0 {
         // The VdP solver's step is the tick unless the file pins it (then it must agree).
         scenario.sim.vdp.h = scenario.step_s();
+    }
+    if !ros2_queue_given && scenario.runs_at_max_pace() {
+        // A DDS thread that falls behind a pace-max stream for a moment must not drop it.
+        scenario.transport.ros2.queue = DEFAULT_MAX_PACE_ROS2_QUEUE;
     }
     if scenario.transport.iceoryx2.delivery.is_none() {
         // Lockstep is lossless (no publisher at pace max may outrun the recorder); real time
@@ -55,6 +59,22 @@ pub(crate) fn from_str(text: &str, path: &Path, overrides: &[String]) -> Result<
     }
     scenario.validate().map_err(in_file)?;
     Ok(scenario)
+}
+
+/// Whether the dotted `key` is in the file's table or set by one of `overrides`.
+fn given(table: &Table, overrides: &[String], key: &str) -> bool {
+    lookup(table, key).is_some()
+        || overrides.iter().any(|o| o.split_once('=').is_some_and(|(k, _)| k.trim() == key))
+}
+
+/// The value at the dotted `key` of `table`, if there is one.
+fn lookup<'a>(table: &'a Table, key: &str) -> Option<&'a Value> {
+    let (last, parents) = key.rsplit_once('.').map_or((key, None), |(p, l)| (l, Some(p)));
+    let mut node = table;
+    for k in parents.into_iter().flat_map(|p| p.split('.')) {
+        node = node.get(k)?.as_table()?;
+    }
+    node.get(last)
 }
 
 /// The sections' defaults as TOML, where an override finds the rest of a section the file does
@@ -136,5 +156,23 @@ mod tests {
         let s =
             from_str(text, Path::new("t.toml"), &["sim.vdp.mu=2".into(), "sim.rate_hz=500".into()]).unwrap();
         assert_eq!(s.sim.vdp.h, 1.0 / 500.0);
+    }
+
+    #[test]
+    fn a_run_at_pace_max_gets_the_deeper_ros2_queue_unless_it_sets_one() {
+        use fracsim_transport_config::DEFAULT_ROS2_QUEUE;
+        let text = |extra: &str| {
+            format!("[scenario]\nname = \"t\"\nduration_s = 1.0\n[sim]\nmodel = \"msd\"\n{extra}")
+        };
+        let queue = |extra: &str, overrides: &[&str]| {
+            let overrides: Vec<String> = overrides.iter().map(|o| o.to_string()).collect();
+            from_str(&text(extra), Path::new("t.toml"), &overrides).unwrap().transport.ros2.queue
+        };
+        assert_eq!(queue("", &[]), DEFAULT_MAX_PACE_ROS2_QUEUE, "lockstep at pace max by default");
+        assert_eq!(queue("pace = \"wall\"\n", &[]), DEFAULT_ROS2_QUEUE);
+        assert_eq!(queue("mode = \"realtime\"\n", &[]), DEFAULT_ROS2_QUEUE);
+        assert_eq!(queue("[transport.ros2]\nqueue = 100\n", &[]), 100, "set in the file");
+        assert_eq!(queue("", &["transport.ros2.queue=100"]), 100, "set by --set");
+        assert_eq!(queue("", &["sim.pace=\"wall\""]), DEFAULT_ROS2_QUEUE);
     }
 }

@@ -51,6 +51,13 @@ pub const DEFAULT_SUBSCRIBER_BUFFER: usize = 64;
 pub const DEFAULT_CROSSBEAM_CAPACITY: usize = 1024;
 /// Default depth of the bounded queue feeding the ROS 2 publishing thread (samples).
 pub const DEFAULT_ROS2_QUEUE: usize = 256;
+/// [`Ros2Config::queue`] of a lockstep run at pace max unless the scenario sets it (samples;
+/// the scenario loader applies it). A publisher whose topic only outside tools read writes
+/// to DDS in batches then (`fracsim_transport::ros2::MIRROR_BATCH_US`), and its DDS thread
+/// shares the 2 CPUs with the busy graph: with 256, bagley-torvik over iceoryx2 + ROS 2
+/// (150 000 ticks/s) dropped 670–14 000 state samples of 60 001 in five runs; with 4096,
+/// none in two. 4096 samples of our largest message are 1.2 MB per publisher.
+pub const DEFAULT_MAX_PACE_ROS2_QUEUE: usize = 4096;
 /// Default least keep-last depth of every DDS writer and reader history (samples): 64 ms at
 /// 1 kHz. RustDDS's writer history is also its buffer towards its event-loop thread; with the
 /// QoS depth of 5 a 1 kHz stream lost samples after stalls of > 5 ms on our shared 2-core VM
@@ -178,7 +185,8 @@ impl Default for CrossbeamConfig {
 pub struct Ros2Config {
     /// DDS domain; `None` honours `ROS_DOMAIN_ID` (0 when unset).
     pub domain_id: Option<u16>,
-    /// Depth of the bounded queue between the real-time thread and the DDS thread (samples).
+    /// Depth of the bounded queue between the real-time thread and the DDS thread (samples);
+    /// [`DEFAULT_MAX_PACE_ROS2_QUEUE`] in a lockstep run at pace max unless set.
     pub queue: usize,
     /// Least keep-last depth of this node's DDS writer and reader histories (samples). The
     /// topics' declared QoS (DESIGN §6: state keep-last 5, commands 10, /clock 1) is what they
