@@ -28,7 +28,10 @@ pub const MATCH_REFRESH_MS: u64 = 20;
 /// few µs: the DDS threads took 41 % of the CPU samples of a closed-loop run at pace max
 /// (`perf`, quarter-car-active over iceoryx2 + ROS 2, 17 500 ticks/s against 45 600 without
 /// ROS 2). 500 µs of the bagley–torvik's 190 000 ticks/s is 95 samples, well within the
-/// default queue of 256.
+/// default queue of 256. While no subscription is matched (refreshed every
+/// [`MATCH_REFRESH_MS`]) such a publisher does not write at all: the topic is volatile, so DDS
+/// would deliver the sample to no one, and RustDDS's write costs ~2 µs of CPU on its own thread
+/// and its event loop's (the samples are counted in [`PublisherCounts::unmatched`]).
 pub const MIRROR_BATCH_US: u64 = 500;
 /// How often `flush` and `wait_for_*` look at the counters (ms).
 const WAIT_POLL_MS: u64 = 2;
@@ -44,6 +47,9 @@ pub(crate) struct PublisherStats {
     pub(crate) written: AtomicU64,
     /// Samples DDS refused (reliable window full past the wait, or other write errors).
     pub(crate) write_failures: AtomicU64,
+    /// Samples of a batched mirror not handed to DDS because no subscription was matched
+    /// (see [`MIRROR_BATCH_US`]).
+    pub(crate) unmatched: AtomicU64,
     /// Subscriptions currently matched to the DDS writer.
     pub(crate) matched: AtomicUsize,
     /// The DDS thread has ended.
@@ -62,6 +68,8 @@ pub struct PublisherCounts {
     pub written: u64,
     /// Samples DDS refused to write.
     pub write_failures: u64,
+    /// Samples of a batched mirror not written because no subscription was matched.
+    pub unmatched: u64,
 }
 
 /// Publishes messages of type `M` on one ROS 2 topic without ever blocking the caller.
@@ -118,7 +126,11 @@ impl<M: Serialize + Copy + Send + 'static> Ros2Publisher<M> {
                             Err(RecvTimeoutError::Disconnected) => break,
                         }
                     };
-                    if let Some(msg) = next {
+                    let batched = mirror_only && crate::fast_lockstep_wait();
+                    if next.is_some() && batched && thread_stats.matched.load(Ordering::Relaxed) == 0 {
+                        // Volatile, and nobody matched: DDS would deliver it to no one.
+                        thread_stats.unmatched.fetch_add(1, Ordering::Relaxed);
+                    } else if let Some(msg) = next {
                         match writer.publish(msg) {
                             Ok(()) => thread_stats.written.fetch_add(1, Ordering::Relaxed),
                             Err(_) => thread_stats.write_failures.fetch_add(1, Ordering::Relaxed),
@@ -187,6 +199,7 @@ impl<M> Ros2Publisher<M> {
             dropped_full: self.stats.dropped_full.load(Ordering::Relaxed),
             written: self.stats.written.load(Ordering::Relaxed),
             write_failures: self.stats.write_failures.load(Ordering::Relaxed),
+            unmatched: self.stats.unmatched.load(Ordering::Relaxed),
         }
     }
 
@@ -211,7 +224,8 @@ impl<M> Ros2Publisher<M> {
     pub fn flush(&self, timeout: Duration) -> bool {
         wait_until(timeout, || {
             let c = self.counts();
-            c.written + c.write_failures >= c.queued || self.stats.finished.load(Ordering::Acquire)
+            c.written + c.write_failures + c.unmatched >= c.queued
+                || self.stats.finished.load(Ordering::Acquire)
         })
     }
 }

@@ -177,3 +177,36 @@ fn type_mismatch_across_nodes_is_not_delivered() {
     assert_eq!(sub.counts().wrong_type, 10, "every MsdState sample discarded and counted");
     assert_eq!(fracsim_transport::Subscriber::missed(&sub), 0);
 }
+
+/// A batched mirror writes nothing while no subscription is matched (volatile: DDS would
+/// deliver it to no one) and counts those samples; once a subscriber matched, every sample
+/// reaches it.
+#[test]
+fn a_batched_mirror_writes_only_once_a_subscription_matched() {
+    let h = Ros2::batched(13);
+    let node = h.opener("unmatched");
+    let topic = "/conf/unmatched";
+    let road = |seq| RoadInput { seq, ..RoadInput::default() };
+    let publ = node.create_publisher::<RoadInput>(topic, TopicQos::COMMAND, 256).unwrap();
+    for s in 0..100 {
+        publ.offer(&road(s)).unwrap();
+    }
+    assert!(publ.flush(Duration::from_secs(5)), "{:?}", publ.counts());
+    let c = publ.counts();
+    assert_eq!((c.queued, c.unmatched, c.written, c.dropped_full), (100, 100, 0, 0), "{c:?}");
+    let sub = node.create_subscriber::<RoadInput>(topic, TopicQos::COMMAND, 256).unwrap();
+    assert!(publ.wait_for_subscriptions(1, Duration::from_secs(10)), "never matched");
+    for s in 100..200 {
+        publ.offer(&road(s)).unwrap();
+    }
+    let mut got = Vec::new();
+    let limit = Instant::now() + Duration::from_secs(10);
+    while got.len() < 100 && Instant::now() < limit {
+        if let Some(m) = sub.recv_timeout(Duration::from_millis(10)).unwrap() {
+            got.push(m.seq);
+        }
+    }
+    assert_eq!(got, (100..200).collect::<Vec<u64>>());
+    let c = publ.counts();
+    assert_eq!((c.unmatched, c.written), (100, 100), "{c:?}");
+}
