@@ -54,9 +54,9 @@ pub const DEFAULT_ROS2_QUEUE: usize = 256;
 /// [`Ros2Config::queue`] of a lockstep run at pace max unless the scenario sets it (samples;
 /// the scenario loader applies it). A publisher whose topic only outside tools read writes
 /// to DDS in batches then (`fracsim_transport::ros2::MIRROR_BATCH_US`), and its DDS thread
-/// shares the 2 CPUs with the busy graph: with 256, bagley-torvik over iceoryx2 + ROS 2
-/// (150 000 ticks/s) dropped 670–14 000 state samples of 60 001 in five runs; with 4096,
-/// none in two. 4096 samples of our largest message are 1.2 MB per publisher.
+/// shares the 2 CPUs with the busy graph: with 256 (and 500 µs batches), bagley-torvik over
+/// iceoryx2 + ROS 2 (150 000 ticks/s) dropped 670–14 000 state samples of 60 001 in five
+/// runs; with 4096, none in two. 4096 samples of our largest message are 1.2 MB per publisher.
 pub const DEFAULT_MAX_PACE_ROS2_QUEUE: usize = 4096;
 /// Default least keep-last depth of every DDS writer and reader history (samples): 64 ms at
 /// 1 kHz. RustDDS's writer history is also its buffer towards its event-loop thread; with the

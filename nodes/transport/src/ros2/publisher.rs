@@ -27,12 +27,14 @@ pub const MATCH_REFRESH_MS: u64 = 20;
 /// every sample, and crossbeam's receive spins and yields between samples that arrive every
 /// few µs: the DDS threads took 41 % of the CPU samples of a closed-loop run at pace max
 /// (`perf`, quarter-car-active over iceoryx2 + ROS 2, 17 500 ticks/s against 45 600 without
-/// ROS 2). 500 µs of the bagley–torvik's 190 000 ticks/s is 95 samples, well within the
-/// default queue of 256. While no subscription is matched (refreshed every
+/// ROS 2); batched every 500 µs, 33 000–37 000; every 2 ms (and writing nothing unmatched, as
+/// below), 43 000–54 000 against 54 000–67 000 without ROS 2, in three interleaved pairs.
+/// 2 ms of bagley–torvik's 190 000 ticks/s is 380 samples, within the queue a run at pace max
+/// gets (`config::DEFAULT_MAX_PACE_ROS2_QUEUE`, 4096). While no subscription is matched (refreshed every
 /// [`MATCH_REFRESH_MS`]) such a publisher does not write at all: the topic is volatile, so DDS
 /// would deliver the sample to no one, and RustDDS's write costs ~2 µs of CPU on its own thread
 /// and its event loop's (the samples are counted in [`PublisherCounts::unmatched`]).
-pub const MIRROR_BATCH_US: u64 = 500;
+pub const MIRROR_BATCH_US: u64 = 2000;
 /// How often `flush` and `wait_for_*` look at the counters (ms).
 const WAIT_POLL_MS: u64 = 2;
 
