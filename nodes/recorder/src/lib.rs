@@ -30,6 +30,7 @@ mod error;
 pub mod recover;
 pub mod recover_bag;
 pub mod recover_report;
+pub mod rest;
 pub mod rosbag2_metadata;
 pub mod rotation;
 pub mod sink;
@@ -64,6 +65,8 @@ pub const IDLE_SLEEP_US: u64 = 500;
 pub struct Recorder {
     sink: RotatingSink,
     taps: Vec<Box<dyn Tap>>,
+    /// Depth of the subscriber queues between the nodes (samples; see [`rest`]).
+    queue_depth: usize,
 }
 
 impl Recorder {
@@ -111,7 +114,13 @@ impl Recorder {
         // Schemas and channels reach the disk at once: a crash before the first chunk still
         // leaves a file that names its topics.
         sink.flush()?;
-        Ok(Self { sink, taps })
+        let t = &scenario.transport;
+        let queue_depth = match t.between_nodes() {
+            Some(TransportKind::Crossbeam) => t.crossbeam.capacity,
+            Some(TransportKind::Ros2) => t.ros2.queue,
+            _ => t.iceoryx2.subscriber_buffer,
+        };
+        Ok(Self { sink, taps, queue_depth })
     }
 
     /// The recording file being written (the current one of a rotated recording).
@@ -148,17 +157,18 @@ impl Recorder {
         }
     }
 
+    /// One pass over every subscriber; returns the most samples drained from one of them.
     fn pass(&mut self, stop: &mut Option<StopReason>) -> Result<usize, NodeError> {
-        let mut samples = 0;
+        let mut most = 0;
         for tap in &mut self.taps {
             let drained = tap.drain(&mut self.sink)?;
-            samples += drained.samples;
+            most = most.max(drained.samples);
             if stop.is_none() {
                 *stop = drained.stop;
             }
         }
         self.sink.flush_if_due(Instant::now())?;
-        Ok(samples)
+        Ok(most)
     }
 
     /// After a signal: whatever arrived, and — when every node got the signal at once (a closed
@@ -180,7 +190,9 @@ impl Recorder {
     fn record(&mut self, shutdown: &Shutdown) -> Result<StopReason, NodeError> {
         let mut final_status = None;
         let mut drain_until: Option<Instant> = None;
+        let mut last_pass = Instant::now();
         loop {
+            let pass_started = Instant::now();
             let samples = self.pass(&mut final_status)?;
             if let Some(reason) = final_status {
                 let until = *drain_until.get_or_insert_with(|| {
@@ -193,9 +205,10 @@ impl Recorder {
             if shutdown.requested() {
                 return self.drain_on_shutdown(final_status);
             }
-            if samples == 0 {
-                std::thread::sleep(Duration::from_micros(IDLE_SLEEP_US));
+            if let Some(rest) = rest::rest_after_pass(samples, pass_started - last_pass, self.queue_depth) {
+                std::thread::sleep(rest);
             }
+            last_pass = pass_started;
         }
     }
 }
