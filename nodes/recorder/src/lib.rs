@@ -114,13 +114,7 @@ impl Recorder {
         // Schemas and channels reach the disk at once: a crash before the first chunk still
         // leaves a file that names its topics.
         sink.flush()?;
-        let t = &scenario.transport;
-        let queue_depth = match t.between_nodes() {
-            Some(TransportKind::Crossbeam) => t.crossbeam.capacity,
-            Some(TransportKind::Ros2) => t.ros2.queue,
-            _ => t.iceoryx2.subscriber_buffer,
-        };
-        Ok(Self { sink, taps, queue_depth })
+        Ok(Self { sink, taps, queue_depth: scenario.transport.between_nodes_queue() })
     }
 
     /// The recording file being written (the current one of a rotated recording).
@@ -177,11 +171,11 @@ impl Recorder {
     fn drain_on_shutdown(&mut self, mut final_status: Option<StopReason>) -> Result<StopReason, NodeError> {
         let until = Instant::now() + Duration::from_millis(SHUTDOWN_DRAIN_MS);
         loop {
-            let samples = self.pass(&mut final_status)?;
-            if samples == 0 && (final_status.is_some() || Instant::now() >= until) {
+            let most = self.pass(&mut final_status)?;
+            if most == 0 && (final_status.is_some() || Instant::now() >= until) {
                 return Ok(final_status.unwrap_or(StopReason::Shutdown));
             }
-            if samples == 0 {
+            if most == 0 {
                 std::thread::sleep(Duration::from_micros(IDLE_SLEEP_US));
             }
         }
@@ -193,7 +187,7 @@ impl Recorder {
         let mut last_pass = Instant::now();
         loop {
             let pass_started = Instant::now();
-            let samples = self.pass(&mut final_status)?;
+            let most = self.pass(&mut final_status)?;
             if let Some(reason) = final_status {
                 let until = *drain_until.get_or_insert_with(|| {
                     Instant::now() + Duration::from_millis(DRAIN_AFTER_FINAL_STATUS_MS)
@@ -205,7 +199,7 @@ impl Recorder {
             if shutdown.requested() {
                 return self.drain_on_shutdown(final_status);
             }
-            if let Some(rest) = rest::rest_after_pass(samples, pass_started - last_pass, self.queue_depth) {
+            if let Some(rest) = rest::rest_after_pass(most, pass_started - last_pass, self.queue_depth) {
                 std::thread::sleep(rest);
             }
             last_pass = pass_started;

@@ -69,12 +69,9 @@ fn given(table: &Table, overrides: &[String], key: &str) -> bool {
 
 /// The value at the dotted `key` of `table`, if there is one.
 fn lookup<'a>(table: &'a Table, key: &str) -> Option<&'a Value> {
-    let (last, parents) = key.rsplit_once('.').map_or((key, None), |(p, l)| (l, Some(p)));
-    let mut node = table;
-    for k in parents.into_iter().flat_map(|p| p.split('.')) {
-        node = node.get(k)?.as_table()?;
-    }
-    node.get(last)
+    let mut keys = key.split('.');
+    let first = table.get(keys.next()?)?;
+    keys.try_fold(first, |value, k| value.as_table()?.get(k))
 }
 
 /// The sections' defaults as TOML, where an override finds the rest of a section the file does

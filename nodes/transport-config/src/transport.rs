@@ -286,6 +286,17 @@ impl TransportConfig {
             .find(|&k| self.uses(k))
     }
 
+    /// Samples a subscriber between the graph's nodes queues: the queue of the
+    /// [`Self::between_nodes`] transport (iceoryx2's `subscriber_buffer`, crossbeam's
+    /// `capacity`, ROS 2's `queue`).
+    pub fn between_nodes_queue(&self) -> usize {
+        match self.between_nodes() {
+            Some(TransportKind::Crossbeam) => self.crossbeam.capacity,
+            Some(TransportKind::Ros2) => self.ros2.queue,
+            Some(TransportKind::Iceoryx2) | None => self.iceoryx2.subscriber_buffer,
+        }
+    }
+
     /// Checks every setting; the error names the field.
     pub fn validate(&self) -> Result<(), ConfigError> {
         if self.transports.is_empty() {
@@ -352,6 +363,13 @@ mod tests {
         let c = TransportConfig::default();
         assert_eq!(c.transports, [TransportKind::Iceoryx2, TransportKind::Ros2]);
         c.validate().unwrap();
+        assert_eq!(c.between_nodes_queue(), DEFAULT_SUBSCRIBER_BUFFER);
+        let local = TransportConfig::with_transports(&[TransportKind::Crossbeam, TransportKind::Ros2]);
+        assert_eq!(local.between_nodes_queue(), DEFAULT_CROSSBEAM_CAPACITY);
+        assert_eq!(
+            TransportConfig::with_transports(&[TransportKind::Ros2]).between_nodes_queue(),
+            DEFAULT_ROS2_QUEUE
+        );
     }
 
     #[test]

@@ -146,7 +146,7 @@ pub fn poll_until<M>(
     mut try_recv: impl FnMut() -> Result<Option<M>, TransportError>,
 ) -> Result<Option<M>, TransportError> {
     let start = Instant::now();
-    let fast = FAST_LOCKSTEP_WAIT.load(Ordering::Relaxed);
+    let fast = fast_lockstep_wait();
     let spin = Duration::from_micros(if fast { FAST_LOCKSTEP_POLL_US } else { RECV_SPIN_US });
     loop {
         if let Some(msg) = try_recv()? {

@@ -97,16 +97,13 @@ fn what_cannot_run_in_process_is_refused_with_exit_2() {
     let stderr = refused(run.command());
     assert!(stderr.contains("--external road cannot join"), "{stderr}");
     // fracsim-run itself, given the live view: file, section, field and value named.
-    let scenario = fracsim_tests::graph::repo_root().join("launch-scripts/scenarios/half-car.toml");
-    let mut command = std::process::Command::new(fracsim_tests::graph::node_binary("run").unwrap());
-    command.arg("--scenario").arg(&scenario).args([
+    let stderr = refused(half_car_run(&[
         "--set",
         "sim.mode=\"realtime\"",
         "--set",
         "foxglove.enabled=true",
         "--check",
-    ]);
-    let stderr = refused(command);
+    ]));
     assert!(
         stderr.contains("half-car.toml") && stderr.contains("foxglove") && stderr.contains("enabled"),
         "{stderr}"
@@ -144,15 +141,15 @@ fn ctrl_c_stops_the_in_process_graph_with_its_recording_finalised() {
 
 #[test]
 fn an_output_it_cannot_write_is_refused_naming_it_with_nothing_started() {
-    let scenario = fracsim_tests::graph::repo_root().join("launch-scripts/scenarios/half-car.toml");
-    let mut command = std::process::Command::new(fracsim_tests::graph::node_binary("run").unwrap());
-    command.arg("--scenario").arg(&scenario).args([
-        "--out",
-        "/proc/fracsim-cannot-write/x.mcap",
-        "--duration",
-        "0.5",
-    ]);
-    let stderr = refused(command);
+    let stderr = refused(half_car_run(&["--out", "/proc/fracsim-cannot-write/x.mcap", "--duration", "0.5"]));
     assert!(stderr.contains("/proc/fracsim-cannot-write"), "{stderr}");
     assert!(!stderr.contains("fracsim-sim final"), "nothing ran: {stderr}");
+}
+
+/// `fracsim-run --scenario half-car.toml ARGS`.
+fn half_car_run(args: &[&str]) -> std::process::Command {
+    let scenario = fracsim_tests::graph::repo_root().join("launch-scripts/scenarios/half-car.toml");
+    let mut command = std::process::Command::new(fracsim_tests::graph::node_binary("run").unwrap());
+    command.arg("--scenario").arg(&scenario).args(args);
+    command
 }

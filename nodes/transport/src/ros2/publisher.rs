@@ -111,7 +111,8 @@ impl<M: Serialize + Copy + Send + 'static> Ros2Publisher<M> {
                 let mut last_refresh: Option<Instant> = None;
                 let batch = Duration::from_micros(MIRROR_BATCH_US);
                 loop {
-                    let next = if mirror_only && crate::fast_lockstep_wait() {
+                    let batched = mirror_only && crate::fast_lockstep_wait();
+                    let next = if batched {
                         match rx.try_recv() {
                             Ok(msg) => Some(msg),
                             Err(TryRecvError::Empty) => {
@@ -128,15 +129,19 @@ impl<M: Serialize + Copy + Send + 'static> Ros2Publisher<M> {
                             Err(RecvTimeoutError::Disconnected) => break,
                         }
                     };
-                    let batched = mirror_only && crate::fast_lockstep_wait();
-                    if next.is_some() && batched && thread_stats.matched.load(Ordering::Relaxed) == 0 {
+                    match next {
                         // Volatile, and nobody matched: DDS would deliver it to no one.
-                        thread_stats.unmatched.fetch_add(1, Ordering::Relaxed);
-                    } else if let Some(msg) = next {
-                        match writer.publish(msg) {
-                            Ok(()) => thread_stats.written.fetch_add(1, Ordering::Relaxed),
-                            Err(_) => thread_stats.write_failures.fetch_add(1, Ordering::Relaxed),
-                        };
+                        Some(_) if batched && thread_stats.matched.load(Ordering::Relaxed) == 0 => {
+                            thread_stats.unmatched.fetch_add(1, Ordering::Relaxed);
+                        }
+                        Some(msg) => {
+                            let count = match writer.publish(msg) {
+                                Ok(()) => &thread_stats.written,
+                                Err(_) => &thread_stats.write_failures,
+                            };
+                            count.fetch_add(1, Ordering::Relaxed);
+                        }
+                        None => {}
                     }
                     if last_refresh.is_none_or(|t| t.elapsed() >= refresh) {
                         if let Ok(node) = node.lock() {
