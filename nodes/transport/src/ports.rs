@@ -179,13 +179,15 @@ impl<R: PortOpener> Transports<R> {
         self.ros2.as_ref()
     }
 
+    /// Opens a port with `open` on every selected transport that `wanted` accepts.
     fn each<T>(
         &self,
         topic: &str,
+        wanted: impl Fn(TransportKind) -> bool,
         mut open: impl FnMut(Opener<'_, R>) -> Result<T, TransportError>,
     ) -> Result<Vec<(TransportKind, T)>, TransportError> {
         let mut out = Vec::with_capacity(self.config.transports.len());
-        for &kind in &self.config.transports {
+        for kind in self.config.transports.iter().copied().filter(|&k| wanted(k)) {
             let opener = match kind {
                 TransportKind::Iceoryx2 => self.iox.as_ref().map(Opener::Iox),
                 TransportKind::Crossbeam => self.local.as_ref().map(Opener::Local),
@@ -209,27 +211,29 @@ impl<R: PortOpener> Transports<R> {
 
     /// A publisher of `M` on `topic` that publishes to every selected transport.
     pub fn publisher<M: PortMessage>(&self, topic: &str) -> Result<FanoutPublisher<M>, TransportError> {
-        let ports = self.each(topic, |o| o.publisher::<M>(topic))?;
+        let ports = self.each(topic, |_| true, |o| o.publisher::<M>(topic))?;
         Ok(FanoutPublisher { ports })
     }
 
     /// A subscriber of `M` on `topic` over the fastest selected transport only
     /// ([`TransportConfig::between_nodes`]): what nodes of one graph use between themselves,
-    /// while they publish on every selected transport for outside consumers.
+    /// while they publish on every selected transport for outside consumers. No port is opened
+    /// on the other transports: a ROS 2 reader opened and dropped at once stayed matched by the
+    /// writers (still 5 s later, measured), so every node's ROS 2 writers put each sample
+    /// through DDS for nobody, at every tick of a run at pace max.
     pub fn fastest_subscriber<M: PortMessage>(
         &self,
         topic: &str,
     ) -> Result<MergedSubscriber<M>, TransportError> {
-        let mut ports = self.each(topic, |o| o.subscriber::<M>(topic))?;
         let fastest = self.config.between_nodes();
-        ports.retain(|(k, _)| Some(*k) == fastest);
+        let ports = self.each(topic, |k| Some(k) == fastest, |o| o.subscriber::<M>(topic))?;
         Ok(MergedSubscriber { ports, next: 0, last_seq: None, gaps: SeqGapCounter::new(), duplicates: 0 })
     }
 
     /// A subscriber of `M` on `topic` that merges every selected transport (duplicates of one
     /// sample arriving over several transports are delivered once).
     pub fn subscriber<M: PortMessage>(&self, topic: &str) -> Result<MergedSubscriber<M>, TransportError> {
-        let ports = self.each(topic, |o| o.subscriber::<M>(topic))?;
+        let ports = self.each(topic, |_| true, |o| o.subscriber::<M>(topic))?;
         Ok(MergedSubscriber { ports, next: 0, last_seq: None, gaps: SeqGapCounter::new(), duplicates: 0 })
     }
 }

@@ -67,3 +67,35 @@ fn invalid_config_is_rejected_at_open() {
     let err = Transports::open("fracsim_facade_invalid", &c, None).unwrap_err();
     assert!(err.to_string().contains("transport.crossbeam.capacity"), "{err}");
 }
+
+/// Polls `matched` until it reports at least `want`, at most `timeout`; the last count.
+fn wait_matched(matched: impl Fn() -> Option<usize>, want: usize, timeout: Duration) -> usize {
+    let start = std::time::Instant::now();
+    loop {
+        let n = matched().unwrap_or(0);
+        if n >= want || start.elapsed() >= timeout {
+            return n;
+        }
+        std::thread::sleep(Duration::from_millis(20));
+    }
+}
+
+#[test]
+fn the_fastest_subscriber_opens_no_ros2_reader_that_the_graphs_writers_would_feed() {
+    let domain = fracsim_transport::ros2::claim_domain().unwrap();
+    let mut c = config(&[TransportKind::Iceoryx2, TransportKind::Ros2], "fastest");
+    c.ros2.domain_id = Some(domain);
+    let tx = Transports::open_node("facade_fastest_tx", &c).unwrap();
+    let publ = tx.publisher::<MsdState>(MsdState::TOPIC).unwrap();
+    let matched = || publ.matched_subscribers();
+    // A node of the graph: it reads over iceoryx2 only, so the writer never matches it.
+    let graph_node = Transports::open_node("facade_fastest_graph", &c).unwrap();
+    let _fastest = graph_node.fastest_subscriber::<MsdState>(MsdState::TOPIC).unwrap();
+    assert_eq!(wait_matched(matched, 1, Duration::from_millis(2000)), 0, "no ROS 2 reader in the graph");
+    // The control: an outside ROS 2 reader, opened the same way, matches within that time.
+    let outside = Transports::open_node("facade_fastest_outside", &c).unwrap();
+    let _merged = outside.subscriber::<MsdState>(MsdState::TOPIC).unwrap();
+    let start = std::time::Instant::now();
+    assert_eq!(wait_matched(matched, 1, Duration::from_secs(10)), 1, "the outside reader matches");
+    assert!(start.elapsed() < Duration::from_millis(2000), "matched only after {:?}", start.elapsed());
+}
