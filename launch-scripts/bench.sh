@@ -11,10 +11,11 @@
 #       p99(sim)/p99(control) against the 1.5 target, road and command ages against the 1-tick
 #       target) and writes recordings/bench/realtime-defaults.json and realtime-knobs.json with
 #       the machine described. Exit 1 if a target was missed or a run did not finish.
-#   launch-scripts/bench.sh lockstep [--duration S]
+#   launch-scripts/bench.sh lockstep [--duration S] [--repeat N]
 #       Builds in release, then runs launch-scripts/bench-lockstep.sh: every table scenario
-#       lockstep at pace max over iceoryx2, iceoryx2 + ROS 2 and in-process (fracsim-run), with
-#       the raw iceoryx2 and in-process ping-pongs as the controls; a markdown table and
+#       lockstep at pace max over iceoryx2, iceoryx2 + ROS 2 and in-process (fracsim-run), N
+#       rounds (default 3), with the raw iceoryx2 and in-process ping-pongs as the controls;
+#       markdown tables (median rates and their range, what ROS 2 costs pair by pair) and
 #       recordings/bench/lockstep.json.
 #   launch-scripts/bench.sh -h | --help   this text (nothing is built)
 set -euo pipefail
