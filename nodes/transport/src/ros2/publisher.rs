@@ -33,7 +33,11 @@ pub const MATCH_REFRESH_MS: u64 = 20;
 /// gets (`config::DEFAULT_MAX_PACE_ROS2_QUEUE`, 4096). While no subscription is matched (refreshed every
 /// [`MATCH_REFRESH_MS`]) such a publisher does not write at all: the topic is volatile, so DDS
 /// would deliver the sample to no one, and RustDDS's write costs ~2 µs of CPU on its own thread
-/// and its event loop's (the samples are counted in [`PublisherCounts::unmatched`]).
+/// and its event loop's (the samples are counted in [`PublisherCounts::unmatched`]). Nor does
+/// it queue them: [`Ros2Publisher::offer`] counts them, and the DDS thread, with nothing to
+/// take, wakes every [`MATCH_REFRESH_MS`] only. Taking and discarding each sample on the
+/// thread had kept six such threads busy for 7 % of a closed-loop run's CPU time (`perf sched`,
+/// msd-state-feedback).
 pub const MIRROR_BATCH_US: u64 = 2000;
 /// How often `flush` and `wait_for_*` look at the counters (ms).
 const WAIT_POLL_MS: u64 = 2;
@@ -49,9 +53,11 @@ pub(crate) struct PublisherStats {
     pub(crate) written: AtomicU64,
     /// Samples DDS refused (reliable window full past the wait, or other write errors).
     pub(crate) write_failures: AtomicU64,
-    /// Samples of a batched mirror not handed to DDS because no subscription was matched
-    /// (see [`MIRROR_BATCH_US`]).
-    pub(crate) unmatched: AtomicU64,
+    /// Samples of a batched mirror taken from the channel and not handed to DDS because no
+    /// subscription was matched (see [`MIRROR_BATCH_US`]).
+    pub(crate) unmatched_taken: AtomicU64,
+    /// Samples of a batched mirror not queued because no subscription was matched.
+    pub(crate) unmatched_offered: AtomicU64,
     /// Subscriptions currently matched to the DDS writer.
     pub(crate) matched: AtomicUsize,
     /// The DDS thread has ended.
@@ -70,7 +76,8 @@ pub struct PublisherCounts {
     pub written: u64,
     /// Samples DDS refused to write.
     pub write_failures: u64,
-    /// Samples of a batched mirror not written because no subscription was matched.
+    /// Samples of a batched mirror not written because no subscription was matched (most of
+    /// them never queued: see [`Ros2Publisher::offer`]).
     pub unmatched: u64,
 }
 
@@ -86,6 +93,8 @@ pub struct Ros2Publisher<M> {
     /// The publisher's end for discarding the oldest queued sample of a full channel.
     evict: Receiver<M>,
     stats: Arc<PublisherStats>,
+    /// Whether this is a batched mirror (see [`MIRROR_BATCH_US`]) while fast lockstep is on.
+    mirror_only: bool,
 }
 
 impl<M: Serialize + Copy + Send + 'static> Ros2Publisher<M> {
@@ -116,7 +125,10 @@ impl<M: Serialize + Copy + Send + 'static> Ros2Publisher<M> {
                         match rx.try_recv() {
                             Ok(msg) => Some(msg),
                             Err(TryRecvError::Empty) => {
-                                thread::sleep(batch);
+                                // Unmatched, nothing is queued (see `offer`): wake only to
+                                // refresh the matched count.
+                                let unmatched = thread_stats.matched.load(Ordering::Relaxed) == 0;
+                                thread::sleep(if unmatched { refresh } else { batch });
                                 None
                             }
                             Err(TryRecvError::Disconnected) => break,
@@ -132,7 +144,7 @@ impl<M: Serialize + Copy + Send + 'static> Ros2Publisher<M> {
                     match next {
                         // Volatile, and nobody matched: DDS would deliver it to no one.
                         Some(_) if batched && thread_stats.matched.load(Ordering::Relaxed) == 0 => {
-                            thread_stats.unmatched.fetch_add(1, Ordering::Relaxed);
+                            thread_stats.unmatched_taken.fetch_add(1, Ordering::Relaxed);
                         }
                         Some(msg) => {
                             let count = match writer.publish(msg) {
@@ -158,11 +170,13 @@ impl<M: Serialize + Copy + Send + 'static> Ros2Publisher<M> {
                 what: "ROS 2 publishing thread",
                 detail: e.to_string(),
             })?;
-        Ok(Self { topic: topic.to_string(), tx: Some(tx), evict, stats })
+        Ok(Self { topic: topic.to_string(), tx: Some(tx), evict, stats, mirror_only })
     }
 
     /// Queues one sample for DDS; never blocks. A full queue discards its oldest sample to take
-    /// this one and counts the loss (returns `Ok`); a dead DDS thread is an error.
+    /// this one and counts the loss (returns `Ok`); a dead DDS thread is an error. A batched
+    /// mirror with no subscription matched counts the sample as unmatched and queues nothing,
+    /// so its DDS thread has nothing to take and sleeps (see [`MIRROR_BATCH_US`]).
     pub fn offer(&self, msg: &M) -> Result<(), TransportError> {
         let disconnected = || TransportError::Disconnected { topic: self.topic.clone() };
         let Some(tx) = &self.tx else {
@@ -170,6 +184,11 @@ impl<M: Serialize + Copy + Send + 'static> Ros2Publisher<M> {
         };
         if self.stats.finished.load(Ordering::Acquire) {
             return Err(disconnected());
+        }
+        if self.mirror_only && self.stats.matched.load(Ordering::Relaxed) == 0 && crate::fast_lockstep_wait()
+        {
+            self.stats.unmatched_offered.fetch_add(1, Ordering::Relaxed);
+            return Ok(());
         }
         let msg = match tx.try_send(*msg) {
             Ok(()) => {
@@ -206,7 +225,8 @@ impl<M> Ros2Publisher<M> {
             dropped_full: self.stats.dropped_full.load(Ordering::Relaxed),
             written: self.stats.written.load(Ordering::Relaxed),
             write_failures: self.stats.write_failures.load(Ordering::Relaxed),
-            unmatched: self.stats.unmatched.load(Ordering::Relaxed),
+            unmatched: self.stats.unmatched_taken.load(Ordering::Relaxed)
+                + self.stats.unmatched_offered.load(Ordering::Relaxed),
         }
     }
 
@@ -231,7 +251,8 @@ impl<M> Ros2Publisher<M> {
     pub fn flush(&self, timeout: Duration) -> bool {
         wait_until(timeout, || {
             let c = self.counts();
-            c.written + c.write_failures + c.unmatched >= c.queued
+            let taken_unmatched = self.stats.unmatched_taken.load(Ordering::Relaxed);
+            c.written + c.write_failures + taken_unmatched >= c.queued
                 || self.stats.finished.load(Ordering::Acquire)
         })
     }

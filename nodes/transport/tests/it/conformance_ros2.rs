@@ -193,7 +193,8 @@ fn a_batched_mirror_writes_only_once_a_subscription_matched() {
     }
     assert!(publ.flush(Duration::from_secs(5)), "{:?}", publ.counts());
     let c = publ.counts();
-    assert_eq!((c.queued, c.unmatched, c.written, c.dropped_full), (100, 100, 0, 0), "{c:?}");
+    // Counted at the offer, never queued: the DDS thread had nothing to take.
+    assert_eq!((c.queued, c.unmatched, c.written, c.dropped_full), (0, 100, 0, 0), "{c:?}");
     let sub = node.create_subscriber::<RoadInput>(topic, TopicQos::COMMAND, 256).unwrap();
     assert!(publ.wait_for_subscriptions(1, Duration::from_secs(10)), "never matched");
     for s in 100..200 {
