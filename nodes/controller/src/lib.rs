@@ -36,6 +36,7 @@ use fracsim_msgs::{
 use fracsim_scenario::{graph, ControllerMode, ModelKind, Scenario, ScenarioError};
 use fracsim_transport::matching::{self, MatchCount};
 use fracsim_transport::ports::{FanoutPublisher, PortOpener, Transports};
+use fracsim_transport::realtime_knobs;
 use fracsim_transport::shutdown::Shutdown;
 pub use fracsim_transport::shutdown::{status_stop, StopReason};
 use fracsim_transport::{Publisher, Subscriber, TransportError};
@@ -272,6 +273,17 @@ impl Loop<'_> {
         let readers = |topic: &str| graph::ros2_readers(self.scenario, topic);
         let timeout = graph::match_timeout(self.scenario);
         matching::wait_for_readers(&publishers, readers, timeout, &|| shutdown.requested())?;
+        // On this thread, once every other thread of ours exists (they must not inherit it).
+        if graph::pins_the_loop(self.scenario) {
+            if let Some((_, cpu)) = realtime_knobs::loop_cpus() {
+                match realtime_knobs::pin(&[cpu]) {
+                    Ok(()) => {
+                        tracing::info!("closed loop at pace max: controller thread pinned to CPU {cpu}")
+                    }
+                    Err(e) => tracing::warn!("closed loop at pace max: controller thread not pinned: {e}"),
+                }
+            }
+        }
         let last_tick = self.scenario.ticks();
         let grace = Duration::from_millis(self.scenario.sim.input_timeout_ms);
         let mut finished_at: Option<Instant> = None;

@@ -28,7 +28,6 @@ use fracsim_scenario::{NodeKind, Scenario, ScenarioError};
 use fracsim_transport::config::{IoxDelivery, TransportConfig, TransportKind};
 use fracsim_transport::local::LocalBus;
 use fracsim_transport::ports::Transports;
-use fracsim_transport::realtime_knobs;
 use fracsim_transport::shutdown::Shutdown;
 
 /// How long the other nodes may go on after the sim has ended before they are stopped (s): as
@@ -150,7 +149,6 @@ pub fn run(
     let bus = &bus_of(scenario);
     let nodes = scenario.nodes();
     let (started_tx, started_rx) = crossbeam_channel::unbounded::<Started>();
-    let pins = loop_pins(scenario);
     std::thread::scope(|scope| {
         let recorder = spawn(scope, "recorder", shutdown, &started_tx, move |ready| {
             let t = transports(NodeKind::Recorder.name(), scenario, bus)?;
@@ -162,9 +160,6 @@ pub fn run(
         let mut started = wait_started(&started_rx, shutdown);
         let controller = (started && nodes.contains(&NodeKind::Controller)).then(|| {
             spawn(scope, "controller", shutdown, &started_tx, move |ready| {
-                if let Some((_, cpu)) = pins {
-                    pin_or_warn("controller", cpu);
-                }
                 let t = transports(NodeKind::Controller.name(), scenario, bus)?;
                 Ok(fracsim_controller::run(scenario, &t, shutdown, ready)?)
             })
@@ -178,9 +173,6 @@ pub fn run(
         });
         started = started && (road.is_none() || wait_started(&started_rx, shutdown));
         let sim = if started {
-            if let Some((cpu, _)) = pins {
-                pin_or_warn("sim", cpu);
-            }
             let t = transports(fracsim_sim::NODE_NAME, scenario, bus)?;
             let sim = fracsim_sim::run(scenario, &t, shutdown, || {}, on_final);
             if sim.is_err() {
@@ -217,31 +209,6 @@ pub fn run(
         let sim = sim.ok_or(GraphError::Interrupted(shutdown.signal().unwrap_or(0)))??;
         Ok(GraphSummary { sim, road, controller, recording })
     })
-}
-
-/// The CPUs of the sim's and the controller's threads in a closed loop at pace max: two
-/// different ones. Each tick the sim waits for the controller's command and the controller for
-/// the sim's state, both polling ([`fracsim_transport::set_fast_lockstep_wait`]); on one CPU
-/// every hop is a context switch. Left to the scheduler, the pair shared a CPU in some runs:
-/// quarter-car-active ran at 54 000 to 117 000 ticks/s from one run to the next. `None` when
-/// the scenario pins the sim itself (`sim.cpu_affinity`), has no controller, is not at pace
-/// max, or fewer than 2 CPUs are allowed.
-pub fn loop_pins(scenario: &Scenario) -> Option<(usize, usize)> {
-    let closed_loop = scenario.nodes().contains(&NodeKind::Controller);
-    if !scenario.runs_at_max_pace() || !closed_loop || !scenario.sim.cpu_affinity.is_empty() {
-        return None;
-    }
-    match realtime_knobs::allowed_cpus()[..] {
-        [first, .., last] => Some((first, last)),
-        _ => None,
-    }
-}
-
-fn pin_or_warn(node: &str, cpu: usize) {
-    match realtime_knobs::pin(&[cpu]) {
-        Ok(()) => tracing::info!("in-process: {node} thread pinned to CPU {cpu}"),
-        Err(e) => tracing::warn!("in-process: {node} thread not pinned to CPU {cpu}: {e}"),
-    }
 }
 
 /// Runs `body` on a thread of `scope` named `fracsim-<name>`; `body` is given the callback that

@@ -63,6 +63,18 @@ pub fn graph_topics(scenario: &Scenario) -> Vec<&'static str> {
     topics
 }
 
+/// Whether the sim's and the controller's loop threads are pinned to two different CPUs
+/// (`fracsim_transport::realtime_knobs::loop_cpus` says which): in a closed loop at pace max,
+/// unless the scenario pins the sim itself (`sim.cpu_affinity`). Each tick the sim waits for
+/// the controller's command and the controller for the sim's state, both polling; on one CPU
+/// every hop is a context switch. Left to the scheduler, the pair shared a CPU in some runs:
+/// in-process, quarter-car-active ran at 54 000 to 117 000 ticks/s from one run to the next.
+pub fn pins_the_loop(scenario: &Scenario) -> bool {
+    scenario.runs_at_max_pace()
+        && scenario.nodes().contains(&NodeKind::Controller)
+        && scenario.sim.cpu_affinity.is_empty()
+}
+
 /// Whether the graph has nodes with ROS 2 parameters, when ros2 is among `[transport]
 /// transports`: the road (its speed), and the controller of a law with a design (state
 /// feedback, PID). They publish the changes they apply on [`ParameterChange::TOPIC`].
@@ -205,6 +217,22 @@ mod tests {
     fn scenario(model: &str, extra: &str) -> Scenario {
         let text = format!("[scenario]\nname = \"g\"\nduration_s = 1.0\n[sim]\nmodel = \"{model}\"\n{extra}");
         Scenario::from_toml_str(&text, Path::new("g.toml"), &[]).unwrap()
+    }
+
+    #[test]
+    fn only_a_closed_loop_at_pace_max_that_does_not_pin_the_sim_pins_its_loop() {
+        let max = "mode = \"lockstep\"\npace = \"max\"\n";
+        let lqr = "[controller]\nmode = \"state_feedback\"\n";
+        assert!(pins_the_loop(&scenario("quarter_car", &format!("{max}{lqr}"))));
+        // Real time, or lockstep at wall pace: the scheduler places them.
+        let realtime = "mode = \"realtime\"\n";
+        assert!(!pins_the_loop(&scenario("quarter_car", &format!("{realtime}{lqr}"))));
+        let wall = "mode = \"lockstep\"\npace = \"wall\"\n";
+        assert!(!pins_the_loop(&scenario("quarter_car", &format!("{wall}{lqr}"))));
+        // No controller: nothing waits for the sim's state every tick.
+        assert!(!pins_the_loop(&scenario("quarter_car", max)));
+        // The scenario's own pin wins.
+        assert!(!pins_the_loop(&scenario("quarter_car", &format!("{max}cpu_affinity = [0]\n{lqr}"))));
     }
 
     #[test]

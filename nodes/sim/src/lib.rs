@@ -31,7 +31,7 @@ use std::fmt;
 use std::time::Duration;
 
 use fracsim_dynamics::ParamError;
-use fracsim_scenario::{Mode, Scenario, ScenarioError};
+use fracsim_scenario::{graph, Mode, Scenario, ScenarioError};
 use fracsim_transport::clock::{LatenessSummary, SystemClock};
 use fracsim_transport::config::{TransportConfig, TransportKind};
 use fracsim_transport::ports::{PortOpener, Transports};
@@ -261,9 +261,14 @@ pub fn run<R: PortOpener + ClockOpener>(
     on_ready: impl FnOnce(),
     on_final: impl FnOnce(&FinalStatus),
 ) -> Result<Summary, NodeError> {
-    let knobs = knobs_of(scenario);
+    let mut knobs = knobs_of(scenario);
     // A CPU this machine lacks is refused before any port opens.
     realtime_knobs::check(&knobs)?;
+    if graph::pins_the_loop(scenario) {
+        if let Some((cpu, _)) = realtime_knobs::loop_cpus() {
+            knobs.cpu_affinity = vec![cpu];
+        }
+    }
     let mut sim = SimLoop::open(scenario, transports, SystemClock::new())?;
     fracsim_transport::set_fast_lockstep_wait(scenario.runs_at_max_pace());
     tracing::info!(memory = %model::fractional_memory(scenario), "fracsim-sim fractional memory");

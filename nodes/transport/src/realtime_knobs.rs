@@ -69,6 +69,16 @@ pub fn allowed_cpus() -> Vec<usize> {
     }
 }
 
+/// The CPUs of a closed loop's two polling threads at pace max: the first and the last this
+/// thread may use, the sim on the first and the controller on the last; `None` with fewer
+/// than 2 (then the scheduler places them).
+pub fn loop_cpus() -> Option<(usize, usize)> {
+    match allowed_cpus()[..] {
+        [first, .., last] => Some((first, last)),
+        _ => None,
+    }
+}
+
 /// Checks what `knobs` ask of the machine without applying anything: every CPU of
 /// `cpu_affinity` must be one this process may use.
 pub fn check(knobs: &RealtimeKnobs) -> Result<(), KnobError> {
@@ -153,6 +163,25 @@ fn limit_text(resource: Resource) -> String {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn a_closed_loop_gets_the_first_and_the_last_allowed_cpu_or_none_on_one() {
+        std::thread::spawn(|| {
+            let allowed = allowed_cpus();
+            match loop_cpus() {
+                Some((sim, controller)) => {
+                    assert!(allowed.len() >= 2 && sim != controller, "{allowed:?}");
+                    assert_eq!((Some(&sim), Some(&controller)), (allowed.first(), allowed.last()));
+                    // A thread that may use one CPU only has no pair.
+                    pin(&[controller]).unwrap();
+                    assert_eq!(loop_cpus(), None);
+                }
+                None => assert!(allowed.len() < 2, "{allowed:?}"),
+            }
+        })
+        .join()
+        .unwrap();
+    }
 
     #[test]
     fn nothing_asked_nothing_done() {
