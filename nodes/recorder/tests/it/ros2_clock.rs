@@ -20,7 +20,7 @@ use fracsim_recorder::topics::recorded_topics;
 use fracsim_recorder::{RecordingSummary, StopReason};
 use fracsim_scenario::Scenario;
 use fracsim_transport::ports::Transports;
-use fracsim_transport::ros2::{Ros2Node, TopicQos};
+use fracsim_transport::ros2::{Ros2Node, TopicQos, CLOCK_QUEUE};
 use fracsim_transport::shutdown::Shutdown;
 
 /// 1 kHz, as the sim's default rate.
@@ -29,8 +29,6 @@ const STEP_NS: u64 = 1_000_000;
 const SETTLE_MS: u64 = 500;
 /// Samples sent: one second at 1 kHz.
 const SENT: u64 = 1000;
-/// The sim's queue in front of its `/clock` DDS writer (`fracsim_sim::CLOCK_QUEUE`).
-const CLOCK_QUEUE: usize = 16;
 /// `rosgraph_msgs/msg/Clock`'s RIHS01 hash as ROS 2 (Jazzy) reports it (`ros2 topic info -v`),
 /// the value type_hash_tests.rs checks our hasher against.
 const CLOCK_HASH: &str = "RIHS01_692f7a66e93a3c83e71765d033b60349ba68023a8c689a79e48078bcb5c58564";
