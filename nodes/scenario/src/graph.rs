@@ -187,11 +187,13 @@ pub fn match_timeout(scenario: &Scenario) -> std::time::Duration {
 }
 
 /// Refuses a transport set that cannot connect the graph's nodes when each runs as its own
-/// process (the node binaries): crossbeam channels only reach threads of one process, so
-/// `transports = ["crossbeam"]` would start every node and stall at the first sample.
+/// process (the node binaries): crossbeam channels only reach threads of one process, so a set
+/// whose transport between nodes ([`fracsim_transport_config::TransportConfig::between_nodes`])
+/// is crossbeam — `["crossbeam"]`, or `["crossbeam", "ros2"]`, where crossbeam is preferred —
+/// would start every node and stall at the first sample.
 pub fn check_between_processes(scenario: &Scenario) -> Result<(), ScenarioError> {
     let t = &scenario.transport;
-    if t.uses(TransportKind::Iceoryx2) || t.uses(TransportKind::Ros2) {
+    if t.between_nodes() != Some(TransportKind::Crossbeam) {
         return Ok(());
     }
     let nodes: Vec<&str> = scenario.nodes().iter().map(|n| n.name()).collect();
@@ -201,8 +203,10 @@ pub fn check_between_processes(scenario: &Scenario) -> Result<(), ScenarioError>
         "transports",
         format!("{listed:?}"),
         format!(
-            "crossbeam only connects threads of one process, and this graph's nodes ({}) run as \
-             separate processes: select \"iceoryx2\" (one host) or \"ros2\" (any host)",
+            "crossbeam only connects threads of one process, and this graph's nodes ({}) would \
+             read each other over it (it is preferred to ros2) while they run as separate \
+             processes: select \"iceoryx2\" (one host) or \"ros2\" without crossbeam (any host), \
+             or run the graph in one process (run.sh --in-process)",
             nodes.join(", ")
         ),
     ))
@@ -271,13 +275,17 @@ mod tests {
     }
 
     #[test]
-    fn crossbeam_alone_is_refused_between_processes() {
-        let s = scenario("msd", "[controller]\nmode = \"pid\"\n[transport]\ntransports = [\"crossbeam\"]\n");
-        let e = check_between_processes(&s).unwrap_err().to_string();
-        assert!(
-            e.contains("transports") && e.contains("crossbeam") && e.contains("sim, controller, recorder"),
-            "{e}"
-        );
+    fn crossbeam_between_the_nodes_is_refused_between_processes() {
+        for refused in ["[\"crossbeam\"]", "[\"crossbeam\", \"ros2\"]", "[\"ros2\", \"crossbeam\"]"] {
+            let text = format!("[controller]\nmode = \"pid\"\n[transport]\ntransports = {refused}\n");
+            let e = check_between_processes(&scenario("msd", &text)).unwrap_err().to_string();
+            assert!(
+                e.contains("transports")
+                    && e.contains("crossbeam")
+                    && e.contains("sim, controller, recorder"),
+                "{refused}: {e}"
+            );
+        }
         for ok in ["[\"crossbeam\", \"iceoryx2\"]", "[\"ros2\"]", "[\"iceoryx2\"]"] {
             let s = scenario("msd", &format!("[transport]\ntransports = {ok}\n"));
             check_between_processes(&s).unwrap_or_else(|e| panic!("{ok}: {e}"));
