@@ -13,8 +13,9 @@ use crate::TransportError;
 /// per second of wall time at 400× real time, and the batched DDS thread takes them every
 /// [`super::MIRROR_BATCH_US`]: with 16, bagley-torvik's sim dropped 11 and 21 of its 6 001
 /// `/clock` samples in two of three runs at 190 000–240 000 ticks/s (16 samples are 4 ms at
-/// 4 000/s, 7 ms at 2 400/s). 256 leave it 64 ms there, and 256 ms in real time at 1 kHz; a subscriber
-/// keeps the newest only (keep-last 1), so a late burst of older times changes nothing.
+/// 4 000/s, 7 ms at 2 400/s). 256 leave it 64 ms there, and 256 ms in real time at 1 kHz; a
+/// subscriber keeps the newest only (keep-last 1), so a late burst of older times changes
+/// nothing.
 pub const CLOCK_QUEUE: usize = 256;
 
 /// A ROS 2 opener that can make a `/clock` publisher (`None` without a ROS 2 context).
