@@ -39,6 +39,12 @@ pub const MATCH_REFRESH_MS: u64 = 20;
 /// thread had kept six such threads busy for 7 % of a closed-loop run's CPU time (`perf sched`,
 /// msd-state-feedback).
 pub const MIRROR_BATCH_US: u64 = 2000;
+/// Whether a publisher opened with `mirror_only` writes in batches now: while
+/// [`crate::fast_lockstep_wait`] is on (see [`MIRROR_BATCH_US`]).
+fn batches(mirror_only: bool) -> bool {
+    mirror_only && crate::fast_lockstep_wait()
+}
+
 /// How often `flush` and `wait_for_*` look at the counters (ms).
 const WAIT_POLL_MS: u64 = 2;
 
@@ -120,7 +126,7 @@ impl<M: Serialize + Copy + Send + 'static> Ros2Publisher<M> {
                 let mut last_refresh: Option<Instant> = None;
                 let batch = Duration::from_micros(MIRROR_BATCH_US);
                 loop {
-                    let batched = mirror_only && crate::fast_lockstep_wait();
+                    let batched = batches(mirror_only);
                     let next = if batched {
                         match rx.try_recv() {
                             Ok(msg) => Some(msg),
@@ -185,8 +191,7 @@ impl<M: Serialize + Copy + Send + 'static> Ros2Publisher<M> {
         if self.stats.finished.load(Ordering::Acquire) {
             return Err(disconnected());
         }
-        if self.mirror_only && self.stats.matched.load(Ordering::Relaxed) == 0 && crate::fast_lockstep_wait()
-        {
+        if batches(self.mirror_only) && self.stats.matched.load(Ordering::Relaxed) == 0 {
             self.stats.unmatched_offered.fetch_add(1, Ordering::Relaxed);
             return Ok(());
         }
