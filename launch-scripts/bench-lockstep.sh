@@ -134,7 +134,8 @@ for scenario in "${scenarios[@]}"; do
             rtfs+=("${rtf_of[$key]}")
             steps+=("${step_of[$key]}")
             dropped=$((dropped + ${dropped_of[$key]}))
-            topics="${topics:-${per_topic_of[$key]}}"
+            # Each run's own per-topic list, so the sum beside them adds up.
+            [ -z "${per_topic_of[$key]}" ] || topics="${topics:+$topics; }${per_topic_of[$key]}"
         done
         [ "${#rtfs[@]}" -gt 0 ] || continue
         read -r rtf lo hi <<<"$(median_range "${rtfs[@]}")"
