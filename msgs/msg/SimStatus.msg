@@ -29,6 +29,12 @@ uint32 FLAG_INPUT_HELD=16
 uint32 FLAG_INPUT_LOST=32
 # Stopped by a signal before the last tick: the run is incomplete (final).
 uint32 FLAG_STOPPED=64
+# The loop missed more deadlines than sim.max_overrun_fraction / sim.max_lateness_ms allow
+# (with sim.overload = "fail" the run stopped there: FAILED is set too).
+uint32 FLAG_OVERLOADED=128
+# An input's own sample was missing at more ticks than sim.max_held_fraction allows (with
+# sim.overload = "fail" the run stopped there: FAILED is set too).
+uint32 FLAG_INPUT_STARVED=256
 builtin_interfaces/Time stamp
 uint64 seq
 uint64 overruns

@@ -18,6 +18,8 @@ pub use state::StateMessage;
 pub use time::{Clock, Time, NANOS_PER_SECOND};
 pub use types::*;
 
+use iceoryx2::prelude::ZeroCopySend;
+
 /// A type with a ROS 2 identity: its `pkg/msg/Name` type name and `.msg` definition text.
 pub trait RosMessage {
     /// ROS 2 type name, `pkg/msg/Name`.
@@ -44,6 +46,11 @@ pub trait Message:
 {
     /// Default ROS 2 topic name (with the leading slash).
     const TOPIC: &'static str;
+    /// Whether a subscriber that joins while the stream runs gets its newest sample at once
+    /// (iceoryx2 keeps the last sample of the service): the model states, from which a road,
+    /// a controller or a follower joining a run learns the tick the sim is at, even while the
+    /// sim waits for its first inputs and publishes nothing new.
+    const KEEPS_LAST: bool = false;
     /// Simulation time of the sample.
     fn stamp(&self) -> Time;
     /// Tick index of the sample.
@@ -113,6 +120,18 @@ pub fn measured_topic_of(state_topic: &str) -> Option<&'static str> {
 /// else `topic` itself.
 pub fn typed_topic_of(topic: &str) -> &str {
     MEASURED_STATE_TOPICS.iter().find(|(_, m)| *m == topic).map_or(topic, |(s, _)| *s)
+}
+
+/// The iceoryx2 user header of every fracsim sample: when its publisher sent it. It is part of
+/// each service's static config, so a port of another program opening a fracsim service must
+/// declare it too (iceoryx2 refuses the service otherwise, `IncompatibleTypes`); its type name
+/// keeps the crate it was first defined in.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, ZeroCopySend)]
+#[type_name("fracsim_transport::SendHeader")]
+#[repr(C)]
+pub struct SendHeader {
+    /// The publisher's system clock at send, ns since the UNIX epoch (0: not set).
+    pub send_time_ns: u64,
 }
 
 /// ROS 2 topic name of the simulation clock.

@@ -10,6 +10,9 @@ use crate::{Message, RosMessage, Time};
 /// header from the `stamp` and `seq` fields) of one of our message structs.
 macro_rules! message_impls {
     ($t:ident, $topic:literal) => {
+        message_impls!($t, $topic, false);
+    };
+    ($t:ident, $topic:literal, $keeps_last:literal) => {
         impl RosMessage for $t {
             const ROS_TYPE: &'static str = concat!("fracsim_msgs/msg/", stringify!($t));
             const MSG_DEFINITION: &'static str = include_str!(concat!("../msg/", stringify!($t), ".msg"));
@@ -17,6 +20,7 @@ macro_rules! message_impls {
 
         impl Message for $t {
             const TOPIC: &'static str = $topic;
+            const KEEPS_LAST: bool = $keeps_last;
             fn stamp(&self) -> Time {
                 self.stamp
             }
@@ -49,6 +53,14 @@ pub const STATUS_FLAG_INPUT_LOST: u32 = 1 << 5;
 /// `SimStatus.flags` bit: the sim was stopped (SIGINT, SIGTERM, SIGHUP) before its last tick;
 /// this is its final status and the run is incomplete.
 pub const STATUS_FLAG_STOPPED: u32 = 1 << 6;
+/// `SimStatus.flags` bit (sticky): the loop missed more deadlines than its budget allows
+/// (`sim.max_overrun_fraction`, `sim.max_lateness_ms`). With `sim.overload = "fail"` the run
+/// stops there (FAILED is set too); with `"count"` it goes on and the flag says so.
+pub const STATUS_FLAG_OVERLOADED: u32 = 1 << 7;
+/// `SimStatus.flags` bit (sticky): an input's own sample was missing at more ticks than
+/// `sim.max_held_fraction` of the run allows (its publisher was away or late): the plant ran on
+/// held inputs. With `sim.overload = "fail"` the run stops there (FAILED is set too).
+pub const STATUS_FLAG_INPUT_STARVED: u32 = 1 << 8;
 /// The `SimStatus.flags` bits that mark a sim's final status: nodes and the recorder stop on it.
 pub const STATUS_FLAGS_FINAL: u32 =
     STATUS_FLAG_DIVERGED | STATUS_FLAG_FINISHED | STATUS_FLAG_FAILED | STATUS_FLAG_STOPPED;
@@ -111,7 +123,7 @@ pub struct HalfCarState {
     pub f2: f64,
 }
 
-message_impls!(HalfCarState, "/fracsim/half_car/state");
+message_impls!(HalfCarState, "/fracsim/half_car/state", true);
 state_message_impls!(HalfCarState, [y_c, phi, y1, y2, dy_c, dphi, dy1, dy2, ddy_c, u1, u2, f1, f2]);
 
 /// Quarter-car (2 DOF) state.
@@ -139,7 +151,7 @@ pub struct QuarterCarState {
     pub f: f64,
 }
 
-message_impls!(QuarterCarState, "/fracsim/quarter_car/state");
+message_impls!(QuarterCarState, "/fracsim/quarter_car/state", true);
 state_message_impls!(QuarterCarState, [z_s, z_u, dz_s, dz_u, ddz_s, u, f]);
 
 /// Mass–spring–damper state (seed 001).
@@ -161,7 +173,7 @@ pub struct MsdState {
     pub r: f64,
 }
 
-message_impls!(MsdState, "/fracsim/msd/state");
+message_impls!(MsdState, "/fracsim/msd/state", true);
 state_message_impls!(MsdState, [y, dy, u, r]);
 
 /// Fractional Van der Pol oscillator state (seed 002).
@@ -179,7 +191,7 @@ pub struct VdpState {
     pub y: f64,
 }
 
-message_impls!(VdpState, "/fracsim/vdp/state");
+message_impls!(VdpState, "/fracsim/vdp/state", true);
 state_message_impls!(VdpState, [x, y]);
 
 /// Van der Pol state as the paper's 12-bit, 0–3.3 V DAC would output it.
@@ -264,7 +276,7 @@ pub struct ThirdOrderState {
     pub ddx: f64,
 }
 
-message_impls!(ThirdOrderState, "/fracsim/third_order/state");
+message_impls!(ThirdOrderState, "/fracsim/third_order/state", true);
 state_message_impls!(ThirdOrderState, [x, dx, ddx]);
 
 /// Bagley–Torvik oscillator state: m ÿ + c D^β y + k y = f.
@@ -286,7 +298,7 @@ pub struct BagleyTorvikState {
     pub f: f64,
 }
 
-message_impls!(BagleyTorvikState, "/fracsim/bagley_torvik/state");
+message_impls!(BagleyTorvikState, "/fracsim/bagley_torvik/state", true);
 state_message_impls!(BagleyTorvikState, [y, dy, ddy, f]);
 
 /// Actuator forces from the controller (N); single-input plants use u1.

@@ -111,7 +111,15 @@ impl GraphRun {
             // The default iceoryx2 queue: in lockstep the sim is held back by the recorder
             // (back-pressure), so nothing is lost however fast it runs.
             // The live view of a real-time run on any free port: tests run side by side.
-            sets: vec!["transport.transports=[\"iceoryx2\"]".to_string(), "foxglove.port=0".to_string()],
+            // A real-time run that misses its deadlines goes on, flagged (`sim.overload =
+            // "count"`): the tests share two CPUs, and a 2 s run beside them overran 21 of
+            // its ticks, past the default budget of 1 % that ends a user's run. What the
+            // tests assert holds under any stall; the budget itself is graph_overload's.
+            sets: vec![
+                "transport.transports=[\"iceoryx2\"]".to_string(),
+                "foxglove.port=0".to_string(),
+                "sim.overload=\"count\"".to_string(),
+            ],
             duration_s: None,
             external: Vec::new(),
             timeout: Duration::from_secs(DEFAULT_RUN_TIMEOUT_S),

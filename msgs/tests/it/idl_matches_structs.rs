@@ -57,6 +57,8 @@ fn sim_status_flag_constants_are_the_rust_ones() {
         ("FLAG_INPUT_HELD", STATUS_FLAG_INPUT_HELD),
         ("FLAG_INPUT_LOST", STATUS_FLAG_INPUT_LOST),
         ("FLAG_STOPPED", STATUS_FLAG_STOPPED),
+        ("FLAG_OVERLOADED", STATUS_FLAG_OVERLOADED),
+        ("FLAG_INPUT_STARVED", STATUS_FLAG_INPUT_STARVED),
     ];
     let want: Vec<(String, u32)> = want.iter().map(|(n, v)| (n.to_string(), *v)).collect();
     assert_eq!(got, want, "SimStatus.msg's FLAG_* constants");

@@ -36,6 +36,34 @@ pub enum Pace {
     Max,
 }
 
+/// What a run does once it is past its budget of missed deadlines or held inputs
+/// (`sim.max_overrun_fraction`, `sim.max_lateness_ms`, `sim.max_held_fraction`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum OverloadPolicy {
+    /// The run stops there: its final status is FAILED with OVERLOADED (or INPUT_STARVED) set,
+    /// and the launcher exits non-zero. As a real-time target halts at an overload.
+    #[default]
+    Fail,
+    /// The run goes on; the status carries the flag and the summary says so (exit 0).
+    Count,
+}
+
+/// Default [`SimSection::start_timeout_ms`] (ms): a minute for a person to start a controller
+/// or road of their own once the launcher has printed how to join.
+pub const DEFAULT_START_TIMEOUT_MS: u64 = 60_000;
+/// Default [`SimSection::max_overrun_fraction`]: 1 % of the run's ticks. A bare absolute-deadline
+/// loop on this 2-core VM overran 3–43 times per 60 000 ticks at 1 kHz (at most 0.07 %,
+/// docs/realtime.md); a run at 10 kHz it cannot hold overran 17 % of its ticks.
+pub const DEFAULT_MAX_OVERRUN_FRACTION: f64 = 0.01;
+/// Default [`SimSection::max_lateness_ms`] (ms): the VM's own stalls reach 28 ms; a tick started
+/// 100 ms late is a rig that stopped.
+pub const DEFAULT_MAX_LATENESS_MS: f64 = 100.0;
+/// Default [`SimSection::max_held_fraction`]: an input whose own sample was missing at half the
+/// run's ticks was not there for the run (a road restarted by hand in the tests is away for
+/// 20–30 % of it; a run whose road never connected, 100 %).
+pub const DEFAULT_MAX_HELD_FRACTION: f64 = 0.5;
+
 /// Default [`SimSection::max_pace_clock_rate_hz`] (Hz of simulation time): every 100th tick
 /// at 1 kHz, 1.7 kHz of wall time at 170× real time. Measured (bagley-torvik, iceoryx2 +
 /// ROS 2, 200 000 ticks at 170× real time): sent every tick, `/clock` lost 77 % of its samples;
@@ -83,10 +111,24 @@ macro_rules! sim_section {
             pub overrun_policy: OverrunPolicy,
             /// The clock sleeps until this long before a deadline, then spins (µs).
             pub spin_margin_us: u64,
-            /// Lockstep: how long to wait for one tick's input before failing (ms). Realtime: how long
-            /// the sim waits, before its first tick, for the inputs of tick 0 (then it starts anyway,
-            /// holding and counting what is missing).
+            /// Lockstep: how long to wait for one tick's input before failing (ms).
             pub input_timeout_ms: u64,
+            /// Both modes: how long the sim waits, before its first tick, for the inputs of tick 0
+            /// (ms): a road or controller may join the run until then, and the first tick starts
+            /// once its inputs are in. Past it the run fails, naming what is missing.
+            pub start_timeout_ms: u64,
+            /// What a run past its budget of missed deadlines or held inputs does: `fail` (stop
+            /// there, exit non-zero) or `count` (go on, flagged).
+            pub overload: OverloadPolicy,
+            /// Real time and lockstep at wall pace: the run is overloaded once more than this
+            /// fraction of its ticks overran their deadline (0..=1).
+            pub max_overrun_fraction: f64,
+            /// Real time and lockstep at wall pace: the run is overloaded once a tick starts this
+            /// much after its deadline (ms).
+            pub max_lateness_ms: f64,
+            /// Real time: the run is starved once an input's own sample was missing (held) at
+            /// more than this fraction of its ticks (0..=1).
+            pub max_held_fraction: f64,
             /// Realtime: after this long without a command the actuator force goes to 0 (ms).
             pub command_timeout_ms: u64,
             /// Realtime: an input (road, command, reference) from which no new sample arrived for this
@@ -133,6 +175,11 @@ macro_rules! sim_section {
                     overrun_policy: OverrunPolicy::default(),
                     spin_margin_us: DEFAULT_SPIN_MARGIN_US,
                     input_timeout_ms: 5_000,
+                    start_timeout_ms: DEFAULT_START_TIMEOUT_MS,
+                    overload: OverloadPolicy::default(),
+                    max_overrun_fraction: DEFAULT_MAX_OVERRUN_FRACTION,
+                    max_lateness_ms: DEFAULT_MAX_LATENESS_MS,
+                    max_held_fraction: DEFAULT_MAX_HELD_FRACTION,
                     command_timeout_ms: 100,
                     input_lost_ms: DEFAULT_INPUT_LOST_MS,
                     cpu_affinity: Vec::new(),
@@ -203,8 +250,21 @@ impl SimSection {
         if self.linger_ms > MAX_LINGER_MS {
             return Err(bad("linger_ms", self.linger_ms as f64, "must be at most 10000"));
         }
+        for (field, fraction) in [
+            ("max_overrun_fraction", self.max_overrun_fraction),
+            ("max_held_fraction", self.max_held_fraction),
+        ] {
+            if !(0.0..=1.0).contains(&fraction) {
+                return Err(bad(field, fraction, "must be a fraction of the run's ticks, in [0, 1]"));
+            }
+        }
+        let lateness = self.max_lateness_ms;
+        if !(lateness.is_finite() && lateness > 0.0 && lateness <= MAX_TIMEOUT_MS as f64) {
+            return Err(bad("max_lateness_ms", lateness, "must be in (0, 3600000] ms"));
+        }
         let timeouts = [
             ("input_timeout_ms", self.input_timeout_ms),
+            ("start_timeout_ms", self.start_timeout_ms),
             ("command_timeout_ms", self.command_timeout_ms),
             ("input_lost_ms", self.input_lost_ms),
         ];

@@ -1,11 +1,11 @@
 //! Fault injection (`[faults]`, see [`fracsim_scenario::FaultsSection`]): each input's samples,
 //! in tick order, go through the delay, the dropout, stuck-at and the noise, and commands then
 //! through the actuator's saturation and rate limit. What reaches the plant is what the state
-//! messages show (the MSD's `u`, the vehicles' forces and road). In lockstep each applied
-//! sample's age (tick − the seq it came from) and whether it is an earlier sample held goes to
-//! the input's account, so delays, dropouts and stuck inputs show in the status as ages and held
-//! ticks; in real time the faults act on what the transport delivered for the tick, and the
-//! status's ages stay the transport's. The state the controller reads goes through the same
+//! messages show (the MSD's `u`, the vehicles' forces and road). The faults act on the sample
+//! the transport delivered for the tick (in lockstep always the tick's own); each applied
+//! sample's age — the tick minus the seq of the sample its values came from — goes to the
+//! input's account ([`crate::inputs`]), so delays, dropouts and stuck inputs show in the status
+//! as ages and held ticks in both modes. The state the controller reads goes through the same
 //! four faults in [`crate::measured`].
 //!
 //! Randomness is one SplitMix64 stream per input, seeded from `faults.seed`, drawn once per tick
@@ -54,12 +54,13 @@ pub struct FaultedInput<const N: usize> {
     spec: InputFaults,
     stuck_from_tick: Option<u64>,
     rng: SplitMix64,
-    /// The raw samples of the last `delay_ticks + 1` ticks, oldest first: (seq, fields).
-    window: VecDeque<(u64, [f64; N])>,
+    /// The raw samples of the last `delay_ticks + 1` ticks, oldest first: (seq of the sample,
+    /// if there was one, fields).
+    window: VecDeque<(Option<u64>, [f64; N])>,
     /// The last sample applied before noise (what a dropout holds).
-    last: Option<(u64, [f64; N])>,
+    last: Option<(Option<u64>, [f64; N])>,
     /// The value an input stuck at `stuck_from_tick` keeps.
-    stuck: Option<(u64, [f64; N])>,
+    stuck: Option<(Option<u64>, [f64; N])>,
     counts: FaultCounts,
 }
 
@@ -78,19 +79,23 @@ impl<const N: usize> FaultedInput<N> {
         }
     }
 
-    /// The sample the plant gets at `tick` when the raw sample of `tick` is `raw`.
-    pub fn apply(&mut self, tick: u64, raw: [f64; N]) -> Applied<N> {
+    /// The sample the plant gets at `tick` when the transport delivered `raw` for it, the
+    /// fields of the sample of seq `seq` (`None`: no sample has arrived yet, `raw` holds the
+    /// input's defaults). Its age is `tick` − the seq its values came from (`tick` + 1 for no
+    /// sample).
+    pub fn apply(&mut self, tick: u64, seq: Option<u64>, raw: [f64; N]) -> Applied<N> {
         if !self.spec.any() {
-            return Applied { value: raw, age: 0 };
+            return Applied { value: raw, age: age_of(tick, seq) };
         }
         let depth = usize::try_from(self.spec.delay_ticks).unwrap_or(usize::MAX);
         if self.window.len() > depth {
             self.window.pop_front();
         }
-        self.window.push_back((tick, raw));
-        // The first `delay_ticks` ticks hold sample 0 (the oldest there is).
-        let mut sample = self.window.front().copied().unwrap_or((tick, raw));
-        if sample.0 < tick {
+        self.window.push_back((seq, raw));
+        // The first `delay_ticks` ticks hold the first sample (the oldest there is).
+        let mut sample = self.window.front().copied().unwrap_or((seq, raw));
+        // Applied from an earlier tick's sample than this tick's: the delay acts.
+        if self.window.len() > 1 {
             self.counts.delayed += 1;
         }
         let drop_draw = self.rng.next_f64();
@@ -106,19 +111,29 @@ impl<const N: usize> FaultedInput<N> {
             self.counts.stuck += 1;
         }
         self.last = Some(sample);
-        let (seq, mut value) = sample;
+        let (from, mut value) = sample;
         if self.spec.noise_std > 0.0 {
             for (v, z) in value.iter_mut().zip(noise_draws) {
                 *v += self.spec.noise_std * z;
             }
             self.counts.noisy += 1;
         }
-        Applied { value, age: i64::try_from(tick - seq).unwrap_or(i64::MAX) }
+        Applied { value, age: age_of(tick, from) }
     }
 
     /// What the faults did so far.
     pub fn counts(&self) -> FaultCounts {
         self.counts
+    }
+}
+
+/// The age of the values of the sample of seq `seq` applied at `tick`: `tick − seq`, and
+/// `tick + 1` when there is no sample (its defaults are older than the run).
+pub fn age_of(tick: u64, seq: Option<u64>) -> i64 {
+    let tick = i64::try_from(tick).unwrap_or(i64::MAX);
+    match seq {
+        Some(s) => tick.saturating_sub(i64::try_from(s).unwrap_or(i64::MAX)),
+        None => tick.saturating_add(1),
     }
 }
 
@@ -155,9 +170,10 @@ impl FaultedCommand {
         }
     }
 
-    /// The forces the plant gets at `tick` for the command `raw` of that tick.
-    pub fn apply(&mut self, tick: u64, raw: [f64; 2]) -> Applied<2> {
-        let mut a = self.input.apply(tick, raw);
+    /// The forces the plant gets at `tick` for the command `raw` the transport delivered for
+    /// it, from the sample of seq `seq` ([`FaultedInput::apply`]).
+    pub fn apply(&mut self, tick: u64, seq: Option<u64>, raw: [f64; 2]) -> Applied<2> {
+        let mut a = self.input.apply(tick, seq, raw);
         if let Some(limit) = self.saturation_n {
             let clamped = a.value.map(|f| f.clamp(-limit, limit));
             self.saturated += u64::from(clamped != a.value);
@@ -263,7 +279,7 @@ mod tests {
         let mut f = input(InputFaults { delay_ticks: 3, ..InputFaults::default() });
         let got: Vec<(f64, i64)> = (0..8)
             .map(|k| {
-                let a = f.apply(k, [k as f64]);
+                let a = f.apply(k, Some(k), [k as f64]);
                 (a.value[0], a.age)
             })
             .collect();
@@ -278,7 +294,7 @@ mod tests {
         let mut held = 0;
         let mut last = 0.0;
         for k in 0..n {
-            let a = f.apply(k, [k as f64]);
+            let a = f.apply(k, Some(k), [k as f64]);
             if a.age > 0 {
                 held += 1;
                 assert_eq!(a.value[0], last, "tick {k} holds the previous applied sample");
@@ -293,7 +309,7 @@ mod tests {
     #[test]
     fn stuck_at_keeps_the_value_from_its_tick_on() {
         let mut f = input(InputFaults { stuck_at_s: Some(0.005), ..InputFaults::default() });
-        let got: Vec<f64> = (0..9).map(|k| f.apply(k, [k as f64]).value[0]).collect();
+        let got: Vec<f64> = (0..9).map(|k| f.apply(k, Some(k), [k as f64]).value[0]).collect();
         assert_eq!(got, [0.0, 1.0, 2.0, 3.0, 4.0, 5.0, 5.0, 5.0, 5.0]);
         assert_eq!(f.counts().stuck, 4);
     }
@@ -303,8 +319,8 @@ mod tests {
         let spec = InputFaults { noise_std: 0.5, ..InputFaults::default() };
         let (mut a, mut b) = (input(spec), input(spec));
         let n = 200_000;
-        let draws: Vec<f64> = (0..n).map(|k| a.apply(k, [1.0]).value[0] - 1.0).collect();
-        let again: Vec<f64> = (0..n).map(|k| b.apply(k, [1.0]).value[0] - 1.0).collect();
+        let draws: Vec<f64> = (0..n).map(|k| a.apply(k, Some(k), [1.0]).value[0] - 1.0).collect();
+        let again: Vec<f64> = (0..n).map(|k| b.apply(k, Some(k), [1.0]).value[0] - 1.0).collect();
         assert_eq!(draws, again, "the same seed draws the same noise");
         let mean = draws.iter().sum::<f64>() / n as f64;
         let var = draws.iter().map(|d| (d - mean).powi(2)).sum::<f64>() / (n - 1) as f64;
@@ -322,9 +338,9 @@ mod tests {
         };
         let mut f = FaultedCommand::new(&spec, H, 1);
         // A 500 N step: clamped to 100 N, reached at 30 N per tick (30 000 N/s · 1 ms).
-        let got: Vec<f64> = (0..6).map(|k| f.apply(k, [500.0, -500.0]).value[0]).collect();
+        let got: Vec<f64> = (0..6).map(|k| f.apply(k, Some(k), [500.0, -500.0]).value[0]).collect();
         assert_eq!(got, [30.0, 60.0, 90.0, 100.0, 100.0, 100.0]);
-        assert_eq!(f.apply(6, [500.0, -500.0]).value[1], -100.0);
+        assert_eq!(f.apply(6, Some(6), [500.0, -500.0]).value[1], -100.0);
         let c = f.counts();
         assert_eq!((c.saturated, c.rate_limited), (7, 3));
     }
@@ -339,8 +355,8 @@ mod tests {
             )
             .unwrap(),
         );
-        assert_eq!(f.command.apply(3, [1.5, -2.0]), Applied { value: [1.5, -2.0], age: 0 });
-        assert_eq!(f.road.apply(3, [1.0, 2.0, 3.0, 4.0]).value, [1.0, 2.0, 3.0, 4.0]);
+        assert_eq!(f.command.apply(3, Some(3), [1.5, -2.0]), Applied { value: [1.5, -2.0], age: 0 });
+        assert_eq!(f.road.apply(3, Some(3), [1.0, 2.0, 3.0, 4.0]).value, [1.0, 2.0, 3.0, 4.0]);
         assert!(!f.totals(FaultCounts::default()).any());
     }
 }

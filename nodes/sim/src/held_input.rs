@@ -3,7 +3,7 @@
 //! hold) and counted — never a sample of a later tick, never one of another time in its place.
 //!
 //! The input is *lost* once no sample has arrived for `lost_after` (its publisher stopped or
-//! went away) and *resumed* when one arrives again. A stream whose seq jumps far back (a
+//! went away; real time only) and *resumed* when one arrives again. A stream whose seq jumps far back (a
 //! publisher restarted with its own count) is a new stream: its samples are kept by their seq
 //! like any other, so they are applied only at the ticks they name.
 
@@ -70,14 +70,14 @@ pub struct HeldInput<M: Message> {
     newest_seq: Option<u64>,
     last_arrival: Option<Duration>,
     lost: bool,
-    lost_after: Duration,
+    lost_after: Option<Duration>,
     account: InputAccount,
 }
 
 impl<M: Message> HeldInput<M> {
-    /// An input of `topic`, lost after `lost_after` without a sample. Allocates its ring here,
-    /// once.
-    pub fn new(topic: &'static str, lost_after: Duration) -> Self {
+    /// An input of `topic`, lost after `lost_after` without a sample (`None`: never, as in
+    /// lockstep, where a missing sample is a timeout). Allocates its ring here, once.
+    pub fn new(topic: &'static str, lost_after: Option<Duration>) -> Self {
         Self {
             topic,
             ring: Box::new([None; INPUT_RING]),
@@ -131,12 +131,13 @@ impl<M: Message> HeldInput<M> {
         self.ring[(seq % INPUT_RING as u64) as usize].filter(|s| s.seq() == seq)
     }
 
-    /// Picks the sample for tick `due` at loop time `now` and accounts for it: its own sample if
-    /// it has arrived, else the newest one since the last applied and before `due`, else the last
-    /// applied (held). Also notices the input going silent.
+    /// Picks the sample for tick `due` at loop time `now`: its own sample if it has arrived,
+    /// else the newest one since the last applied and before `due`, else the last applied
+    /// (held; counted as missing). Also notices the input going silent. What the plant then
+    /// gets, after the faults, is recorded with [`HeldInput::record_applied`].
     pub fn pick(&mut self, due: u64, now: Duration, event: &mut dyn FnMut(InputEvent)) -> Picked<M> {
         let since = now.saturating_sub(self.last_arrival.unwrap_or(Duration::ZERO));
-        if !self.lost && since > self.lost_after {
+        if !self.lost && self.lost_after.is_some_and(|after| since > after) {
             self.lost = true;
             self.account.record_lost();
             event(InputEvent::Lost { topic: self.topic, tick: due, last_seq: self.newest_seq });
@@ -155,15 +156,18 @@ impl<M: Message> HeldInput<M> {
                 true
             }
         };
-        let age = match self.applied {
-            // Signed: a sample of a later tick would show as a negative age (it is never picked).
-            Some(a) => i64::try_from(due)
-                .unwrap_or(i64::MAX)
-                .saturating_sub(i64::try_from(a.seq()).unwrap_or(i64::MAX)),
-            None => i64::try_from(due).unwrap_or(i64::MAX).saturating_add(1),
-        };
-        self.account.record(age, held);
+        if held {
+            self.account.record_missing();
+        }
+        // Signed: a sample of a later tick would show as a negative age (it is never picked).
+        let age = crate::faults::age_of(due, self.applied.map(|a| a.seq()));
         Picked { sample: self.applied, held, age }
+    }
+
+    /// Records what the plant got at one tick: the age of its values (the tick minus the seq
+    /// they came from) and whether they are not the tick's own sample.
+    pub fn record_applied(&mut self, age: i64, held: bool) {
+        self.account.record(age, held);
     }
 
     /// How long ago (loop time) the last sample arrived; `now` itself if none ever did.
@@ -174,6 +178,12 @@ impl<M: Message> HeldInput<M> {
     /// Whether the input is lost now.
     pub fn is_lost(&self) -> bool {
         self.lost
+    }
+
+    /// Ticks whose own sample was missing so far (without the percentiles of
+    /// [`HeldInput::summary`]: cheap enough for every tick).
+    pub fn missing(&self) -> u64 {
+        self.account.missing()
     }
 
     /// The counters so far.
@@ -188,7 +198,7 @@ mod tests {
 
     use super::*;
 
-    const LOST_AFTER: Duration = Duration::from_millis(100);
+    const LOST_AFTER: Option<Duration> = Some(Duration::from_millis(100));
 
     fn road(seq: u64) -> RoadInput {
         RoadInput { seq, u1: seq as f64, ..RoadInput::default() }
@@ -196,6 +206,18 @@ mod tests {
 
     fn ms(t: u64) -> Duration {
         Duration::from_millis(t)
+    }
+
+    /// Picks the sample of `due` and records it as applied unchanged (no faults).
+    fn take<M: Message>(
+        input: &mut HeldInput<M>,
+        due: u64,
+        now: Duration,
+        event: &mut dyn FnMut(InputEvent),
+    ) -> Picked<M> {
+        let p = input.pick(due, now, event);
+        input.record_applied(p.age, p.held);
+        p
     }
 
     fn no_event(e: InputEvent) {
@@ -209,7 +231,7 @@ mod tests {
             input.receive(road(seq), 0, ms(0), &mut no_event);
         }
         for due in 0..40 {
-            let p = input.pick(due, ms(due), &mut no_event);
+            let p = take(&mut input, due, ms(due), &mut no_event);
             assert_eq!((p.sample.map(|s| s.seq), p.held, p.age), (Some(due), false, 0));
         }
         let s = input.summary();
@@ -224,7 +246,7 @@ mod tests {
         }
         let picks: Vec<(u64, i64)> = (0..7)
             .map(|due| {
-                let p = input.pick(due, ms(1), &mut no_event);
+                let p = take(&mut input, due, ms(1), &mut no_event);
                 (p.sample.unwrap().seq, p.age)
             })
             .collect();
@@ -238,11 +260,11 @@ mod tests {
     fn a_late_sample_is_counted_and_held_from_when_it_arrives() {
         let mut input = HeldInput::new("/r", LOST_AFTER);
         input.receive(road(0), 0, ms(0), &mut no_event);
-        assert_eq!(input.pick(0, ms(0), &mut no_event).age, 0);
-        assert_eq!(input.pick(1, ms(1), &mut no_event).age, 1);
+        assert_eq!(take(&mut input, 0, ms(0), &mut no_event).age, 0);
+        assert_eq!(take(&mut input, 1, ms(1), &mut no_event).age, 1);
         // Sample 1 comes after its tick: held from tick 2 on (newest ≤ due), counted late.
         input.receive(road(1), 2, ms(2), &mut no_event);
-        let p = input.pick(2, ms(2), &mut no_event);
+        let p = take(&mut input, 2, ms(2), &mut no_event);
         assert_eq!((p.sample.unwrap().seq, p.held, p.age), (1, true, 1));
         assert_eq!(input.summary().late, 1);
     }
@@ -250,7 +272,7 @@ mod tests {
     #[test]
     fn nothing_yet_means_defaults_aged_from_before_the_run() {
         let mut input: HeldInput<RoadInput> = HeldInput::new("/r", LOST_AFTER);
-        let p = input.pick(0, ms(0), &mut no_event);
+        let p = take(&mut input, 0, ms(0), &mut no_event);
         assert_eq!((p.sample, p.held, p.age), (None, true, 1));
     }
 
@@ -261,22 +283,22 @@ mod tests {
         let mut input = HeldInput::new("/r", LOST_AFTER);
         for k in 0..=5000 {
             input.receive(road(k), k, ms(k), &mut log);
-            input.pick(k, ms(k), &mut log);
+            take(&mut input, k, ms(k), &mut log);
         }
         // The publisher stops: held from tick 5001, lost 100 ms after its last sample.
         for k in 5001..=5200 {
-            let p = input.pick(k, ms(k), &mut log);
+            let p = take(&mut input, k, ms(k), &mut log);
             assert_eq!((p.sample.unwrap().seq, p.held), (5000, true));
         }
         assert!(input.is_lost());
         // A publisher that counts from 0 again: a new stream, resumed, but its samples name
         // ticks long past — never applied in place of tick 5201.
         input.receive(road(0), 5201, ms(5201), &mut log);
-        let p = input.pick(5201, ms(5201), &mut log);
+        let p = take(&mut input, 5201, ms(5201), &mut log);
         assert_eq!((p.sample.unwrap().seq, p.age), (5000, 201));
         // One that follows the sim's ticks again is applied at once.
         input.receive(road(5202), 5202, ms(5202), &mut log);
-        assert_eq!(input.pick(5202, ms(5202), &mut log).age, 0);
+        assert_eq!(take(&mut input, 5202, ms(5202), &mut log).age, 0);
         assert_eq!(
             events,
             vec![
@@ -287,6 +309,7 @@ mod tests {
         );
         let s = input.summary();
         assert_eq!((s.lost, s.resumed, s.held, s.late), (1, 1, 201, 1));
+        assert_eq!(s.missing, 201, "every held tick lacked its own sample");
         assert_eq!(s.age_max, 201);
     }
 }

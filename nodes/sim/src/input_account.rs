@@ -1,6 +1,6 @@
 //! Per-input accounting of the tick loop: the age of the sample applied at each tick (a
 //! histogram in whole ticks, so percentiles are exact and recording never allocates), ticks
-//! held, samples late, and lost / resumed events.
+//! held, ticks whose own sample was missing, samples late, and lost / resumed events.
 
 /// Ages of 0..AGE_BINS−1 ticks get a bin each; older ones share the last bin (their exact
 /// maximum is kept apart).
@@ -13,6 +13,7 @@ pub struct InputAccount {
     ticks: u64,
     age_max: i64,
     held: u64,
+    missing: u64,
     late: u64,
     lost: u64,
     resumed: u64,
@@ -27,8 +28,12 @@ pub struct InputSummary {
     pub age_p99: i64,
     /// Largest age (ticks).
     pub age_max: i64,
-    /// Ticks at which the input's own sample had not arrived (held).
+    /// Ticks at which the plant got an earlier sample than the tick's own (held): its own had
+    /// not arrived, or a fault (delay, dropout, stuck-at) held it.
     pub held: u64,
+    /// Ticks at which the input's own sample had not arrived when the tick needed it (real
+    /// time; always 0 in lockstep, which waits): what `sim.max_held_fraction` bounds.
+    pub missing: u64,
     /// Samples that arrived after their tick.
     pub late: u64,
     /// Times the input went silent.
@@ -46,7 +51,16 @@ impl Default for InputAccount {
 impl InputAccount {
     /// An empty account (allocates its histogram once, here).
     pub fn new() -> Self {
-        Self { ages: Box::new([0; AGE_BINS]), ticks: 0, age_max: 0, held: 0, late: 0, lost: 0, resumed: 0 }
+        Self {
+            ages: Box::new([0; AGE_BINS]),
+            ticks: 0,
+            age_max: 0,
+            held: 0,
+            missing: 0,
+            late: 0,
+            lost: 0,
+            resumed: 0,
+        }
     }
 
     /// Records the age (ticks) of the sample applied at one tick; `held` when it was not the
@@ -57,6 +71,11 @@ impl InputAccount {
         self.age_max = if self.ticks == 0 { age } else { self.age_max.max(age) };
         self.ticks += 1;
         self.held += u64::from(held);
+    }
+
+    /// Counts a tick whose own sample had not arrived when the tick needed it.
+    pub fn record_missing(&mut self) {
+        self.missing += 1;
     }
 
     /// Counts a sample that arrived after its tick.
@@ -72,6 +91,11 @@ impl InputAccount {
     /// Counts a lost input coming back.
     pub fn record_resumed(&mut self) {
         self.resumed += 1;
+    }
+
+    /// Ticks whose own sample was missing so far.
+    pub fn missing(&self) -> u64 {
+        self.missing
     }
 
     /// Ticks recorded.
@@ -103,6 +127,7 @@ impl InputAccount {
             age_p99: self.age_quantile(0.99),
             age_max: self.age_max,
             held: self.held,
+            missing: self.missing,
             late: self.late,
             lost: self.lost,
             resumed: self.resumed,

@@ -17,13 +17,13 @@
 #![forbid(unsafe_code)]
 #![cfg_attr(not(test), deny(clippy::unwrap_used, clippy::expect_used, clippy::panic))]
 
+pub mod budget;
 pub mod faults;
 pub mod held_input;
 pub mod input_account;
 pub mod inputs;
 pub mod measured;
 pub mod model;
-pub mod realtime_inputs;
 pub mod status;
 pub mod tick_loop;
 
@@ -31,7 +31,7 @@ use std::fmt;
 use std::time::Duration;
 
 use fracsim_dynamics::ParamError;
-use fracsim_scenario::{graph, Mode, Scenario, ScenarioError};
+use fracsim_scenario::{graph, Scenario, ScenarioError};
 use fracsim_transport::clock::{LatenessSummary, SystemClock};
 use fracsim_transport::config::{TransportConfig, TransportKind};
 use fracsim_transport::ports::{PortOpener, Transports};
@@ -80,6 +80,22 @@ pub enum NodeError {
     /// A real-time knob asked for what this machine lacks (exit code 2).
     #[error("[sim] {0}")]
     Knob(#[from] KnobError),
+    /// Tick 0's inputs did not all come within `sim.start_timeout_ms` (exit code 1).
+    #[error(
+        "no {missing} sample for tick 0 within sim.start_timeout_ms = {waited_ms}: the run did not \
+         start (is the node that publishes it running, with this run's transport.namespace and \
+         transport.iceoryx2.file_prefix?)"
+    )]
+    StartTimeout {
+        /// The inputs that did not come, by topic.
+        missing: String,
+        /// How long the sim waited (ms).
+        waited_ms: u64,
+    },
+    /// The run broke its budget of missed deadlines or held inputs under `sim.overload =
+    /// "fail"` (exit code 1).
+    #[error(transparent)]
+    Budget(#[from] budget::Breach),
     /// An input sample was unusable (exit code 1).
     #[error("tick {tick}: bad input {}.{} = {}: {}", .source.owner, .source.field, .source.value, .source.reason)]
     Input {
@@ -200,6 +216,8 @@ pub struct Summary {
     pub dropped_by_topic: Vec<(&'static str, u64)>,
     /// What the injected faults (`[faults]`) did.
     pub faults: faults::FaultTotals,
+    /// The first breach of the run's budget under `sim.overload = "count"` (the run went on).
+    pub breach: Option<budget::Breach>,
 }
 
 /// Logs what a run did (`fracsim-sim done`: ticks, real-time factor, lateness, input ages,
@@ -222,6 +240,9 @@ pub fn log_summary(summary: &Summary) {
     if !summary.dropped_by_topic.is_empty() {
         let list: Vec<String> = summary.dropped_by_topic.iter().map(|(t, n)| format!("{t} {n}")).collect();
         tracing::warn!(dropped = %list.join(", "), "samples dropped by the sim's publishers, per topic");
+    }
+    if let Some(b) = &summary.breach {
+        tracing::warn!("{b} (sim.overload = \"count\": the run went on; its statuses are flagged)");
     }
     let f = summary.faults;
     if f.any() {
@@ -289,12 +310,8 @@ pub fn run<R: PortOpener + ClockOpener>(
         if !waited.is_zero() {
             tracing::info!(waited_ms = waited.as_millis() as u64, "ROS 2 subscribers of the graph matched");
         }
-        let all_in = sim.start(shutdown)?;
-        if !all_in && !shutdown.requested() && scenario.sim.mode == Mode::Realtime {
-            tracing::warn!(
-                waited_ms = scenario.sim.input_timeout_ms,
-                "not every input of tick 0 came within sim.input_timeout_ms: starting anyway, holding what is missing"
-            );
+        if !sim.start(shutdown)? {
+            return Ok(());
         }
         while !sim.done() && !shutdown.requested() {
             if !sim.tick(shutdown)? {

@@ -38,7 +38,7 @@ impl<M: PortMessage + ControlledState<N>, const N: usize> MeasuredState<M, N> {
 
     /// The measured state of the tick of `truth` (its seq), published.
     pub fn publish(&mut self, truth: &M) -> Result<(), TransportError> {
-        let applied = self.faults.apply(truth.seq(), truth.x());
+        let applied = self.faults.apply(truth.seq(), Some(truth.seq()), truth.x());
         self.port.publish(&truth.with_x(applied.value))
     }
 

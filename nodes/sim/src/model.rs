@@ -43,6 +43,9 @@ pub trait Plant: Send {
     fn measured_counts(&self) -> FaultCounts;
     /// The publishers with their topics (for the wait for matched subscribers).
     fn publishers(&self) -> Vec<(&'static str, &dyn MatchCount)>;
+    /// Hands the state (and measured state) published last to subscribers that opened since
+    /// ([`fracsim_transport::Publisher::update_connections`]).
+    fn update_connections(&self) -> Result<(), TransportError>;
 }
 
 /// The scenario's model as a [`Plant`].
@@ -78,6 +81,7 @@ trait MeasuredPort<S>: Send {
     fn counts(&self) -> FaultCounts;
     fn dropped(&self) -> u64;
     fn port(&self) -> (&'static str, &dyn MatchCount);
+    fn update_connections(&self) -> Result<(), TransportError>;
 }
 
 impl<S: PortMessage + ControlledState<N>, const N: usize> MeasuredPort<S> for MeasuredState<S, N> {
@@ -93,6 +97,9 @@ impl<S: PortMessage + ControlledState<N>, const N: usize> MeasuredPort<S> for Me
     fn port(&self) -> (&'static str, &dyn MatchCount) {
         let (topic, port) = MeasuredState::port(self);
         (topic, port)
+    }
+    fn update_connections(&self) -> Result<(), TransportError> {
+        MeasuredState::port(self).1.update_connections()
     }
 }
 
@@ -166,6 +173,11 @@ impl<M: Model, S: PortMessage + StateMessage> Plant for ModelPlant<M, S> {
         ports.extend(self.measured.as_ref().map(|m| m.port()));
         ports.extend(self.dac.as_ref().map(|d| (DacOutput::TOPIC, &d.port as &dyn MatchCount)));
         ports
+    }
+
+    fn update_connections(&self) -> Result<(), TransportError> {
+        self.port.update_connections()?;
+        self.measured.as_ref().map_or(Ok(()), |m| m.update_connections())
     }
 }
 

@@ -1,8 +1,9 @@
 //! Status accounting of the tick loop: step cost, real-time factor, held inputs, command
 //! timeouts, and the `SimStatus` message built from them, the per-input accounting and the
-//! clock's lateness statistics.
+//! clock's lateness statistics. Times come from the loop's clock (the injected
+//! [`fracsim_transport::clock::MonotonicClock`]), as durations since its epoch.
 
-use std::time::{Duration, Instant};
+use std::time::Duration;
 
 use fracsim_msgs::{SimStatus, Time};
 use fracsim_transport::clock::LatenessSummary;
@@ -63,10 +64,23 @@ impl PublisherDrops {
     }
 }
 
+/// What a status reports besides the account's own counters.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct LoopHealth {
+    /// The clock's lateness statistics.
+    pub lateness: LatenessSummary,
+    /// The publishers' drops.
+    pub drops: PublisherDrops,
+    /// The `STATUS_FLAG_*` bits.
+    pub flags: u32,
+    /// The inputs' accounting.
+    pub inputs: InputSummaries,
+}
+
 /// Counters of one run; recording never allocates.
 #[derive(Debug, Clone)]
 pub struct StatusAccount {
-    started: Instant,
+    started: Duration,
     step_s: f64,
     window_cost_ns: u64,
     window_steps: u64,
@@ -79,10 +93,10 @@ pub struct StatusAccount {
 }
 
 impl StatusAccount {
-    /// Starts the wall clock of the run; `step_s` is the tick h (s).
-    pub fn new(step_s: f64) -> Self {
+    /// Starts the run's wall time at `now` (the loop clock's time); `step_s` is the tick h (s).
+    pub fn new(step_s: f64, now: Duration) -> Self {
         Self {
-            started: Instant::now(),
+            started: now,
             step_s,
             window_cost_ns: 0,
             window_steps: 0,
@@ -133,14 +147,14 @@ impl StatusAccount {
         self.command_timeout
     }
 
-    /// Wall time since the start (s).
-    pub fn wall_s(&self) -> f64 {
-        self.started.elapsed().as_secs_f64()
+    /// Wall time from the start to `now` (s).
+    pub fn wall_s(&self, now: Duration) -> f64 {
+        now.saturating_sub(self.started).as_secs_f64()
     }
 
-    /// Simulated time over wall time so far.
-    pub fn rtf(&self) -> f64 {
-        let wall = self.wall_s();
+    /// Simulated time over wall time at `now`.
+    pub fn rtf(&self, now: Duration) -> f64 {
+        let wall = self.wall_s(now);
         if wall > 0.0 {
             self.steps as f64 * self.step_s / wall
         } else {
@@ -162,17 +176,12 @@ impl StatusAccount {
         self.max_cost_ns as f64 * 1e-3
     }
 
-    /// The status of tick `seq` (mean step cost over the window since the last call, which
-    /// this call closes), with `flags`, the clock's lateness and the inputs' accounting so far.
-    pub fn status(
-        &mut self,
-        seq: u64,
-        stamp: Time,
-        lateness: &LatenessSummary,
-        drops: &PublisherDrops,
-        flags: u32,
-        inputs: &InputSummaries,
-    ) -> SimStatus {
+    /// The status of tick `seq` at `now` (mean step cost over the window since the last call,
+    /// which this call closes), with what `health` says: flags, the clock's lateness, the
+    /// publishers' drops and the inputs' accounting so far.
+    pub fn status(&mut self, now: Duration, seq: u64, stamp: Time, health: &LoopHealth) -> SimStatus {
+        let LoopHealth { lateness, drops, flags, inputs } = health;
+        let flags = *flags;
         let step_cost_us = if self.window_steps == 0 {
             0.0
         } else {
@@ -188,7 +197,7 @@ impl StatusAccount {
             lateness_p99_us: lateness.p99_us,
             lateness_max_us: lateness.max_us,
             step_cost_us,
-            rtf: self.rtf(),
+            rtf: self.rtf(now),
             stale_inputs: self.stale_inputs,
             dropped: drops.total(),
             flags,

@@ -1,8 +1,9 @@
-//! The sim's tick loop, one tick at a time: open the ports, start (state 0, then in real time
-//! the wait for tick 0's inputs and the epoch of the deadline grid), tick, finish with the final
-//! status. Generic over the clock so tests can run it on [`fracsim_transport::clock::MockClock`].
+//! The sim's tick loop, one tick at a time: open the ports, start (state 0, the wait for tick
+//! 0's inputs, the epoch of the deadline grid), tick, finish with the final status. Generic over
+//! the clock, its only source of time, so tests can run it on
+//! [`fracsim_transport::clock::MockClock`].
 
-use std::time::{Duration, Instant};
+use std::time::Duration;
 
 use fracsim_msgs::{
     Clock, FaultStatus, Message, SimStatus, Time, CLOCK_TOPIC, STATUS_FLAG_COMMAND_TIMEOUT,
@@ -17,15 +18,11 @@ use fracsim_transport::ros2::{open_clock, ClockOpener, Ros2Publisher};
 use fracsim_transport::shutdown::Shutdown;
 use fracsim_transport::{Publisher, TransportError};
 
-use crate::faults::Faults;
-use crate::inputs::{InputPorts, InputSet, InputSummaries, LockstepInputs};
+use crate::budget::Budget;
+use crate::inputs::Inputs;
 use crate::model::SimModel;
-use crate::realtime_inputs::RealtimeInputs;
-use crate::status::{PublisherDrops, SimPort, StatusAccount};
+use crate::status::{LoopHealth, PublisherDrops, SimPort, StatusAccount};
 use crate::{FinalStatus, NodeError, Summary};
-
-/// Pause between polls of the real-time start-up wait for tick 0's inputs (µs).
-pub const START_POLL_US: u64 = 100;
 
 /// The loop's publishers: state (+ DAC), status (+ fault counts) and `/clock`.
 struct Outputs {
@@ -84,39 +81,31 @@ impl Outputs {
     }
 }
 
-/// The input side per mode (boxed: built once at start).
-enum ModeInputs {
-    Lockstep(Box<LockstepInputs>),
-    Realtime(Box<RealtimeInputs>),
-}
-
-impl ModeInputs {
-    fn summaries(&self) -> InputSummaries {
-        match self {
-            Self::Lockstep(l) => l.summaries(),
-            Self::Realtime(r) => r.summaries(),
-        }
-    }
-}
+/// How long the start waits between looks at tick 0's inputs (µs); the state published last
+/// goes to subscribers that opened since at each look.
+pub const START_POLL_US: u64 = 100;
+/// How often the start logs what it still waits for (s).
+pub const START_LOG_EVERY_S: u64 = 5;
 
 /// A sim run in progress.
-pub struct SimLoop<C: MonotonicClock> {
+pub struct SimLoop<C: MonotonicClock + Clone> {
     out: Outputs,
-    inputs: ModeInputs,
-    faults: Faults,
+    inputs: Inputs,
+    clock: C,
     pacer: Option<FixedRateClock<C>>,
     account: StatusAccount,
+    budget: Budget,
     k: u64,
     n: u64,
     step_s: f64,
     status_every: u64,
     state_bound: f64,
-    start_wait: Duration,
+    start_timeout: Duration,
 }
 
-impl<C: MonotonicClock> SimLoop<C> {
-    /// Builds the model and opens every port; `clock` paces real time and lockstep at wall
-    /// pace (unused at pace max).
+impl<C: MonotonicClock + Clone> SimLoop<C> {
+    /// Builds the model and opens every port; `clock` is the loop's time: it paces real time and
+    /// lockstep at wall pace, times the lockstep waits, the steps and the real-time factor.
     pub fn open<R: PortOpener + ClockOpener>(
         scenario: &Scenario,
         transports: &Transports<R>,
@@ -140,44 +129,36 @@ impl<C: MonotonicClock> SimLoop<C> {
             clock_every: sim.clock_every_ticks(),
             last_tick: scenario.ticks(),
         };
-        let ports = InputPorts::open(InputSet::of(scenario), transports)?;
-        let inputs = match sim.mode {
-            Mode::Lockstep => ModeInputs::Lockstep(Box::new(LockstepInputs::new(
-                ports,
-                Duration::from_millis(sim.input_timeout_ms),
-            ))),
-            Mode::Realtime => ModeInputs::Realtime(Box::new(RealtimeInputs::new(
-                ports,
-                Duration::from_millis(sim.input_lost_ms),
-                Duration::from_millis(sim.command_timeout_ms),
-            ))),
-        };
+        let inputs = Inputs::open(scenario, transports)?;
         let paced = sim.mode == Mode::Realtime || sim.pace == Pace::Wall;
         let pacer = if paced {
             let margin = Duration::from_micros(sim.spin_margin_us);
-            Some(FixedRateClock::with_rate(clock, sim.rate_hz, margin, sim.overrun_policy)?)
+            Some(FixedRateClock::with_rate(clock.clone(), sim.rate_hz, margin, sim.overrun_policy)?)
         } else {
             None
         };
+        let now = clock.now();
         Ok(Self {
             out,
             inputs,
-            faults: Faults::of(scenario),
+            clock,
             pacer,
-            account: StatusAccount::new(scenario.step_s()),
+            account: StatusAccount::new(scenario.step_s(), now),
+            budget: Budget::of(scenario),
             k: 0,
             n: scenario.ticks(),
             step_s: scenario.step_s(),
             status_every: sim.status_every_ticks(),
             state_bound: sim.state_bound,
-            start_wait: Duration::from_millis(sim.input_timeout_ms),
+            start_timeout: Duration::from_millis(sim.start_timeout_ms),
         })
     }
 
     /// Before state 0: waits until every publisher of the loop (state, DAC, status, `/clock`)
     /// has matched the graph's nodes that read it over ROS 2 (see
-    /// [`fracsim_scenario::graph::ros2_readers`]); nothing to wait for over iceoryx2.
-    /// Returns the time waited.
+    /// [`fracsim_scenario::graph::ros2_readers`]), for at most `transport.ros2.match_timeout_ms`
+    /// or `sim.start_timeout_ms`, whichever is longer (a node joining the run by hand may take
+    /// the latter); nothing to wait for over iceoryx2. Returns the time waited.
     pub fn wait_for_subscribers(
         &self,
         scenario: &Scenario,
@@ -192,7 +173,7 @@ impl<C: MonotonicClock> SimLoop<C> {
             ports.push((CLOCK_TOPIC, clock));
         }
         let readers = |topic: &str| graph::ros2_readers(scenario, topic);
-        let timeout = graph::match_timeout(scenario);
+        let timeout = graph::match_timeout(scenario).max(self.start_timeout);
         Ok(matching::wait_for_readers(&ports, readers, timeout, &|| shutdown.requested())?)
     }
 
@@ -206,65 +187,79 @@ impl<C: MonotonicClock> SimLoop<C> {
         self.k >= self.n
     }
 
-    /// Publishes state 0. In real time it then waits (at most `sim.input_timeout_ms`, or until
-    /// `shutdown`) for tick 0's inputs, so the first step applies its own samples, and starts the
-    /// deadline grid there: the real-time epoch of the run. Returns whether every input of tick
-    /// 0 came (in real time; always true otherwise).
+    /// Publishes state 0, then waits (at most `sim.start_timeout_ms`, or until `shutdown`) for
+    /// tick 0's inputs, so the first step applies its own samples. While it waits, state 0
+    /// goes to every subscriber that opens (iceoryx2 keeps it: [`fracsim_msgs::Message::KEEPS_LAST`]),
+    /// so a road or controller may join now: it answers state 0 and the run starts. Paced runs
+    /// start their deadline grid once the inputs are in: the run's epoch. `Ok(false)` when
+    /// `shutdown` came first; [`NodeError::StartTimeout`] names what never came.
     pub fn start(&mut self, shutdown: &Shutdown) -> Result<bool, NodeError> {
-        let ModeInputs::Realtime(ri) = &mut self.inputs else {
-            if let Some(c) = &mut self.pacer {
-                c.wait();
-            }
-            self.out.publish_state(0)?;
-            return Ok(true);
-        };
         self.out.publish_state(0)?;
-        let Some(pacer) = &mut self.pacer else { return Ok(true) };
-        let began = pacer.clock().now();
-        let mut ready = ri.prime(began)?;
-        while !ready && !shutdown.requested() && pacer.clock().now().saturating_sub(began) < self.start_wait {
-            pacer.clock().sleep(Duration::from_micros(START_POLL_US));
-            ready = ri.prime(pacer.clock().now())?;
+        let began = self.clock.now();
+        let mut logged = 0;
+        loop {
+            let now = self.clock.now();
+            let missing = self.inputs.missing_for_start(now)?;
+            if missing.is_empty() {
+                break;
+            }
+            if shutdown.requested() {
+                return Ok(false);
+            }
+            let waited = now.saturating_sub(began);
+            if waited >= self.start_timeout {
+                let waited_ms = u64::try_from(waited.as_millis()).unwrap_or(u64::MAX);
+                return Err(NodeError::StartTimeout { missing: missing.join(", "), waited_ms });
+            }
+            if waited.as_secs() >= (logged + 1) * START_LOG_EVERY_S {
+                logged = waited.as_secs() / START_LOG_EVERY_S;
+                tracing::info!(
+                    waiting_for = %missing.join(", "),
+                    waited_s = waited.as_secs(),
+                    "tick 0's inputs not in yet: the first tick starts once they are (sim.start_timeout_ms)"
+                );
+            }
+            self.out.model.update_connections()?;
+            self.clock.sleep(Duration::from_micros(START_POLL_US));
         }
-        pacer.restart();
+        // The epoch: deadline 0 is now, and step k → k+1 runs at deadline k + 1, when the
+        // wall clock reaches the time of the state it makes.
+        if let Some(pacer) = &mut self.pacer {
+            pacer.restart();
+            pacer.wait();
+        }
         // The run's wall time (real-time factor) starts with its epoch.
-        self.account = StatusAccount::new(self.step_s);
-        pacer.wait();
-        Ok(ready)
+        self.account = StatusAccount::new(self.step_s, self.clock.now());
+        Ok(true)
+    }
+
+    /// Waits for this tick's deadline (paced runs) and checks the budget of missed deadlines.
+    fn pace(&mut self, k: u64) -> Result<(), NodeError> {
+        let Some(pacer) = &mut self.pacer else { return Ok(()) };
+        let tick = pacer.wait();
+        let overruns = pacer.stats().overruns();
+        self.budget.check_pace(k, overruns, tick.lateness).map_err(NodeError::Budget)
     }
 
     /// One tick: this step's inputs, step k → k+1, state k+1, the divergence guard, the
-    /// periodic status. `false` when a lockstep wait was ended by `shutdown`.
+    /// budgets, the periodic status. `false` when a lockstep wait was ended by `shutdown`.
     pub fn tick(&mut self, shutdown: &Shutdown) -> Result<bool, NodeError> {
         let k = self.k;
-        let step_inputs = match &mut self.inputs {
-            ModeInputs::Lockstep(li) => {
-                let i = li.wait(k, shutdown, &mut self.faults)?;
-                self.account.record_inputs(li.held(), false);
-                if let Some(c) = &mut self.pacer {
-                    c.wait();
-                }
-                match i {
-                    Some(i) => i,
-                    None => return Ok(false),
-                }
-            }
-            ModeInputs::Realtime(ri) => {
-                let now = match &mut self.pacer {
-                    Some(c) => {
-                        c.wait();
-                        c.clock().now()
-                    }
-                    None => Duration::ZERO,
-                };
-                let tick = ri.poll(k, now, &mut self.faults)?;
-                self.account.record_inputs(tick.held, tick.command_timeout);
-                tick.inputs
-            }
-        };
-        let t0 = Instant::now();
-        self.out.model.step(&step_inputs).map_err(|source| NodeError::Input { tick: k, source })?;
-        self.account.record_step(t0.elapsed());
+        let realtime = self.inputs.policy_holds();
+        // Real time: the deadline, then what has arrived; lockstep: the inputs, then the pace.
+        if realtime {
+            self.pace(k)?;
+        }
+        let Some(inputs) = self.inputs.for_step(k, &self.clock, shutdown)? else { return Ok(false) };
+        if !realtime {
+            self.pace(k)?;
+        }
+        self.account.record_inputs(inputs.held, inputs.command_timeout);
+        let (topic, missing) = self.inputs.most_missing();
+        self.budget.check_inputs(k, topic, missing).map_err(NodeError::Budget)?;
+        let t0 = self.clock.now();
+        self.out.model.step(&inputs.step).map_err(|source| NodeError::Input { tick: k, source })?;
+        self.account.record_step(self.clock.now().saturating_sub(t0));
         self.k = k + 1;
         self.out.publish_state(self.k)?;
         if let Some((field, value)) = self.out.model.out_of_bound(self.state_bound) {
@@ -289,15 +284,17 @@ impl<C: MonotonicClock> SimLoop<C> {
         if self.account.stale_inputs() > 0 {
             flags |= STATUS_FLAG_INPUT_HELD;
         }
-        if inputs.road.lost + inputs.command.lost + inputs.reference.lost > 0 {
+        if inputs.any_lost() {
             flags |= STATUS_FLAG_INPUT_LOST;
         }
-        let (lateness, drops, k) = (self.lateness(), self.out.drops(), self.k);
+        flags |= self.budget.flags();
+        let health = LoopHealth { lateness: self.lateness(), drops: self.out.drops(), flags, inputs };
+        let (k, now) = (self.k, self.clock.now());
         let stamp = Time::from_tick(k, self.out.step_ns);
-        let msg = self.account.status(k, stamp, &lateness, &drops, flags, &inputs);
+        let msg = self.account.status(now, k, stamp, &health);
         self.out.status.publish(&msg)?;
         if let Some(port) = &mut self.out.faults {
-            port.publish(&self.faults.status(k, stamp, self.out.model.measured_counts()))?;
+            port.publish(&self.inputs.faults().status(k, stamp, self.out.model.measured_counts()))?;
         }
         Ok(())
     }
@@ -316,6 +313,7 @@ impl<C: MonotonicClock> SimLoop<C> {
         let (k, n) = (self.k, self.n);
         let (flag, fin) = match &outcome {
             Err(NodeError::Diverged { .. }) => (STATUS_FLAG_DIVERGED, FinalStatus::Diverged { tick: k }),
+            Err(NodeError::Budget(b)) => (STATUS_FLAG_FAILED | b.flag(), FinalStatus::Failed { tick: k }),
             Err(_) => (STATUS_FLAG_FAILED, FinalStatus::Failed { tick: k }),
             Ok(()) if k == n => (STATUS_FLAG_FINISHED, FinalStatus::Finished { tick: k }),
             Ok(()) => (STATUS_FLAG_STOPPED, FinalStatus::Stopped { tick: k, of: n, signal: stop_signal }),
@@ -323,13 +321,15 @@ impl<C: MonotonicClock> SimLoop<C> {
         on_final(&fin);
         let published = self.publish_status(flag);
         // The run's wall time ends with its final status, not with the linger after it.
-        let (wall_s, rtf) = (self.account.wall_s(), self.account.rtf());
-        std::thread::sleep(linger);
-        if let ModeInputs::Realtime(ri) = &mut self.inputs {
-            ri.close_log();
-            if ri.events_dropped() > 0 {
-                tracing::warn!(dropped = ri.events_dropped(), "input events not logged (log queue full)");
-            }
+        let now = self.clock.now();
+        let (wall_s, rtf) = (self.account.wall_s(now), self.account.rtf(now));
+        self.clock.sleep(linger);
+        self.inputs.close_log();
+        if self.inputs.events_dropped() > 0 {
+            tracing::warn!(
+                dropped = self.inputs.events_dropped(),
+                "input events not logged (log queue full)"
+            );
         }
         // The error that stopped the run is the one to report.
         outcome?;
@@ -349,7 +349,8 @@ impl<C: MonotonicClock> SimLoop<C> {
             inputs: self.inputs.summaries(),
             dropped: self.out.drops().total(),
             dropped_by_topic: self.out.dropped_by_topic(),
-            faults: self.faults.totals(self.out.model.measured_counts()),
+            faults: self.inputs.faults().totals(self.out.model.measured_counts()),
+            breach: self.budget.first_breach().cloned(),
         })
     }
 }

@@ -88,6 +88,13 @@ pub trait Publisher<M: Message>: Send {
     fn matched_subscribers(&self) -> Option<usize> {
         None
     }
+    /// Hands the subscribers that opened since the last publish what the transport keeps for
+    /// late joiners ([`fracsim_msgs::Message::KEEPS_LAST`]: iceoryx2's history); transports
+    /// without it do nothing. For a publisher that has nothing new to send and must still reach
+    /// newcomers (the sim waiting for its first inputs).
+    fn update_connections(&self) -> Result<(), TransportError> {
+        Ok(())
+    }
     /// Waits (not for the real-time thread) until every sample published so far has left this
     /// process's queue for the transport, at most `timeout`; `false` if some had not. Ports that
     /// write directly (iceoryx2, crossbeam) have nothing queued.
@@ -177,6 +184,9 @@ impl<M: Message> Publisher<M> for Box<dyn Publisher<M>> {
     }
     fn matched_subscribers(&self) -> Option<usize> {
         (**self).matched_subscribers()
+    }
+    fn update_connections(&self) -> Result<(), TransportError> {
+        (**self).update_connections()
     }
     fn flush(&self, timeout: Duration) -> bool {
         (**self).flush(timeout)

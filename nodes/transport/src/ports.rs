@@ -319,6 +319,10 @@ impl<M: Message> Publisher<M> for FanoutPublisher<M> {
         self.ports.iter().find_map(|(_, p)| p.matched_subscribers())
     }
 
+    fn update_connections(&self) -> Result<(), TransportError> {
+        self.ports.iter().try_for_each(|(_, p)| p.update_connections())
+    }
+
     fn flush(&self, timeout: Duration) -> bool {
         let start = std::time::Instant::now();
         self.ports.iter().all(|(_, p)| p.flush(timeout.saturating_sub(start.elapsed())))

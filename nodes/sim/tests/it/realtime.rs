@@ -14,7 +14,9 @@ const FORCE_N: f64 = 5.0;
 #[test]
 fn silent_controller_gives_zero_force_and_timeout_flag() {
     let sc = scenario(
-        "[sim]\nmodel = \"msd\"\nmode = \"realtime\"\ncommand_timeout_ms = 50\n\
+        // The controller is silent for 80 % of the run: past the default held budget (50 %),
+        // which would end the run at tick 250; this test is about what happens meanwhile.
+        "[sim]\nmodel = \"msd\"\nmode = \"realtime\"\ncommand_timeout_ms = 50\nmax_held_fraction = 1.0\n\
          [controller]\nmode = \"open_loop\"\n",
     );
     let mut sc = sc;

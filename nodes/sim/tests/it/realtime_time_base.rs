@@ -2,7 +2,8 @@
 //! tick k is the one of tick k when it has arrived; a late one is held and counted, never
 //! replaced by a sample of another tick; a silent input is lost and resumes; a publisher that
 //! restarts its count at 0 is never applied in place of the tick's own sample; the start waits
-//! for tick 0's inputs; a signal ends the run with a STOPPED final status.
+//! for tick 0's inputs and fails naming those that never came; a signal ends the run with a
+//! STOPPED final status.
 //!
 //! The test plays road and controller on a crossbeam bus between ticks (single thread: every
 //! tick sees exactly what the test sent before it).
@@ -11,11 +12,12 @@ use std::time::Duration;
 
 use crate::common::scenario_with;
 use fracsim_msgs::{
-    Command, Message as _, QuarterCarState, RoadInput, SimStatus, Time, STATUS_FLAG_COMMAND_TIMEOUT,
-    STATUS_FLAG_FINISHED, STATUS_FLAG_INPUT_HELD, STATUS_FLAG_INPUT_LOST, STATUS_FLAG_STOPPED,
+    Command, Message as _, QuarterCarState, RoadInput, SimStatus, Time, STATUS_FLAGS_FINAL,
+    STATUS_FLAG_COMMAND_TIMEOUT, STATUS_FLAG_FAILED, STATUS_FLAG_FINISHED, STATUS_FLAG_INPUT_HELD,
+    STATUS_FLAG_INPUT_LOST, STATUS_FLAG_STOPPED,
 };
 use fracsim_scenario::Scenario;
-use fracsim_sim::{FinalStatus, SimLoop};
+use fracsim_sim::{FinalStatus, NodeError, SimLoop};
 use fracsim_transport::clock::MockClock;
 use fracsim_transport::local::{LocalBus, LocalPublisher, LocalSubscriber};
 use fracsim_transport::ports::Transports;
@@ -241,38 +243,51 @@ fn a_publisher_counting_from_0_again_is_never_applied_in_place_of_the_ticks_own_
 }
 
 #[test]
-fn the_start_waits_for_tick_0s_inputs_and_a_signal_ends_with_stopped() {
-    let sc = scenario(1.0, &["sim.input_timeout_ms=200"]);
+fn the_start_waits_for_tick_0s_inputs_and_fails_naming_those_that_never_came() {
+    let sc = scenario(1.0, &["sim.start_timeout_ms=200"]);
     let mut rig = Rig::new(&sc);
-    // Nothing sent: the start waits its whole 200 ms (mock time) and reports it.
+    // Only the command comes: the start waits its whole 200 ms (mock time), then fails naming
+    // the road, which never came.
+    rig.commands.publish(&command(0)).unwrap();
     let t0 = rig.clock.now_ns();
-    assert!(!rig.sim.start(&rig.shutdown).unwrap());
+    let e = rig.sim.start(&rig.shutdown).unwrap_err();
     assert!(rig.clock.now_ns() - t0 >= 200_000_000);
-    for _ in 0..10 {
-        rig.sim.tick(&rig.shutdown).unwrap();
-    }
+    let text = e.to_string();
+    assert!(text.contains("no /fracsim/road sample for tick 0 within sim.start_timeout_ms = 200"), "{text}");
+    assert_eq!(e.exit_code(), 1);
+    let Rig { sim, mut status, .. } = rig;
+    let mut fin = None;
+    let failed = sim.finish(Err(e), None, Duration::ZERO, |f| fin = Some(*f));
+    assert!(matches!(failed, Err(NodeError::StartTimeout { .. })), "{failed:?}");
+    assert_eq!(fin, Some(FinalStatus::Failed { tick: 0 }));
+    let last = std::iter::from_fn(|| status.try_recv().ok().flatten()).last().unwrap();
+    assert_eq!((last.seq, last.flags & STATUS_FLAGS_FINAL), (0, STATUS_FLAG_FAILED));
+}
+
+#[test]
+fn a_signal_during_the_start_ends_the_run_stopped_at_tick_0() {
+    let sc = scenario(1.0, &[]);
+    let mut rig = Rig::new(&sc);
     rig.shutdown.request();
+    assert!(!rig.sim.start(&rig.shutdown).unwrap(), "the start gives way to the signal");
     let Rig { sim, mut status, .. } = rig;
     let mut fin = None;
     let summary = sim.finish(Ok(()), Some(15), Duration::ZERO, |f| fin = Some(*f)).unwrap();
-    assert_eq!(fin, Some(FinalStatus::Stopped { tick: 10, of: 1000, signal: Some(15) }));
+    assert_eq!(fin, Some(FinalStatus::Stopped { tick: 0, of: 1000, signal: Some(15) }));
     assert_eq!(summary.final_status.exit_code(), 143);
-    assert!(!summary.finished);
     let last = std::iter::from_fn(|| status.try_recv().ok().flatten()).last().unwrap();
     assert_eq!(
         (last.seq, last.flags & (STATUS_FLAG_STOPPED | STATUS_FLAG_FINISHED)),
-        (10, STATUS_FLAG_STOPPED)
+        (0, STATUS_FLAG_STOPPED)
     );
-    // No road, no command ever: every tick held defaults, aged from before the run.
-    assert_eq!((last.road_held, last.command_held, last.road_age_max), (10, 10, 11));
 }
 
 #[test]
 fn a_stop_right_after_a_periodic_status_sends_the_final_one_with_the_same_tick() {
     // 1 kHz, status at 10 Hz: tick 100's periodic status is out when the signal comes.
-    let sc = scenario(1.0, &["sim.input_timeout_ms=200"]);
+    let sc = scenario(1.0, &[]);
     let mut rig = Rig::new(&sc);
-    rig.sim.start(&rig.shutdown).unwrap();
+    rig.start_ahead();
     for _ in 0..100 {
         rig.sim.tick(&rig.shutdown).unwrap();
     }

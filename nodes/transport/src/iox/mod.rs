@@ -29,6 +29,7 @@ use fracsim_msgs::Message;
 use iceoryx2::port::backpressure_strategy::BackpressureStrategy;
 use iceoryx2::port::publisher::Publisher as RawPublisher;
 use iceoryx2::port::subscriber::Subscriber as RawSubscriber;
+use iceoryx2::port::update_connections::UpdateConnections;
 use iceoryx2::port::{BackpressureAction, BackpressureInfo};
 use iceoryx2::prelude::{
     ipc_threadsafe, set_log_level_from_env_or, Config, FileName, LogLevel, Node, NodeBuilder, NodeName,
@@ -38,20 +39,11 @@ use iceoryx2::service::builder::publish_subscribe::{PublishSubscribeCreateError,
 use iceoryx2::service::port_factory::publish_subscribe::PortFactory;
 use iceoryx2::service::port_factory::PortFactory as _;
 
-use iceoryx2::prelude::ZeroCopySend;
-
 use crate::config::{Iceoryx2Config, IoxDelivery};
 use crate::seq_gap::SeqGapCounter;
 use crate::{unix_time_ns, Publisher, Subscriber, Timed, TransportError};
 
-/// The iceoryx2 user header of every fracsim sample: when its publisher sent it.
-#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, ZeroCopySend)]
-#[type_name("fracsim_transport::SendHeader")]
-#[repr(C)]
-pub struct SendHeader {
-    /// The publisher's system clock at send, ns since the UNIX epoch (0: not set).
-    pub send_time_ns: u64,
-}
+pub use fracsim_msgs::SendHeader;
 
 /// The iceoryx2 service flavour we use: inter-process, with thread-safe ports (so a port can be
 /// moved to the thread that uses it; the uncontended lock costs tens of ns per send).
@@ -143,7 +135,7 @@ impl IoxNode {
         let svc = self.service_name(topic);
         let name = ServiceName::new(&svc).map_err(|e| open_err(topic, "service (name)", e))?;
         let s = &self.settings;
-        let builder = || {
+        let builder = |history: usize| {
             self.node
                 .service_builder(&name)
                 .publish_subscribe::<M>()
@@ -152,17 +144,17 @@ impl IoxNode {
                 .max_subscribers(s.max_subscribers)
                 .max_nodes(s.max_nodes)
                 .subscriber_max_buffer_size(s.subscriber_buffer)
-                .history_size(s.history)
+                .history_size(history)
         };
         // Open without requiring an overflow behaviour (the creator fixed it; see the module
         // docs), create with ours. A concurrent creator makes create fail: open again.
         let safe_overflow = s.effective_delivery() == IoxDelivery::OverwriteOldest;
         let mut attempt = 0;
         loop {
-            let retry = match builder().open() {
+            let retry = match builder(s.history).open() {
                 Ok(factory) => return Ok(factory),
                 Err(PublishSubscribeOpenError::DoesNotExist) => {
-                    match builder().enable_safe_overflow(safe_overflow).create() {
+                    match builder(history_of::<M>(s)).enable_safe_overflow(safe_overflow).create() {
                         Ok(factory) => return Ok(factory),
                         Err(
                             e @ (PublishSubscribeCreateError::AlreadyExists
@@ -240,6 +232,18 @@ impl IoxNode {
     }
 }
 
+/// The history a service of `M` is created with: `[transport.iceoryx2] history`, and at least
+/// the newest sample for the types a late joiner needs at once ([`Message::KEEPS_LAST`]: the
+/// model states). A subscriber gets it when it connects, which its publisher makes happen on
+/// its next send or [`IoxPublisher::update_connections`].
+pub fn history_of<M: Message>(settings: &Iceoryx2Config) -> usize {
+    if M::KEEPS_LAST {
+        settings.history.max(1)
+    } else {
+        settings.history
+    }
+}
+
 fn is_transient(e: &PublishSubscribeOpenError) -> bool {
     use PublishSubscribeOpenError as O;
     matches!(e, O::IsMarkedForDestruction | O::HangsInCreation | O::ServiceInCorruptedState)
@@ -278,6 +282,13 @@ impl<M: Message> IoxPublisher<M> {
         Ok(())
     }
 
+    /// Connects the subscribers that opened since the last send, handing each the samples the
+    /// service keeps ([`history_of`]): what the sim does while it waits for its first inputs,
+    /// so that a road or controller joining then sees state 0.
+    pub fn update_connections(&self) -> Result<(), TransportError> {
+        self.publisher.update_connections().map_err(|e| self.send_err(e))
+    }
+
     fn send_err(&self, e: impl std::fmt::Debug) -> TransportError {
         TransportError::Send { topic: self.topic.clone(), detail: format!("{e:?}") }
     }
@@ -294,6 +305,10 @@ impl<M: Message> Publisher<M> for IoxPublisher<M> {
     /// Subscriber copies dropped after a back-pressure wait timed out.
     fn dropped(&self) -> u64 {
         self.dropped.load(Ordering::Relaxed)
+    }
+
+    fn update_connections(&self) -> Result<(), TransportError> {
+        IoxPublisher::update_connections(self)
     }
 }
 
