@@ -3,9 +3,8 @@
 use std::path::PathBuf;
 
 use clap::{Args, Parser, Subcommand};
-use fracsim_scenario::ScenarioArgs;
 
-/// Reads fracsim MCAP recordings (summary, PNG) and tells the launcher which nodes a scenario runs.
+/// Reads fracsim MCAP recordings: the run's summary, a PNG of the model's signals.
 #[derive(Debug, Parser)]
 #[command(name = "fracsim-plot", version)]
 pub struct Cli {
@@ -28,20 +27,6 @@ pub struct OptionalScenario {
 /// The subcommands.
 #[derive(Debug, Subcommand)]
 pub enum Command {
-    /// Validates a scenario and prints its nodes in start order (recorder, controller, road,
-    /// sim), one per line. Exit code 2 (and the node, section and field) if the scenario is bad.
-    Nodes {
-        /// The scenario and its overrides, as every node takes them.
-        #[command(flatten)]
-        scenario: ScenarioArgs,
-    },
-    /// Validates a scenario and prints `key=value` lines for the launcher: name, model, mode,
-    /// pace, duration_s, out (empty when the recorder picks the name) and nodes (start order).
-    Plan {
-        /// The scenario and its overrides.
-        #[command(flatten)]
-        scenario: ScenarioArgs,
-    },
     /// Prints a recording's per-topic counts, the model's metrics and the sim's last status with
     /// its per-input ages. A recording whose last status is not a FINISHED final status (the
     /// run stopped early, diverged, failed, or was cut) is a run incomplete: the summary says so

@@ -1,6 +1,5 @@
 //! `fracsim-plot`: reads fracsim MCAP recordings — per-topic summary, the model's headline
-//! numbers beside the papers' and the frequency response, PNG plots — and lists the nodes a
-//! scenario runs (for `launch-scripts/run.sh`).
+//! numbers beside the papers' and the frequency response, PNG plots.
 #![forbid(unsafe_code)]
 #![cfg_attr(not(test), deny(clippy::unwrap_used, clippy::expect_used, clippy::panic))]
 
@@ -16,7 +15,7 @@ pub mod summary;
 
 use std::io::Write;
 
-use fracsim_scenario::{NodeKind, Scenario, ScenarioArgs, ScenarioError};
+use fracsim_scenario::{NodeKind, Scenario, ScenarioError};
 
 use crate::cli::{Cli, Command, OptionalScenario};
 use crate::recording::RecordingError;
@@ -99,26 +98,6 @@ pub fn load_scenario(path: &std::path::Path, overrides: &[String]) -> Result<Sce
         .map_err(|source| PlotError::Scenario { node: node_of_error(&source).to_string(), source })
 }
 
-/// Loads a scenario as the launcher runs it, each node its own process
-/// ([`ScenarioArgs::load`]), naming the node on error.
-pub fn load_graph_scenario(args: &ScenarioArgs) -> Result<Scenario, PlotError> {
-    args.load().map_err(|source| PlotError::Scenario { node: node_of_error(&source).to_string(), source })
-}
-
-/// The scenario's nodes in the order the launcher starts them: the live view (whose port may
-/// be taken) first, then the recorder, the sim last.
-pub fn start_order(scenario: &Scenario) -> Vec<NodeKind> {
-    let mut nodes = scenario.nodes();
-    nodes.sort_by_key(|n| match n {
-        NodeKind::Foxglove => 0,
-        NodeKind::Recorder => 1,
-        NodeKind::Controller => 2,
-        NodeKind::Road => 3,
-        NodeKind::Sim => 4,
-    });
-    nodes
-}
-
 fn optional_scenario(s: &OptionalScenario) -> Result<Option<Scenario>, PlotError> {
     s.scenario.as_deref().map(|p| load_scenario(p, &s.overrides)).transpose()
 }
@@ -126,28 +105,6 @@ fn optional_scenario(s: &OptionalScenario) -> Result<Option<Scenario>, PlotError
 /// Runs one subcommand, writing its output to `out`.
 pub fn run(cli: &Cli, out: &mut impl Write) -> Result<(), PlotError> {
     match &cli.command {
-        Command::Nodes { scenario } => {
-            let sc = load_graph_scenario(scenario)?;
-            for n in start_order(&sc) {
-                writeln!(out, "{}", n.name())?;
-            }
-        }
-        Command::Plan { scenario } => {
-            let sc = load_graph_scenario(scenario)?;
-            let nodes: Vec<&str> = start_order(&sc).iter().map(|n| n.name()).collect();
-            writeln!(out, "name={}", sc.scenario.name)?;
-            writeln!(out, "model={}", sc.sim.model.name())?;
-            writeln!(out, "mode={:?}", sc.sim.mode)?;
-            writeln!(out, "pace={:?}", sc.sim.pace)?;
-            writeln!(out, "duration_s={}", sc.scenario.duration_s)?;
-            writeln!(
-                out,
-                "out={}",
-                sc.recorder.out.as_ref().map(|p| p.display().to_string()).unwrap_or_default()
-            )?;
-            writeln!(out, "nodes={}", nodes.join(" "))?;
-            writeln!(out, "namespace={}", sc.transport.namespace)?;
-        }
         Command::Summary { recording, scenario } => {
             let sc = optional_scenario(scenario)?;
             let summary = summary::summarize(recording, sc.as_ref())?;

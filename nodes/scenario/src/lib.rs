@@ -27,6 +27,7 @@ mod foxglove;
 pub mod graph;
 mod load;
 mod models;
+pub mod plan;
 mod recorder;
 mod road;
 mod sim;

@@ -157,8 +157,8 @@ impl<C: MonotonicClock + Clone> SimLoop<C> {
     /// Before state 0: waits until every publisher of the loop (state, DAC, status, `/clock`)
     /// has matched the graph's nodes that read it over ROS 2 (see
     /// [`fracsim_scenario::graph::ros2_readers`]), for at most `transport.ros2.match_timeout_ms`
-    /// or `sim.start_timeout_ms`, whichever is longer (a node joining the run by hand may take
-    /// the latter); nothing to wait for over iceoryx2. Returns the time waited.
+    /// (a node joining by hand over ROS 2 must be started within it); nothing to wait for over
+    /// iceoryx2, where a joiner gets the newest state when it opens. Returns the time waited.
     pub fn wait_for_subscribers(
         &self,
         scenario: &Scenario,
@@ -173,7 +173,7 @@ impl<C: MonotonicClock + Clone> SimLoop<C> {
             ports.push((CLOCK_TOPIC, clock));
         }
         let readers = |topic: &str| graph::ros2_readers(scenario, topic);
-        let timeout = graph::match_timeout(scenario).max(self.start_timeout);
+        let timeout = graph::match_timeout(scenario);
         Ok(matching::wait_for_readers(&ports, readers, timeout, &|| shutdown.requested())?)
     }
 

@@ -146,10 +146,10 @@ fn an_output_it_cannot_write_is_refused_naming_it_with_nothing_started() {
     assert!(!stderr.contains("fracsim-sim final"), "nothing ran: {stderr}");
 }
 
-/// `fracsim-run --scenario half-car.toml ARGS`.
+/// `fracsim-run --in-process --scenario half-car.toml ARGS`.
 fn half_car_run(args: &[&str]) -> std::process::Command {
     let scenario = fracsim_tests::graph::repo_root().join("launch-scripts/scenarios/half-car.toml");
     let mut command = std::process::Command::new(fracsim_tests::graph::node_binary("run").unwrap());
-    command.arg("--scenario").arg(&scenario).args(args);
+    command.arg("--in-process").arg("--scenario").arg(&scenario).args(args);
     command
 }

@@ -51,22 +51,28 @@ fn graphs_and_settable_parameters() {
     assert_eq!(hc.road.speed_kmh, 25.0);
     // In real time the live view comes first (its port may be taken: then nothing has started).
     assert_eq!(
-        fracsim_plot::start_order(&hc),
+        fracsim_scenario::plan::start_order(&hc),
         vec![NodeKind::Foxglove, NodeKind::Recorder, NodeKind::Road, NodeKind::Sim]
     );
     let quiet = load("half-car", &["sim.mode=realtime", "foxglove.enabled=false"]);
-    assert_eq!(fracsim_plot::start_order(&quiet), vec![NodeKind::Recorder, NodeKind::Road, NodeKind::Sim]);
+    assert_eq!(
+        fracsim_scenario::plan::start_order(&quiet),
+        vec![NodeKind::Recorder, NodeKind::Road, NodeKind::Sim]
+    );
     let vdp = load("vdp", &["sim.vdp.mu=2", "sim.vdp.gamma=0.95"]);
     assert_eq!((vdp.sim.vdp.mu, vdp.sim.vdp.gamma), (2.0, 0.95));
     // The paper's GL step h = 0.005 s is one tick.
     assert!((vdp.sim.vdp.h - 0.005).abs() < 1e-15);
-    assert_eq!(fracsim_plot::start_order(&vdp), vec![NodeKind::Recorder, NodeKind::Sim]);
+    assert_eq!(fracsim_scenario::plan::start_order(&vdp), vec![NodeKind::Recorder, NodeKind::Sim]);
     let sf = load("msd-state-feedback", &[]);
     assert_eq!(sf.sim.model, ModelKind::Msd);
-    assert_eq!(fracsim_plot::start_order(&sf), vec![NodeKind::Recorder, NodeKind::Controller, NodeKind::Sim]);
+    assert_eq!(
+        fracsim_scenario::plan::start_order(&sf),
+        vec![NodeKind::Recorder, NodeKind::Controller, NodeKind::Sim]
+    );
     let active = load("quarter-car-active", &[]);
     assert_eq!(
-        fracsim_plot::start_order(&active),
+        fracsim_scenario::plan::start_order(&active),
         vec![NodeKind::Recorder, NodeKind::Controller, NodeKind::Road, NodeKind::Sim]
     );
 }
