@@ -373,17 +373,21 @@ impl Launch {
         self.env.bin_dir.join(format!("fracsim-{}", node.name()))
     }
 
-    /// What a node started by hand needs to join: `--set`s and the environment, as one line.
+    /// What a node started by hand needs to join this run, as a command line: the scenario and
+    /// every override the nodes got (the namespace and iceoryx2 prefix among them), the
+    /// duration, and the ROS 2 domain when one is set.
     pub fn join_line(&self) -> String {
-        let sets: Vec<String> = self.plan.join_sets().iter().map(|s| format!("--set '{s}'")).collect();
-        let domain =
+        let mut line =
             std::env::var("ROS_DOMAIN_ID").map(|d| format!("ROS_DOMAIN_ID={d} ")).unwrap_or_default();
-        format!(
-            "{domain}fracsim-<node> --scenario {} {}{}",
-            self.scenario_path.display(),
-            sets.join(" "),
-            self.duration.map(|d| format!(" --duration {d}")).unwrap_or_default()
-        )
+        line.push_str(&format!("fracsim-<node> --scenario {}", self.scenario_path.display()));
+        for kv in &self.sets {
+            // Single-quoted for a shell (a quote inside is closed, escaped and reopened).
+            line.push_str(&format!(" --set '{}'", kv.replace('\'', "'\\''")));
+        }
+        if let Some(d) = self.duration {
+            line.push_str(&format!(" --duration {d}"));
+        }
+        line
     }
 }
 

@@ -1,6 +1,6 @@
 //! The graph plan of a scenario, computed once: which node processes run, in which order they
 //! start and stop, which namespace and iceoryx2 file prefix isolate the run, where it records,
-//! and what a node started by hand needs to join it. The supervisor (`fracsim-run`) reads this
+//! and where it records. The supervisor (`fracsim-run`) reads this
 //! plan; the nodes read the topic facts of [`crate::graph`] from the same scenario.
 
 use std::path::PathBuf;
@@ -72,18 +72,6 @@ impl GraphPlan {
     pub fn stop_order(&self) -> Vec<NodeKind> {
         STOP_ORDER.into_iter().filter(|n| self.has(*n)).collect()
     }
-
-    /// The `--set`s a node started by hand needs to join this run, besides the scenario file:
-    /// the namespace, the iceoryx2 file prefix and the transports (in TOML syntax).
-    pub fn join_sets(&self) -> Vec<String> {
-        let mut sets = vec![format!("transport.namespace={:?}", self.namespace)];
-        if let Some(prefix) = &self.iox_file_prefix {
-            sets.push(format!("transport.iceoryx2.file_prefix={prefix:?}"));
-        }
-        let names: Vec<String> = self.transports.iter().map(|k| format!("{:?}", k.name())).collect();
-        sets.push(format!("transport.transports=[{}]", names.join(", ")));
-        sets
-    }
 }
 
 #[cfg(test)]
@@ -113,26 +101,5 @@ mod tests {
             (vdp.start_order.as_slice(), vdp.stop_order().as_slice()),
             (&[Recorder, Sim][..], &[Sim, Recorder][..])
         );
-    }
-
-    #[test]
-    fn the_join_sets_name_the_namespace_the_iceoryx2_prefix_and_the_transports() {
-        let s = scenario(
-            "[sim]\nmodel = \"msd\"\n",
-            &["transport.namespace=\"rig_a\"", "transport.iceoryx2.file_prefix=\"t1_\""],
-        );
-        let sets = GraphPlan::of(&s).join_sets();
-        assert_eq!(
-            sets,
-            [
-                "transport.namespace=\"rig_a\"",
-                "transport.iceoryx2.file_prefix=\"t1_\"",
-                "transport.transports=[\"iceoryx2\", \"ros2\"]"
-            ]
-        );
-        // Each is a valid override: a node given them joins the same run.
-        let joined =
-            scenario("[sim]\nmodel = \"msd\"\n", &sets.iter().map(String::as_str).collect::<Vec<_>>());
-        assert_eq!(GraphPlan::of(&joined), GraphPlan::of(&s));
     }
 }

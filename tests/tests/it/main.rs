@@ -13,6 +13,7 @@ mod graph_guard;
 mod graph_half_car;
 mod graph_in_process;
 mod graph_isolation;
+mod graph_join;
 mod graph_mixed_runs;
 mod graph_msd;
 mod graph_preflight;

@@ -1,8 +1,8 @@
 //! Every numeric field of every model's scenario, set to the values a user (or a typo) will
-//! one day give — NaN, ±∞, ±1e308, the smallest subnormal, 0, −1, i64::MAX — through `--set`
-//! as run.sh passes it: loading either refuses it with the field named, or the scenario is
-//! valid and every node's `--check` (run here in process, as the binaries run it) either accepts
-//! or refuses it. Nothing panics, and NaN or ±∞ is never accepted in a field the run uses.
+//! one day give — NaN, ±∞, ±1e308, ±1e300, ±1e-300, the smallest subnormal, 0, −1, i64::MAX —
+//! through `--set` as run.sh passes it: loading either refuses it with the field named, or the
+//! scenario is valid and every node's `--check` (run here in process, as the binaries run it)
+//! either accepts or refuses it. Nothing panics, and NaN or ±∞ is never accepted in a field the run uses.
 
 use std::panic::{catch_unwind, AssertUnwindSafe};
 use std::path::PathBuf;
@@ -21,8 +21,12 @@ pub(crate) const SCENARIOS: [&str; 7] = [
     "third-order",
     "bagley-torvik",
 ];
-/// The float values tried in every float field (TOML syntax).
-const FLOATS: [&str; 8] = ["nan", "inf", "-inf", "1e308", "-1e308", "5e-324", "0.0", "-1.0"];
+/// The float values tried in every float field (TOML syntax): NaN, ±∞, ±1e308 (near the
+/// largest double), ±1e300 (huge but with headroom, so products overflow later), ±1e-300 (tiny
+/// but normal, so quotients overflow), the smallest subnormal, 0 and −1.
+const FLOATS: [&str; 12] = [
+    "nan", "inf", "-inf", "1e308", "-1e308", "1e300", "-1e300", "1e-300", "-1e-300", "5e-324", "0.0", "-1.0",
+];
 /// The integer values tried in every integer field.
 const INTEGERS: [&str; 3] = ["0", "-1", "9223372036854775807"];
 

@@ -9,7 +9,7 @@
 use nalgebra::{Complex, DMatrix};
 
 use super::error::ControlError;
-use super::state_space::{check_system, eigenvalues};
+use super::state_space::{check_finite, check_system, eigenvalues};
 
 /// Default relative rank tolerance: singular values below `DEFAULT_RANK_RTOL · σ_max` of the
 /// column-scaled matrix count as zero (about 10⁶ ulps, far above rounding for n ≤ 10).
@@ -19,6 +19,9 @@ pub const DEFAULT_RANK_RTOL: f64 = 1e-9;
 const SVD_MAX_ITERATIONS: usize = 10_000;
 
 /// The controllability matrix 𝒞 = [B, AB, A²B, …, Aⁿ⁻¹B] (n × n·m).
+///
+/// Errors with [`ControlError::NonFinite`] when a power of A overflows (finite but huge A and
+/// B, e.g. 1/m for m = 1e-300), so no decomposition is ever handed ±∞ or NaN.
 pub fn controllability_matrix(a: &DMatrix<f64>, b: &DMatrix<f64>) -> Result<DMatrix<f64>, ControlError> {
     let n = check_system(a, b)?;
     let m = b.ncols();
@@ -28,6 +31,7 @@ pub fn controllability_matrix(a: &DMatrix<f64>, b: &DMatrix<f64>) -> Result<DMat
         ctrb.view_mut((0, i * m), (n, m)).copy_from(&block);
         block = a * &block;
     }
+    check_finite("controllability matrix", &ctrb)?;
     Ok(ctrb)
 }
 
@@ -61,6 +65,10 @@ pub fn check_stabilisable(a: &DMatrix<f64>, b: &DMatrix<f64>, rel_tol: f64) -> R
                 pbh[(i, n + j)] = Complex::new(b[(i, j)], 0.0);
             }
         }
+        // A − λI can overflow for finite A and λ; nalgebra's SVD panics on NaN.
+        if pbh.iter().any(|z| !(z.re.is_finite() && z.im.is_finite())) {
+            return Err(ControlError::NonFinite { what: "PBH matrix [A - λI, B]" });
+        }
         let sv = pbh
             .try_svd(false, false, f64::EPSILON, SVD_MAX_ITERATIONS)
             .ok_or(ControlError::Singular { what: "PBH matrix (SVD did not converge)" })?
@@ -74,11 +82,18 @@ pub fn check_stabilisable(a: &DMatrix<f64>, b: &DMatrix<f64>, rel_tol: f64) -> R
     Ok(())
 }
 
-/// Rank of `m` after scaling each non-zero column to unit Euclidean length.
+/// Rank of `m` after scaling each non-zero column to unit Euclidean length. Errors, rather
+/// than handing nalgebra's SVD a NaN (it panics sorting the singular values), if an entry is
+/// not finite.
 fn scaled_rank(mut m: DMatrix<f64>, rel_tol: f64) -> Result<usize, ControlError> {
+    check_finite("controllability matrix", &m)?;
     for mut col in m.column_iter_mut() {
-        let norm = col.norm();
-        if norm > 0.0 {
+        // Scaled by its largest entry first, so the norm of a column of huge entries does not
+        // overflow to ∞ (which would zero the column).
+        let amax = col.amax();
+        if amax > 0.0 {
+            col /= amax;
+            let norm = col.norm();
             col /= norm;
         }
     }

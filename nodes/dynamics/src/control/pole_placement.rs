@@ -10,7 +10,7 @@ use nalgebra::{Complex, DMatrix};
 
 use super::controllability::{controllability_matrix, controllability_rank, DEFAULT_RANK_RTOL};
 use super::error::ControlError;
-use super::state_space::check_system;
+use super::state_space::{check_finite, check_system};
 
 /// Relative tolerance for treating a pole as real (|Im p| ≤ tol·max(1, |p|)) and for matching a
 /// complex pole with its conjugate.
@@ -28,9 +28,10 @@ enum Factor {
 /// State-feedback gain K (1×n) placing the eigenvalues of A − B K at `poles` for a single-input
 /// pair (A n×n, B n×1). `poles` must hold n values, complex ones in conjugate pairs.
 ///
-/// Errors: shape or finiteness ([`ControlError::DimensionMismatch`], [`ControlError::NonFinite`]),
-/// more than one input, wrong pole count, a complex pole without its conjugate, or (A, B)
-/// uncontrollable at [`DEFAULT_RANK_RTOL`].
+/// Errors: shape or finiteness ([`ControlError::DimensionMismatch`], [`ControlError::NonFinite`]:
+/// of A, B and the poles, and of 𝒞, φ(A) and K where finite inputs overflow), more than one
+/// input, wrong pole count, a complex pole without its conjugate, or (A, B) uncontrollable at
+/// [`DEFAULT_RANK_RTOL`].
 pub fn ackermann(
     a: &DMatrix<f64>,
     b: &DMatrix<f64>,
@@ -60,12 +61,15 @@ pub fn ackermann(
             Factor::Pair { re, modulus_sq } => phi * (&a_sq - a * (2.0 * re) + &eye * modulus_sq),
         };
     }
+    check_finite("desired characteristic polynomial of A", &phi)?;
     let ctrb = controllability_matrix(a, b)?;
     let mut e_n = DMatrix::<f64>::zeros(n, 1);
     e_n[(n - 1, 0)] = 1.0;
     let w =
         ctrb.transpose().lu().solve(&e_n).ok_or(ControlError::Singular { what: "controllability matrix" })?;
-    Ok(w.transpose() * phi)
+    let k = w.transpose() * phi;
+    check_finite("K", &k)?;
+    Ok(k)
 }
 
 /// Splits `poles` into real factors; errors if a complex pole has no conjugate partner.

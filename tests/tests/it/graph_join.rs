@@ -1,0 +1,205 @@
+//! Joining a real-time run from outside, as a HIL user does: the launcher leaves the road or the
+//! controller to the user (`--external`) and prints the line to join with; the node started
+//! from that line 0.5 s, 2 s or 4 s later sees state 0 (iceoryx2 keeps the newest state for
+//! subscribers that open), the sim's first tick starts as soon as that node's first samples are
+//! in, nothing is counted lost, and every tick applies the sample of its own tick (or holds an
+//! earlier one, counted). An outside iceoryx2 reader opened mid-run gets a state at once.
+
+use std::os::unix::process::CommandExt;
+use std::process::{Child, Command, Stdio};
+use std::time::{Duration, Instant};
+
+use fracsim_msgs::{
+    Command as Cmd, HalfCarState, Message, MsdState, RoadInput, SimStatus, STATUS_FLAG_FINISHED,
+};
+use fracsim_plot::recording::Recording;
+use fracsim_plot::series::by_tick;
+use fracsim_tests::graph::{node_binary, wait_until, GraphProcess, GraphRun};
+
+/// The joiner's first samples must start the run within this long (the bound).
+const FIRST_TICK_LIMIT: Duration = Duration::from_millis(100);
+/// Simulated duration of each run (s).
+const DURATION_S: f64 = 1.0;
+const TICKS: u64 = 1000;
+
+/// The `--set` values of the join line the launcher printed on stderr (`--set '...'` each).
+fn join_sets(stderr: &str) -> Vec<String> {
+    let line =
+        stderr.lines().find(|l| l.contains("join this run with:")).unwrap_or_else(|| panic!("{stderr}"));
+    line.split(" --set '").skip(1).map(|part| part.split('\'').next().unwrap().to_string()).collect()
+}
+
+/// Starts `node` from the printed join line alone (the scenario file, its `--set`s, the
+/// duration): nothing of the test's own isolation is added, so a line missing the namespace
+/// or the iceoryx2 prefix could not join.
+fn join(run: &GraphRun, graph: &GraphProcess, node: &str) -> Child {
+    let sets = join_sets(&graph.output_so_far().1);
+    let scenario =
+        fracsim_tests::graph::repo_root().join(format!("launch-scripts/scenarios/{}.toml", run.scenario));
+    let mut c = Command::new(node_binary(node).unwrap());
+    c.arg("--scenario").arg(scenario).arg("--duration").arg(DURATION_S.to_string());
+    for kv in sets {
+        c.arg("--set").arg(kv);
+    }
+    c.env_remove("FRACSIM_SUPERVISOR_PID")
+        .stdin(Stdio::null())
+        .stdout(Stdio::null())
+        .stderr(Stdio::null())
+        .process_group(0)
+        .spawn()
+        .unwrap()
+}
+
+/// Runs `scenario` in real time with `node` external, started `after` the join line; returns
+/// the recording and the launcher's stderr.
+fn joined_run(tag: &str, scenario: &str, node: &str, after: Duration) -> (Recording, String) {
+    let run = GraphRun::new(tag, scenario)
+        .unwrap()
+        .set("sim.mode=\"realtime\"")
+        .duration(DURATION_S)
+        .external(node);
+    let graph = run.spawn().unwrap();
+    let printed =
+        wait_until(Duration::from_secs(30), || graph.output_so_far().1.contains("join this run with:"));
+    assert!(printed, "no join line: {:?}", graph.output_so_far());
+    std::thread::sleep(after);
+    let mut joiner = join(&run, &graph, node);
+    let out = graph.wait_with_output().unwrap();
+    let joined = joiner.wait().unwrap();
+    let stderr = String::from_utf8_lossy(&out.stderr).to_string();
+    assert!(out.status.success(), "run.sh: {stderr}\n{}", String::from_utf8_lossy(&out.stdout));
+    assert!(joined.success(), "the joiner: {joined}");
+    assert!(run.processes_left().is_empty(), "{:?}", run.processes_left());
+    (Recording::open(&run.recording).unwrap(), stderr)
+}
+
+/// Publish time (ns) of the recorded message of `topic` whose tick is `seq`.
+fn sent_at(rec: &Recording, topic: &str, seq: u64) -> u64 {
+    let m = rec.topics[topic].messages.iter().find(|m| u64::from(m.sequence) == seq);
+    m.unwrap_or_else(|| panic!("{topic}: no tick {seq}")).publish_time_ns
+}
+
+/// The run finished, counted nothing lost, and its first tick (state 1) went out within
+/// [`FIRST_TICK_LIMIT`] of the joiner's first sample (`topic` tick 0).
+fn started_at_once_and_lost_nothing(rec: &Recording, topic: &str, after: Duration) -> SimStatus {
+    let last = *by_tick::<SimStatus>(rec).unwrap().last().unwrap();
+    assert_eq!((last.seq, last.flags & STATUS_FLAG_FINISHED), (TICKS, STATUS_FLAG_FINISHED), "{last:?}");
+    assert_eq!((last.road_lost, last.command_lost, last.reference_lost), (0, 0, 0), "{last:?}");
+    let joined = sent_at(rec, topic, 0);
+    let first_tick =
+        Duration::from_nanos(sent_at(rec, fracsim_scenario_state(rec), 1).saturating_sub(joined));
+    eprintln!(
+        "joined {after:?} after the join line: first tick {first_tick:?} after the joiner's first sample"
+    );
+    assert!(first_tick < FIRST_TICK_LIMIT, "first tick {first_tick:?} after the joiner's first sample");
+    // State 0 went out before the joiner existed; the joiner saw it all the same.
+    assert!(sent_at(rec, fracsim_scenario_state(rec), 0) + after.as_nanos() as u64 / 2 < joined);
+    last
+}
+
+/// The model state topic of the recording.
+fn fracsim_scenario_state(rec: &Recording) -> &'static str {
+    [HalfCarState::TOPIC, MsdState::TOPIC].into_iter().find(|t| rec.topics.contains_key(*t)).unwrap()
+}
+
+/// u₁ of the half-car scenario's harmonic road at tick k (A = 5 cm, L = 15 m, 60 km/h).
+fn harmonic_u1(k: u64) -> f64 {
+    0.05 * (2.0 * std::f64::consts::PI * (60.0 / 3.6) * (k as f64 * 1e-3) / 15.0).sin()
+}
+
+fn road_joins_after(tag: &str, after: Duration) {
+    let (rec, _) = joined_run(tag, "half-car", "road", after);
+    let last = started_at_once_and_lost_nothing(&rec, RoadInput::TOPIC, after);
+    // Every road sample 0..=N was published (the road started at tick 0) and recorded.
+    let roads = by_tick::<RoadInput>(&rec).unwrap();
+    assert_eq!(roads.len() as u64, TICKS + 1, "road samples");
+    // State k + 1 applied road k + 1, or held an earlier sample and said so: never another
+    // time's sample uncounted.
+    let mut held = 0;
+    for s in by_tick::<HalfCarState>(&rec).unwrap().iter().filter(|s| s.seq > 0) {
+        if (s.u1 - harmonic_u1(s.seq)).abs() > 1e-12 {
+            let earlier = (0..s.seq).any(|j| (s.u1 - harmonic_u1(j)).abs() < 1e-12);
+            assert!(earlier, "state {} applied u1 = {} of no earlier tick", s.seq, s.u1);
+            held += 1;
+        }
+    }
+    assert_eq!(held, last.road_held, "every tick that held its road is counted: {last:?}");
+}
+
+fn controller_joins_after(tag: &str, after: Duration) {
+    let (rec, _) = joined_run(tag, "msd-state-feedback", "controller", after);
+    let last = started_at_once_and_lost_nothing(&rec, Cmd::TOPIC, after);
+    let commands: std::collections::BTreeMap<u64, f64> =
+        by_tick::<Cmd>(&rec).unwrap().iter().map(|c| (c.seq, c.u1)).collect();
+    assert_eq!(commands.len() as u64, TICKS + 1, "the joiner answered every state");
+    // State k + 1 shows the force of step k: Command k, or an earlier command held (counted).
+    let mut held = 0;
+    for s in by_tick::<MsdState>(&rec).unwrap().iter().filter(|s| s.seq > 0) {
+        if s.u != commands[&(s.seq - 1)] {
+            assert!(
+                commands.range(..s.seq - 1).any(|(_, u)| *u == s.u),
+                "state {}: force {} of no command",
+                s.seq,
+                s.u
+            );
+            held += 1;
+        }
+    }
+    assert_eq!(held, last.command_held, "every tick that held its command is counted: {last:?}");
+}
+
+#[test]
+fn a_road_joining_half_a_second_after_the_join_line_starts_the_run_at_once() {
+    road_joins_after("jroad05", Duration::from_millis(500));
+}
+
+#[test]
+fn a_road_joining_two_seconds_after_the_join_line_starts_the_run_at_once() {
+    road_joins_after("jroad2", Duration::from_secs(2));
+}
+
+#[test]
+fn a_road_joining_four_seconds_after_the_join_line_starts_the_run_at_once() {
+    road_joins_after("jroad4", Duration::from_secs(4));
+}
+
+#[test]
+fn a_controller_joining_half_a_second_after_the_join_line_starts_the_run_at_once() {
+    controller_joins_after("jctl05", Duration::from_millis(500));
+}
+
+#[test]
+fn a_controller_joining_two_seconds_after_the_join_line_starts_the_run_at_once() {
+    controller_joins_after("jctl2", Duration::from_secs(2));
+}
+
+#[test]
+fn a_controller_joining_four_seconds_after_the_join_line_starts_the_run_at_once() {
+    controller_joins_after("jctl4", Duration::from_secs(4));
+}
+
+#[test]
+fn an_outside_iceoryx2_reader_opened_mid_run_gets_a_state_at_once() {
+    use fracsim_transport::config::Iceoryx2Config;
+    use fracsim_transport::iox::IoxNode;
+    use fracsim_transport::Subscriber;
+    let run = GraphRun::new("jtap", "half-car").unwrap().set("sim.mode=\"realtime\"").duration(3.0);
+    let graph = run.spawn().unwrap();
+    assert!(wait_until(Duration::from_secs(30), || graph.output_so_far().1.contains("fracsim-sim ready")));
+    std::thread::sleep(Duration::from_millis(1500));
+    let settings = Iceoryx2Config { file_prefix: Some(format!("{}_", run.id)), ..Iceoryx2Config::default() };
+    let opened = Instant::now();
+    let node = IoxNode::new("outside_tap", &run.id, &settings).unwrap();
+    let mut states = node.subscriber::<HalfCarState>(HalfCarState::TOPIC).unwrap();
+    let mut first = None;
+    while first.is_none() && opened.elapsed() < Duration::from_secs(2) {
+        first = states.try_recv().unwrap().map(|s| (s.seq, opened.elapsed()));
+    }
+    let (seq, waited) = first.expect("no state within 2 s");
+    eprintln!("outside reader: state {seq} {waited:?} after opening its port");
+    assert!(waited < FIRST_TICK_LIMIT && seq > 500, "state {seq} after {waited:?}");
+    drop(states);
+    drop(node);
+    let out = graph.wait_with_output().unwrap();
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+}
