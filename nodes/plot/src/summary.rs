@@ -10,7 +10,8 @@ use std::path::Path;
 use fracsim_msgs::{
     Command, FaultStatus, Message, Reference, RoadInput, SimStatus, EVENT_TOPICS, STATUS_FLAGS_FINAL,
     STATUS_FLAG_COMMAND_TIMEOUT, STATUS_FLAG_DIVERGED, STATUS_FLAG_FAILED, STATUS_FLAG_FINISHED,
-    STATUS_FLAG_INPUT_HELD, STATUS_FLAG_INPUT_LOST, STATUS_FLAG_STOPPED, STATUS_PERIOD_TOPICS,
+    STATUS_FLAG_INPUT_HELD, STATUS_FLAG_INPUT_LOST, STATUS_FLAG_INPUT_STARVED, STATUS_FLAG_OVERLOADED,
+    STATUS_FLAG_STOPPED, STATUS_PERIOD_TOPICS,
 };
 use fracsim_scenario::{RoadProfileKind, Scenario};
 
@@ -126,6 +127,17 @@ pub fn incomplete_reason(last: Option<&SimStatus>) -> Option<String> {
     }
     Some(if s.flags & STATUS_FLAG_DIVERGED != 0 {
         format!("the sim diverged at tick {}", s.seq)
+    } else if s.flags & STATUS_FLAG_FAILED != 0 && s.flags & STATUS_FLAG_OVERLOADED != 0 {
+        format!(
+            "the run was overloaded at tick {}: more deadlines missed than its budget allows \
+             (sim.max_overrun_fraction, sim.max_lateness_ms; sim.overload = \"fail\")",
+            s.seq
+        )
+    } else if s.flags & STATUS_FLAG_FAILED != 0 && s.flags & STATUS_FLAG_INPUT_STARVED != 0 {
+        format!(
+            "an input was missing at more ticks than sim.max_held_fraction allows: the run stopped at tick {}",
+            s.seq
+        )
     } else if s.flags & STATUS_FLAG_FAILED != 0 {
         format!("the sim failed at tick {}", s.seq)
     } else if s.flags & STATUS_FLAG_STOPPED != 0 {
@@ -401,6 +413,8 @@ fn flags(bits: u32) -> String {
         (STATUS_FLAG_COMMAND_TIMEOUT, "command timeout"),
         (STATUS_FLAG_INPUT_HELD, "input held"),
         (STATUS_FLAG_INPUT_LOST, "INPUT LOST"),
+        (STATUS_FLAG_OVERLOADED, "OVERLOADED"),
+        (STATUS_FLAG_INPUT_STARVED, "INPUT STARVED"),
     ]
     .iter()
     .filter(|(b, _)| bits & b != 0)
@@ -447,6 +461,22 @@ impl fmt::Display for Summary {
         if let Some(why) = &self.incomplete {
             writeln!(f, "RUN INCOMPLETE: {why}; no metrics (they would not be this scenario's results)")?;
         } else {
+            if let Some(s) = self.last_status.filter(|s| s.flags & STATUS_FLAG_OVERLOADED != 0) {
+                writeln!(
+                    f,
+                    "WARNING: OVERLOADED (sim.overload = \"count\"): {} ticks overran their deadline, \
+                     lateness max {:.1} µs, beyond the run's budget; the metrics come from a run that \
+                     missed its deadlines",
+                    s.overruns, s.lateness_max_us
+                )?;
+            }
+            if self.last_status.is_some_and(|s| s.flags & STATUS_FLAG_INPUT_STARVED != 0) {
+                writeln!(
+                    f,
+                    "WARNING: INPUT STARVED (sim.overload = \"count\"): an input was missing at more \
+                     ticks than sim.max_held_fraction allows (see the input lines)"
+                )?;
+            }
             if self.last_status.is_some_and(|s| s.flags & STATUS_FLAG_INPUT_LOST != 0) {
                 writeln!(
                     f,

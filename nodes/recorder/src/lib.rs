@@ -167,9 +167,14 @@ impl Recorder {
 
     /// After a signal: whatever arrived, and — when every node got the signal at once (a closed
     /// terminal, the launcher killed) — the sim's final status, which it sends on the same
-    /// signal within a tick: passes go on until it is in or [`SHUTDOWN_DRAIN_MS`] have passed.
-    fn drain_on_shutdown(&mut self, mut final_status: Option<StopReason>) -> Result<StopReason, NodeError> {
-        let until = Instant::now() + Duration::from_millis(SHUTDOWN_DRAIN_MS);
+    /// signal within a tick: passes go on until it is in or `wait` ([`SHUTDOWN_DRAIN_MS`]; none
+    /// when the sim is gone) has passed.
+    fn drain_on_shutdown(
+        &mut self,
+        mut final_status: Option<StopReason>,
+        wait: Duration,
+    ) -> Result<StopReason, NodeError> {
+        let until = Instant::now() + wait;
         loop {
             let most = self.pass(&mut final_status)?;
             if most == 0 && (final_status.is_some() || Instant::now() >= until) {
@@ -197,7 +202,13 @@ impl Recorder {
                 }
             }
             if shutdown.requested() {
-                return self.drain_on_shutdown(final_status);
+                // No final status is coming from a sim that is gone: take what arrived.
+                let wait = if shutdown.sim_gone() {
+                    Duration::ZERO
+                } else {
+                    Duration::from_millis(SHUTDOWN_DRAIN_MS)
+                };
+                return self.drain_on_shutdown(final_status, wait);
             }
             if let Some(rest) = rest::rest_after_pass(most, pass_started - last_pass, self.queue_depth) {
                 std::thread::sleep(rest);

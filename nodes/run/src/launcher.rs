@@ -228,7 +228,7 @@ fn supervise(launch: &Launch, log_dir: &Path, shutdown: &Shutdown) -> u8 {
                     );
                     incomplete = true;
                     // Nothing will tell the others to stop: stop them now.
-                    graph.stop_all();
+                    graph.stop_all_at_once();
                 }
                 Some(text) => {
                     if !protocol::finished(&text) {

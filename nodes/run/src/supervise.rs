@@ -311,11 +311,34 @@ impl<'a> Graph<'a> {
     }
 
     /// Stops every node in the plan's stop order (sim, road, controller, live view, recorder:
-    /// the recorder sees everything), then reads what they said last.
+    /// the recorder sees everything), each once the one before has exited, then reads what they
+    /// said last.
     pub fn stop_all(&mut self) {
         for kind in self.launch.plan.stop_order() {
             self.stop(kind);
         }
+        self.read_to_end();
+    }
+
+    /// Stops every node at once when the sim is gone without a final status: nothing else
+    /// would tell them to stop, and there is no last sample to keep in order. They get
+    /// [`fracsim_transport::shutdown::SIM_GONE_SIGNAL`], so the recorder does not wait for a
+    /// final status; then each is waited for in stop order.
+    pub fn stop_all_at_once(&mut self) {
+        let gone = Signal::try_from(fracsim_transport::shutdown::SIM_GONE_SIGNAL).unwrap_or(Signal::SIGTERM);
+        for kind in self.launch.plan.stop_order() {
+            if let Some(n) = self.node(kind) {
+                if n.alive() {
+                    n.signal(gone);
+                }
+            }
+        }
+        self.stop_all();
+    }
+
+    /// Reads what the nodes still print, until each has closed its stdout (at most
+    /// [`FINAL_LINE_GRACE_MS`]).
+    fn read_to_end(&mut self) {
         let until = Instant::now() + Duration::from_millis(FINAL_LINE_GRACE_MS);
         while Instant::now() < until && self.nodes.iter().any(|n| !n.stdout_closed) {
             self.listen(Duration::from_millis(POLL_MS), None);

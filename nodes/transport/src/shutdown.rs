@@ -16,6 +16,10 @@ use crate::TransportError;
 
 /// The signal [`Shutdown::request`] stands for (SIGTERM).
 pub const REQUEST_SIGNAL: i32 = signal_hook::consts::SIGTERM;
+/// The signal the supervisor stops the nodes with when the sim is gone without a final status
+/// (SIGUSR1): a stop like SIGTERM's, and word that no final status is coming, so the recorder
+/// finalises at once instead of waiting for it.
+pub const SIM_GONE_SIGNAL: i32 = signal_hook::consts::SIGUSR1;
 
 /// Set when SIGINT, SIGTERM or SIGHUP arrives; remembers which.
 #[derive(Debug, Clone)]
@@ -28,7 +32,12 @@ impl Shutdown {
     /// node before it finalises: a recorder in a closed terminal would leave a cut file).
     pub fn install() -> Result<Self, TransportError> {
         let signal = Arc::new(AtomicUsize::new(0));
-        for sig in [signal_hook::consts::SIGINT, signal_hook::consts::SIGTERM, signal_hook::consts::SIGHUP] {
+        for sig in [
+            signal_hook::consts::SIGINT,
+            signal_hook::consts::SIGTERM,
+            signal_hook::consts::SIGHUP,
+            SIM_GONE_SIGNAL,
+        ] {
             let value = usize::try_from(sig).unwrap_or(usize::MAX);
             signal_hook::flag::register_usize(sig, Arc::clone(&signal), value).map_err(|e| {
                 TransportError::Open { topic: String::new(), what: "signal handler", detail: e.to_string() }
@@ -53,6 +62,11 @@ impl Shutdown {
             0 => None,
             n => Some(i32::try_from(n).unwrap_or(i32::MAX)),
         }
+    }
+
+    /// Whether the stop came with word that the sim is gone ([`SIM_GONE_SIGNAL`]).
+    pub fn sim_gone(&self) -> bool {
+        self.signal() == Some(SIM_GONE_SIGNAL)
     }
 
     /// Requests shutdown (as SIGTERM would).

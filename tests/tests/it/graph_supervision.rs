@@ -147,3 +147,41 @@ fn environment_timeouts_that_are_not_whole_seconds_are_refused_before_anything_r
         assert!(!run.recording.exists(), "{name}={value}: a recording was made");
     }
 }
+
+/// A sim killed with SIGKILL sends no final status: the launcher stops the whole graph at once
+/// (every other node gone within 1 s of the kill), calls the run incomplete and exits 1.
+#[test]
+fn a_sim_killed_with_sigkill_stops_the_graph_within_a_second() {
+    let run = long_run("svsimkill", "half-car");
+    let graph = running(&run);
+    let others: Vec<u32> =
+        ["recorder", "road"].iter().map(|n| run.node_pid(n).expect("node running")).collect();
+    let sim = run.node_pid("sim").expect("no sim running");
+    let killed = std::time::Instant::now();
+    send_signal(sim, "KILL").unwrap();
+    let gone = wait_until(Duration::from_secs(5), || {
+        others.iter().all(|p| !std::path::Path::new(&format!("/proc/{p}")).exists())
+    });
+    let took = killed.elapsed();
+    eprintln!("the other nodes were gone {took:?} after the sim's SIGKILL");
+    assert!(gone && took < Duration::from_secs(1), "{took:?}: {:?}", run.processes_left());
+    let (code, stdout, stderr) = ended(graph);
+    assert_eq!(code, Some(1), "{stderr}");
+    assert!(
+        stderr.contains("sim exited (status 137, killed by signal 9 (SIGKILL)) without a final status"),
+        "{stderr}"
+    );
+    assert!(stdout.contains("RUN INCOMPLETE"), "{stdout}");
+}
+
+/// The summary is made with the scenario exactly as the nodes ran it: `--duration` wins over a
+/// `--set scenario.duration_s` for the nodes, and so for the summary too.
+#[test]
+fn the_summary_checks_the_scenario_the_nodes_ran() {
+    let run = GraphRun::new("svdur", "half-car").unwrap().set("scenario.duration_s=-1").duration(2.0);
+    let out = run.run().unwrap();
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    let states = stdout.lines().find(|l| l.trim_start().starts_with("/fracsim/half_car/state"));
+    assert!(states.is_some_and(|l| l.contains(" 2001 msgs")), "{stdout}");
+    assert!(stdout.contains("steady state over"), "the metrics of the 2 s run: {stdout}");
+}

@@ -16,6 +16,7 @@ mod graph_isolation;
 mod graph_join;
 mod graph_mixed_runs;
 mod graph_msd;
+mod graph_overload;
 mod graph_preflight;
 mod graph_realtime_ros2;
 mod graph_realtime_time_base;
