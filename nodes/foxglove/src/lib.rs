@@ -12,6 +12,9 @@
 //!   A client that reads too slowly loses its oldest queued messages beyond `foxglove.backlog`
 //!   (the SDK drops them and logs "outbox for client … full"); the other clients and the graph
 //!   are not held back. Samples are encoded only while some client subscribes to their topic.
+//! - Per-tick topics are served at most `foxglove.rate_hz` (1000 Hz of simulation time by
+//!   default): a 10 kHz run's states every 10th tick. What is not served is counted per topic
+//!   (`decimated`); the recording, a subscriber of its own, has every sample.
 //! - It binds `foxglove.host`:`foxglove.port`, or the next free one of the following
 //!   `foxglove.port_retries` ports, prints `fracsim-foxglove: live view at ws://HOST:PORT`, then
 //!   `fracsim-foxglove ready`; it ends on the sim's final status (after serving
@@ -80,10 +83,23 @@ impl LiveView {
         let context = Context::new();
         let status_every = scenario.sim.status_every_ticks();
         let mut taps = Vec::new();
+        let decimate = section.every_ticks(scenario.sim.rate_hz);
         for topic in live_topics(scenario) {
             let mut tap = open_tap(transports, &context, topic)?;
-            tap.set_seq_stride(seq_stride(topic, status_every, scenario.sim.clock_every_ticks()));
+            let stride = seq_stride(topic, status_every, scenario.sim.clock_every_ticks());
+            tap.set_seq_stride(stride);
+            // Per-tick topics only: the status and the events are served whole.
+            if stride == 1 {
+                tap.set_decimation(decimate);
+            }
             taps.push(tap);
+        }
+        if decimate > 1 {
+            tracing::info!(
+                every_ticks = decimate,
+                rate_hz = section.rate_hz,
+                "live view: per-tick topics served every {decimate}th tick (foxglove.rate_hz); the recording has every tick"
+            );
         }
         let info = HashMap::from([
             ("scenario".to_string(), scenario.scenario.name.clone()),

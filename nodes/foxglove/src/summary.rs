@@ -33,9 +33,17 @@ impl fmt::Display for LiveSummary {
             self.url, self.clients_at_end
         )?;
         let width = self.topics.iter().map(|t| t.topic.len()).max().unwrap_or(5).max(5);
-        writeln!(f, "  {:<width$} {:>10} {:>10} {:>12}", "topic", "received", "served", "lost before")?;
+        writeln!(
+            f,
+            "  {:<width$} {:>10} {:>10} {:>12} {:>10}",
+            "topic", "received", "served", "lost before", "decimated"
+        )?;
         for t in &self.topics {
-            writeln!(f, "  {:<width$} {:>10} {:>10} {:>12}", t.topic, t.received, t.served, t.lost_before)?;
+            writeln!(
+                f,
+                "  {:<width$} {:>10} {:>10} {:>12} {:>10}",
+                t.topic, t.received, t.served, t.lost_before, t.decimated
+            )?;
         }
         Ok(())
     }

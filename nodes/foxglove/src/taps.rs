@@ -41,6 +41,9 @@ pub struct TopicCounts {
     /// Samples lost before they reached this node (the publisher overwrote them unread, or a
     /// transport lost them): gaps in `seq`.
     pub lost_before: u64,
+    /// Samples not served to keep to `foxglove.rate_hz` (their seq is no multiple of the
+    /// stride; the recording has them all).
+    pub decimated: u64,
 }
 
 /// One served topic.
@@ -54,6 +57,8 @@ pub trait LiveTap: Send {
     fn counts(&self) -> TopicCounts;
     /// The topic is sent every `stride_ticks` ticks: count losses on that period.
     fn set_seq_stride(&mut self, stride_ticks: u64);
+    /// Serve the sample of every `every_ticks` ticks only (seq a multiple of it).
+    fn set_decimation(&mut self, every_ticks: u64);
 }
 
 struct TypedLiveTap<M: Message> {
@@ -63,6 +68,8 @@ struct TypedLiveTap<M: Message> {
     buf: Vec<u8>,
     received: u64,
     served: u64,
+    decimate_every: u64,
+    decimated: u64,
     is_final: fn(&M) -> bool,
 }
 
@@ -86,6 +93,10 @@ impl<M: Message> LiveTap for TypedLiveTap<M> {
             drained.samples += 1;
             self.received += 1;
             drained.final_status |= (self.is_final)(&msg);
+            if !msg.seq().is_multiple_of(self.decimate_every) {
+                self.decimated += 1;
+                continue;
+            }
             // Encoding costs only while somebody watches.
             if !self.channel.has_sinks() {
                 continue;
@@ -104,11 +115,16 @@ impl<M: Message> LiveTap for TypedLiveTap<M> {
             received: self.received,
             served: self.served,
             lost_before: self.sub.missed(),
+            decimated: self.decimated,
         }
     }
 
     fn set_seq_stride(&mut self, stride_ticks: u64) {
         self.sub.set_seq_stride(stride_ticks);
+    }
+
+    fn set_decimation(&mut self, every_ticks: u64) {
+        self.decimate_every = every_ticks.max(1);
     }
 }
 
@@ -139,6 +155,8 @@ fn live_tap<M: PortMessage, R: PortOpener>(
         buf: Vec::with_capacity(512),
         received: 0,
         served: 0,
+        decimate_every: 1,
+        decimated: 0,
         is_final,
     }))
 }

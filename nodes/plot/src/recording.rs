@@ -110,6 +110,9 @@ pub struct RecordingInfo {
     /// Why the recorder closed the file (its `fracsim_recorder` record's `stop_reason`), when the
     /// file is finalised.
     pub recorder_stop: Option<String>,
+    /// Per topic, the ticks the recorder itself counted missing between its messages (its
+    /// `fracsim_recorder` record's `<topic>.gaps`), when the file is finalised.
+    pub recorder_gaps: BTreeMap<String, u64>,
 }
 
 /// Streams every message of `path`, in file order, to `visit` with its channel (messages of an
@@ -128,6 +131,7 @@ pub fn stream_messages<E: From<RecordingError>>(
     let mut stream = McapStream::open(path).map_err(stream_err)?;
     let mut profile = String::new();
     let mut recorder_stop = None;
+    let mut recorder_gaps = BTreeMap::new();
     while let Some(item) = stream.next_item().map_err(stream_err)? {
         match item {
             McapItem::Header { profile: p } => profile = p,
@@ -138,6 +142,10 @@ pub fn stream_messages<E: From<RecordingError>>(
             }
             McapItem::Metadata { name, mut metadata } if name == RECORDER_METADATA_NAME => {
                 recorder_stop = metadata.remove("stop_reason");
+                recorder_gaps = metadata
+                    .iter()
+                    .filter_map(|(k, v)| Some((k.strip_suffix(".gaps")?.to_string(), v.parse().ok()?)))
+                    .collect();
             }
             McapItem::Channel(_) | McapItem::Metadata { .. } => {}
         }
@@ -155,6 +163,7 @@ pub fn stream_messages<E: From<RecordingError>>(
         truncated,
         // The recorder's own record says why it closed the file (`rotated`: the run goes on).
         recorder_stop: if finalised { recorder_stop } else { None },
+        recorder_gaps: if finalised { recorder_gaps } else { BTreeMap::new() },
     })
 }
 

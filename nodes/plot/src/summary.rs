@@ -117,6 +117,8 @@ pub struct Summary {
     /// Parameters changed while the run went on (then the metrics, computed for the configured
     /// values, are left out).
     pub changed_while_running: Vec<String>,
+    /// Per topic, the ticks the recorder itself counted missing between its messages.
+    pub recorder_gaps: BTreeMap<String, u64>,
 }
 
 /// Why a recording does not hold a complete run: its last status is not a FINISHED final status.
@@ -314,6 +316,7 @@ pub fn summarize(path: &Path, scenario: Option<&Scenario>) -> Result<Summary, Su
         input_topics,
         incomplete,
         changed_while_running,
+        recorder_gaps: info.recorder_gaps,
     })
 }
 

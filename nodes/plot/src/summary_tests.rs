@@ -111,6 +111,7 @@ fn ticks_lost_at_the_ends_of_a_finished_run_are_counted_and_shown() {
         input_topics: Vec::new(),
         incomplete: None,
         changed_while_running: Vec::new(),
+        recorder_gaps: Default::default(),
     };
     let text = summary.to_string();
     assert!(text.contains("missing 1 "), "{text}");

@@ -65,6 +65,8 @@ pub struct RoadSummary {
     pub first_seq: Option<u64>,
     /// Model states received.
     pub states_seen: u64,
+    /// Samples its publisher dropped on the way to slow consumers.
+    pub dropped: u64,
     /// Why the node stopped.
     pub stop: StopReason,
 }
@@ -252,6 +254,7 @@ fn run_for<M: PortMessage, R: PortOpener>(
             skipped: 0,
             first_seq: None,
             states_seen: 0,
+            dropped: 0,
             stop: StopReason::Completed,
         },
     };
@@ -272,8 +275,27 @@ fn run_for<M: PortMessage, R: PortOpener>(
     })?;
     let stop = follow(&mut node, &mut states, scenario.road.lookahead_ticks, scenario.sim.mode, shutdown)?;
     node.summary.stop = stop;
+    node.summary.dropped = node.publisher.dropped();
     tracing::info!(published = node.summary.published, stop = ?stop, "road node stopped");
     Ok(node.summary)
+}
+
+impl RoadSummary {
+    /// The report line's counts for the supervisor: samples published, dropped by the
+    /// publisher, and not published — skipped as already past, or before the road started —
+    /// of the run's `ticks` + 1.
+    pub fn report(&self, ticks: u64) -> fracsim_transport::report::NodeReport {
+        let before = self.first_seq.unwrap_or(ticks + 1);
+        fracsim_transport::report::NodeReport {
+            topics: vec![fracsim_transport::report::TopicReport {
+                topic: RoadInput::TOPIC.to_string(),
+                published: self.published,
+                dropped: self.dropped,
+                decimated: 0,
+                skipped: self.skipped + before,
+            }],
+        }
+    }
 }
 
 /// The loop of both modes: j is published while j ≤ last_seen + lookahead, once a state was

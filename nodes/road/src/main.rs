@@ -52,6 +52,7 @@ fn main() -> ExitCode {
         });
     match result {
         Ok(summary) => {
+            print_ready(&summary.report(scenario.ticks()).line(PROGRAM));
             eprintln!(
                 "{PROGRAM}: published {} samples (seq {:?}..={:?}, {} skipped as already past), stopped: {:?}",
                 summary.published, summary.first_seq, summary.last_seq, summary.skipped, summary.stop

@@ -1,12 +1,12 @@
 //! `fracsim-rtbench`: the real-time benchmark. For each scenario (quarter-car-active and
 //! half-car by default) it runs the control — a bare absolute-deadline loop ([`bare`]) — then the
 //! whole graph in real time (sim, road, controller, recorder over iceoryx2 and ROS 2,
-//! [`graph`]), then the control again, each at 1 kHz for 60 s. This VM's timing drifts between
+//! [`graph`]), then the control again, each at the same rate (1 kHz unless `--rate-hz`) for 60 s. This VM's timing drifts between
 //! quieter and noisier minutes, so the control brackets the graph run and the reference is the
 //! mean of its two p99s. It reports lateness p50/p99/max and overruns of each loop, the ratio
-//! p99(sim)/p99(control) (target ≤ 1.5), and per input topic the ages of the samples the sim
-//! applied (target: road and command p99 ≤ 1 tick), as JSON and as a markdown table with the
-//! machine described.
+//! p99(sim)/p99(control) (target ≤ 1.5), the overruns against the control's (target ≤ 2×), and
+//! per input topic the ages of the samples the sim applied (target: road and command p99 ≤ 1
+//! tick), as JSON and as a markdown table with the machine described.
 #![forbid(unsafe_code)]
 #![cfg_attr(not(test), deny(clippy::unwrap_used, clippy::expect_used, clippy::panic))]
 
@@ -28,7 +28,7 @@ pub struct Options {
     pub scenarios: Vec<String>,
     /// Seconds per loop.
     pub duration_s: f64,
-    /// Tick rate of the bare loop (the scenarios' own rate is 1 kHz).
+    /// Tick rate of the bare loop and of the graph (`sim.rate_hz`).
     pub rate_hz: f64,
     /// Spin margin of both loops (µs).
     pub spin_margin_us: u64,
@@ -65,8 +65,11 @@ pub fn run(opts: &Options) -> Result<Report> {
         let tag = format!("rtbench{}x{i}", std::process::id());
         let recording = opts.out_dir.join(format!("{}-{scenario}.mcap", opts.label));
         let domain = u16::try_from(201 + (std::process::id() + i as u32) % 30).unwrap_or(201);
+        // A run past its overload budget is measured, not stopped (`count`).
         let mut sets = vec![
             format!("sim.spin_margin_us={}", opts.spin_margin_us),
+            format!("sim.rate_hz={}", opts.rate_hz),
+            "sim.overload=\"count\"".to_string(),
             "recorder.overwrite=true".to_string(),
         ];
         sets.extend(opts.sets.iter().cloned());

@@ -1,4 +1,4 @@
-//! `fracsim-rtbench [--duration S] [--scenario NAME]... [--json FILE]`: runs the real-time
+//! `fracsim-rtbench [--duration S] [--rate-hz N] [--scenario NAME]... [--json FILE]`: runs the real-time
 //! benchmark ([`fracsim_rtbench::run`]), prints the markdown table and writes the JSON. Exit 0
 //! when every case met its targets, 1 when one did not (the numbers are still written), 2 for
 //! bad arguments.
@@ -11,13 +11,16 @@ use clap::Parser;
 use fracsim_transport::cli::positive_finite;
 use fracsim_transport::clock::DEFAULT_SPIN_MARGIN_US;
 
-/// Real-time benchmark: the whole graph at 1 kHz against a bare absolute-deadline loop.
+/// Real-time benchmark: the whole graph against a bare absolute-deadline loop at the same rate.
 #[derive(Debug, Parser)]
 #[command(name = "fracsim-rtbench", version, about)]
 struct Cli {
     /// Seconds per loop (control and graph each).
     #[arg(long, default_value_t = 60.0, value_parser = positive_finite, value_name = "SECONDS")]
     duration: f64,
+    /// Tick rate of both loops, the bare one and the graph's (`sim.rate_hz`).
+    #[arg(long, default_value_t = 1000.0, value_parser = positive_finite, value_name = "HZ")]
+    rate_hz: f64,
     /// Scenario to run (repeatable; default quarter-car-active and half-car).
     #[arg(long = "scenario", value_name = "NAME")]
     scenarios: Vec<String>,
@@ -56,7 +59,7 @@ fn main() -> ExitCode {
     let opts = fracsim_rtbench::Options {
         scenarios,
         duration_s: cli.duration,
-        rate_hz: 1000.0,
+        rate_hz: cli.rate_hz,
         spin_margin_us: cli.spin_margin_us,
         sets: cli.sets,
         repo,

@@ -10,6 +10,11 @@ use crate::graph::GraphStats;
 
 /// Target of p99 lateness, sim over bare loop.
 pub const TARGET_P99_RATIO: f64 = 1.5;
+/// Target of the sim's overruns over the bare loop's (the mean of the two controls).
+pub const TARGET_OVERRUN_RATIO: f64 = 2.0;
+/// The bare loop's overrun count is floored at this for the target: a control that never
+/// overran allows the graph one.
+pub const OVERRUN_FLOOR: f64 = 1.0;
 /// Target of the road and command ages at p99 over iceoryx2 (ticks).
 pub const TARGET_AGE_P99_TICKS: i64 = 1;
 /// The bare loop's p99 is floored at this (µs) for the ratio: a control that never woke late
@@ -81,6 +86,9 @@ pub struct Case {
     pub meets_ratio: bool,
     /// Road and command p99 ages ≤ [`TARGET_AGE_P99_TICKS`].
     pub meets_age: bool,
+    /// The graph's overruns ≤ [`TARGET_OVERRUN_RATIO`] × the controls' mean (at least
+    /// [`OVERRUN_FLOOR`]).
+    pub meets_overruns: bool,
 }
 
 impl Case {
@@ -93,6 +101,9 @@ impl Case {
     ) -> Self {
         let control_p99_us = 0.5 * (control_before.lateness_p99_us + control_after.lateness_p99_us);
         let p99_ratio = graph.sim.lateness_p99_us / control_p99_us.max(RATIO_FLOOR_US);
+        let control_overruns = 0.5 * (control_before.overruns + control_after.overruns) as f64;
+        let meets_overruns =
+            graph.sim.overruns as f64 <= TARGET_OVERRUN_RATIO * control_overruns.max(OVERRUN_FLOOR);
         let meets_age = graph
             .inputs
             .iter()
@@ -107,6 +118,7 @@ impl Case {
             p99_ratio,
             meets_ratio: p99_ratio <= TARGET_P99_RATIO,
             meets_age,
+            meets_overruns,
         }
     }
 }
@@ -139,9 +151,9 @@ fn ages(g: &GraphStats, topic: &str) -> String {
 }
 
 impl Report {
-    /// Whether every case met both targets.
+    /// Whether every case met every target.
     pub fn meets_targets(&self) -> bool {
-        self.cases.iter().all(|c| c.meets_ratio && c.meets_age)
+        self.cases.iter().all(|c| c.meets_ratio && c.meets_age && c.meets_overruns)
     }
 
     /// The markdown table (and the machine line above it).
@@ -175,10 +187,11 @@ impl Report {
             let g = &c.graph.sim;
             let _ = writeln!(
                 s,
-                "| {} | sim in the graph | {} | {} | {:.1} / {:.1} / {:.1} | {:.2}{} | {} | {} |",
+                "| {} | sim in the graph | {} | {}{} | {:.1} / {:.1} / {:.1} | {:.2}{} | {} | {} |",
                 c.scenario,
                 g.ticks,
                 g.overruns,
+                if c.meets_overruns { "" } else { " (above 2× the control's)" },
                 g.lateness_p50_us,
                 g.lateness_p99_us,
                 g.lateness_max_us,
@@ -232,6 +245,11 @@ mod tests {
         assert!((c.p99_ratio - 1.25).abs() < 1e-12 && c.meets_ratio && c.meets_age);
         let c = Case::new("half-car", stats(20.0), stats(20.0), graph(40.0, 2));
         assert!(!c.meets_ratio && !c.meets_age);
+        // One overrun each in the controls: two allowed.
+        assert!(c.meets_overruns);
+        let mut many = graph(25.0, 0);
+        many.sim.overruns = 3;
+        assert!(!Case::new("x", stats(10.0), stats(30.0), many).meets_overruns);
         // A control that never woke late does not make the ratio infinite.
         assert!((Case::new("x", stats(0.0), stats(0.0), graph(1.2, 0)).p99_ratio - 1.2).abs() < 1e-12);
     }

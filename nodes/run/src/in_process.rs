@@ -175,7 +175,7 @@ pub fn run(
         started = started && (road.is_none() || wait_started(&started_rx, shutdown));
         let sim = if started {
             let t = transports(fracsim_sim::NODE_NAME, scenario, bus)?;
-            let sim = fracsim_sim::run(scenario, &t, shutdown, || {}, on_final);
+            let sim = fracsim_sim::run(scenario, &t, shutdown, || {}, |fin, _| on_final(fin));
             if sim.is_err() {
                 shutdown.request();
             }
@@ -307,8 +307,13 @@ pub fn launch(launch: &Launch, log_dir: &Path, shutdown: &Shutdown) -> u8 {
     );
     log_to(&log_dir.join("run.err"));
     let result = run(&launch.scenario, shutdown, |fin| tracing::info!("fracsim-sim final: {fin}"));
+    let mut reports = Vec::new();
     let (code, signal) = match result {
         Ok(summary) => {
+            reports.push(summary.sim.report.clone());
+            if let Some(road) = &summary.road {
+                reports.push(road.report(launch.scenario.ticks()));
+            }
             fracsim_sim::log_summary(&summary.sim);
             let _ = std::fs::write(log_dir.join("run.out"), summary.recording.to_string());
             match summary.sim.final_status {
@@ -331,7 +336,7 @@ pub fn launch(launch: &Launch, log_dir: &Path, shutdown: &Shutdown) -> u8 {
             (1, shutdown.signal().filter(|_| shutdown.requested()))
         }
     };
-    crate::launcher::finish(launch, log_dir, code, signal)
+    crate::launcher::finish(launch, log_dir, code, signal, &crate::report::sources_of(&reports))
 }
 
 /// Sends this process's tracing (every node thread's) to `path` instead of the terminal.

@@ -4,16 +4,19 @@
 //! ([`crate::in_process`]), and print the recording's summary. The exit code says whether the
 //! run did what was asked.
 
+use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 use std::process::{Command, Stdio};
 
+use fracsim_plot::accounting::SourceCounts;
 use fracsim_scenario::NodeKind;
+use fracsim_transport::report::NodeReport;
 use fracsim_transport::shutdown::Shutdown;
 
 use crate::exit::{signal_exit_code, verdict, Verdict};
 use crate::launch::{Launch, LaunchArgs, LaunchEnv, LaunchError};
 use crate::protocol;
-use crate::report::print_summaries;
+use crate::report::{print_summaries, sources_of};
 use crate::supervise::{Graph, Outcome, Started};
 
 /// Exit code: a node failed, exited early, or the run is incomplete.
@@ -256,13 +259,22 @@ fn supervise(launch: &Launch, log_dir: &Path, shutdown: &Shutdown) -> u8 {
             graph.show_log(kind);
         }
     }
-    finish(launch, log_dir, code, interrupted.then(|| shutdown.signal().unwrap_or(15)))
+    let reports: Vec<NodeReport> =
+        graph.seen.reports.values().filter_map(|j| NodeReport::parse(j).ok()).collect();
+    finish(launch, log_dir, code, interrupted.then(|| shutdown.signal().unwrap_or(15)), &sources_of(&reports))
 }
 
-/// Prints the summaries and the logs' place; the exit code: `code`, 1 if the recording is not
+/// Prints the summaries (with the accounting of the topics against `sources`, what their
+/// publishers reported) and the logs' place; the exit code: `code`, 1 if the recording is not
 /// the complete run, or 128 + the signal that stopped a run cleanly.
-pub fn finish(launch: &Launch, log_dir: &Path, mut code: u8, signal: Option<i32>) -> u8 {
-    if !print_summaries(launch, signal.is_some()) {
+pub fn finish(
+    launch: &Launch,
+    log_dir: &Path,
+    mut code: u8,
+    signal: Option<i32>,
+    sources: &BTreeMap<String, SourceCounts>,
+) -> u8 {
+    if !print_summaries(launch, signal.is_some(), sources) {
         code = EXIT_FAILED;
     }
     println!("logs: {}", log_dir.display());

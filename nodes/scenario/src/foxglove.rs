@@ -24,6 +24,10 @@ pub const DEFAULT_FOXGLOVE_BACKLOG: usize = 1024;
 pub const MAX_FOXGLOVE_BACKLOG: usize = 1 << 20;
 /// Largest accepted `foxglove.port_retries`.
 pub const MAX_FOXGLOVE_PORT_RETRIES: u16 = 100;
+/// Default `foxglove.rate_hz`: per-tick topics are served at most this often (Hz of simulation
+/// time). A person watching needs no more, and at 10 kHz encoding and sending every sample cost
+/// the live view a CPU of its own on a 2-core machine.
+pub const DEFAULT_FOXGLOVE_RATE_HZ: u32 = 1000;
 
 /// The `[foxglove]` section.
 #[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize)]
@@ -41,6 +45,11 @@ pub struct FoxgloveSection {
     /// Messages queued per client before the oldest are dropped (a slow client loses data; the
     /// tick never waits for it).
     pub backlog: usize,
+    /// Per-tick topics (states, road, commands) are served at most this often, in Hz of
+    /// simulation time: every `sim.rate_hz / rate_hz`-th tick (seq a multiple of it); the rest
+    /// is decimated, counted, and never missing from the recording. The status and events are
+    /// served whole.
+    pub rate_hz: u32,
 }
 
 impl Default for FoxgloveSection {
@@ -51,6 +60,7 @@ impl Default for FoxgloveSection {
             port: DEFAULT_FOXGLOVE_PORT,
             port_retries: DEFAULT_FOXGLOVE_PORT_RETRIES,
             backlog: DEFAULT_FOXGLOVE_BACKLOG,
+            rate_hz: DEFAULT_FOXGLOVE_RATE_HZ,
         }
     }
 }
@@ -76,9 +86,17 @@ impl FoxgloveSection {
         })
     }
 
-    /// Checks the address, the retries and the backlog.
+    /// The live view serves a per-tick topic's sample of every this many ticks at `sim_rate_hz`.
+    pub fn every_ticks(&self, sim_rate_hz: f64) -> u64 {
+        decimation_ticks(sim_rate_hz, self.rate_hz)
+    }
+
+    /// Checks the address, the retries, the backlog and the rate.
     pub fn validate(&self) -> Result<(), ScenarioError> {
         self.host_addr()?;
+        if self.rate_hz == 0 {
+            return Err(ScenarioError::invalid("foxglove", "rate_hz", self.rate_hz, "must be at least 1 Hz"));
+        }
         if self.port_retries > MAX_FOXGLOVE_PORT_RETRIES {
             return Err(ScenarioError::invalid(
                 "foxglove",
@@ -97,4 +115,10 @@ impl FoxgloveSection {
         }
         Ok(())
     }
+}
+
+/// Every how many ticks a stream at `sim_rate_hz` goes out to keep to `rate_hz`: the ratio
+/// rounded, at least 1 (no decimation when the sim is slower than the rate).
+pub fn decimation_ticks(sim_rate_hz: f64, rate_hz: u32) -> u64 {
+    ((sim_rate_hz / f64::from(rate_hz.max(1))).round() as u64).max(1)
 }

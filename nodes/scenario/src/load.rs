@@ -49,6 +49,8 @@ pub(crate) fn from_str(text: &str, path: &Path, overrides: &[String]) -> Result<
             Mode::Realtime => IoxDelivery::OverwriteOldest,
         });
     }
+    scenario.transport.ros2.mirror_every_ticks =
+        crate::decimation_ticks(scenario.sim.rate_hz, scenario.transport.ros2.mirror_rate_hz);
     if scenario.transport.ros2.stream_delivery.is_none() {
         // The same over ROS 2: reliable streams in lockstep, where a lost state, road sample
         // or status would stall the graph (DESIGN §6's best-effort in real time).

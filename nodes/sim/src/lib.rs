@@ -218,6 +218,8 @@ pub struct Summary {
     pub faults: faults::FaultTotals,
     /// The first breach of the run's budget under `sim.overload = "count"` (the run went on).
     pub breach: Option<budget::Breach>,
+    /// Per publisher: published, dropped, decimated (the report line for the supervisor).
+    pub report: fracsim_transport::report::NodeReport,
 }
 
 /// Logs what a run did (`fracsim-sim done`: ticks, real-time factor, lateness, input ages,
@@ -240,6 +242,19 @@ pub fn log_summary(summary: &Summary) {
     if !summary.dropped_by_topic.is_empty() {
         let list: Vec<String> = summary.dropped_by_topic.iter().map(|(t, n)| format!("{t} {n}")).collect();
         tracing::warn!(dropped = %list.join(", "), "samples dropped by the sim's publishers, per topic");
+    }
+    let decimated: Vec<String> = summary
+        .report
+        .topics
+        .iter()
+        .filter(|t| t.decimated > 0)
+        .map(|t| format!("{} {} of {}", t.topic, t.decimated, t.published))
+        .collect();
+    if !decimated.is_empty() {
+        tracing::info!(
+            decimated = %decimated.join(", "),
+            "ROS 2 mirror decimated to transport.ros2.mirror_rate_hz (the recording has every sample)"
+        );
     }
     if let Some(b) = &summary.breach {
         tracing::warn!("{b} (sim.overload = \"count\": the run went on; its statuses are flagged)");
@@ -274,13 +289,14 @@ pub fn check(scenario: &Scenario) -> Result<(), NodeError> {
 
 /// Runs the sim node until tick N, a signal (`shutdown`), divergence or a failure. `on_ready`
 /// is called once every port is open, just before state 0 is published (the binary prints
-/// [`READY_LINE`]); `on_final` just before the final status goes out.
+/// [`READY_LINE`]); `on_final` just before the final status goes out, with what the
+/// publishers did (the binary prints both for its supervisor).
 pub fn run<R: PortOpener + ClockOpener>(
     scenario: &Scenario,
     transports: &Transports<R>,
     shutdown: &Shutdown,
     on_ready: impl FnOnce(),
-    on_final: impl FnOnce(&FinalStatus),
+    on_final: impl FnOnce(&FinalStatus, &fracsim_transport::report::NodeReport),
 ) -> Result<Summary, NodeError> {
     let mut knobs = knobs_of(scenario);
     // A CPU this machine lacks is refused before any port opens.

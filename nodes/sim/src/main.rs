@@ -46,7 +46,10 @@ fn main() -> ExitCode {
             &transports,
             &shutdown,
             || print_ready(fracsim_sim::READY_LINE),
-            |fin| print_ready(&format!("{PROGRAM} final: {fin}")),
+            |fin, report| {
+                print_ready(&report.line(PROGRAM));
+                print_ready(&format!("{PROGRAM} final: {fin}"));
+            },
         )
     });
     match result {

@@ -36,9 +36,9 @@ pub trait Plant: Send {
     fn out_of_bound(&self, bound: f64) -> Option<(&'static str, f64)>;
     /// Publishes the state of tick `seq` (then the measured state, or the DAC output).
     fn publish(&mut self, seq: u64, stamp: Time) -> Result<(), TransportError>;
-    /// Calls `f(port, topic, dropped)` for each publisher (without allocating: the status sums
-    /// it every period).
-    fn each_dropped(&self, f: &mut dyn FnMut(SimPort, &'static str, u64));
+    /// Calls `f(port, topic, dropped, decimated)` for each publisher (without allocating: the
+    /// status sums the drops every period).
+    fn each_port(&self, f: &mut dyn FnMut(SimPort, &'static str, u64, u64));
     /// What the state's faults did so far (none without `[faults.state]`).
     fn measured_counts(&self) -> FaultCounts;
     /// The publishers with their topics (for the wait for matched subscribers).
@@ -80,6 +80,7 @@ trait MeasuredPort<S>: Send {
     fn publish(&mut self, truth: &S) -> Result<(), TransportError>;
     fn counts(&self) -> FaultCounts;
     fn dropped(&self) -> u64;
+    fn decimated(&self) -> u64;
     fn port(&self) -> (&'static str, &dyn MatchCount);
     fn update_connections(&self) -> Result<(), TransportError>;
 }
@@ -93,6 +94,9 @@ impl<S: PortMessage + ControlledState<N>, const N: usize> MeasuredPort<S> for Me
     }
     fn dropped(&self) -> u64 {
         MeasuredState::dropped(self)
+    }
+    fn decimated(&self) -> u64 {
+        MeasuredState::port(self).1.decimated()
     }
     fn port(&self) -> (&'static str, &dyn MatchCount) {
         let (topic, port) = MeasuredState::port(self);
@@ -154,13 +158,13 @@ impl<M: Model, S: PortMessage + StateMessage> Plant for ModelPlant<M, S> {
         Ok(())
     }
 
-    fn each_dropped(&self, f: &mut dyn FnMut(SimPort, &'static str, u64)) {
-        f(SimPort::State, S::TOPIC, self.port.dropped());
+    fn each_port(&self, f: &mut dyn FnMut(SimPort, &'static str, u64, u64)) {
+        f(SimPort::State, S::TOPIC, self.port.dropped(), self.port.decimated());
         if let Some(m) = &self.measured {
-            f(SimPort::MeasuredState, m.port().0, m.dropped());
+            f(SimPort::MeasuredState, m.port().0, m.dropped(), m.decimated());
         }
         if let Some(d) = &self.dac {
-            f(SimPort::Dac, DacOutput::TOPIC, d.port.dropped());
+            f(SimPort::Dac, DacOutput::TOPIC, d.port.dropped(), d.port.decimated());
         }
     }
 

@@ -14,6 +14,7 @@ use fracsim_scenario::{graph, Mode, Pace, Scenario};
 use fracsim_transport::clock::{FixedRateClock, LatenessSummary, MonotonicClock};
 use fracsim_transport::matching;
 use fracsim_transport::ports::{FanoutPublisher, PortOpener, Transports};
+use fracsim_transport::report::{NodeReport, TopicReport};
 use fracsim_transport::ros2::{open_clock, ClockOpener, Ros2Publisher};
 use fracsim_transport::shutdown::Shutdown;
 use fracsim_transport::{Publisher, TransportError};
@@ -36,6 +37,10 @@ struct Outputs {
     clock_every: u64,
     /// ... and at this last tick.
     last_tick: u64,
+    /// Statuses (and fault counts) published.
+    statuses_sent: u64,
+    /// `/clock` samples published.
+    clocks_sent: u64,
 }
 
 impl Outputs {
@@ -45,39 +50,56 @@ impl Outputs {
         if let Some(clock) = &self.clock {
             if k.is_multiple_of(self.clock_every) || k == self.last_tick {
                 clock.offer(&Clock { clock: stamp })?;
+                self.clocks_sent += 1;
             }
         }
         Ok(())
     }
 
-    /// Calls `f(port, topic, dropped)` for every publisher of the loop, without allocating.
-    fn each_dropped(&self, f: &mut dyn FnMut(SimPort, &'static str, u64)) {
-        self.model.each_dropped(f);
-        f(SimPort::Status, SimStatus::TOPIC, self.status.dropped());
+    /// Calls `f(port, topic, dropped, decimated)` for every publisher of the loop, without
+    /// allocating.
+    fn each_port(&self, f: &mut dyn FnMut(SimPort, &'static str, u64, u64)) {
+        self.model.each_port(f);
+        f(SimPort::Status, SimStatus::TOPIC, self.status.dropped(), self.status.decimated());
         if let Some(p) = &self.faults {
-            f(SimPort::FaultStatus, FaultStatus::TOPIC, p.dropped());
+            f(SimPort::FaultStatus, FaultStatus::TOPIC, p.dropped(), p.decimated());
         }
         if let Some(c) = &self.clock {
-            f(SimPort::Clock, CLOCK_TOPIC, c.lost());
+            f(SimPort::Clock, CLOCK_TOPIC, c.lost(), 0);
         }
     }
 
     /// Samples dropped so far, per publisher of the loop.
     fn drops(&self) -> PublisherDrops {
         let mut drops = PublisherDrops::default();
-        self.each_dropped(&mut |port, _, n| drops.add(port, n));
+        self.each_port(&mut |port, _, n, _| drops.add(port, n));
         drops
     }
 
     /// The publishers that dropped samples, with their counts (for the summary).
     fn dropped_by_topic(&self) -> Vec<(&'static str, u64)> {
         let mut by_topic = Vec::new();
-        self.each_dropped(&mut |_, topic, n| {
+        self.each_port(&mut |_, topic, n, _| {
             if n > 0 {
                 by_topic.push((topic, n));
             }
         });
         by_topic
+    }
+
+    /// Per publisher of the loop, what it did by tick `k`: published, dropped, decimated.
+    fn report(&self, k: u64) -> NodeReport {
+        let mut topics = Vec::new();
+        let statuses = self.statuses_sent;
+        self.each_port(&mut |port, topic, dropped, decimated| {
+            let published = match port {
+                SimPort::Status | SimPort::FaultStatus => statuses,
+                SimPort::Clock => self.clocks_sent,
+                _ => k + 1,
+            };
+            topics.push(TopicReport { topic: topic.to_string(), published, dropped, decimated, skipped: 0 });
+        });
+        NodeReport { topics }
     }
 }
 
@@ -128,6 +150,8 @@ impl<C: MonotonicClock + Clone> SimLoop<C> {
             step_ns: scenario.step_ns(),
             clock_every: sim.clock_every_ticks(),
             last_tick: scenario.ticks(),
+            statuses_sent: 0,
+            clocks_sent: 0,
         };
         let inputs = Inputs::open(scenario, transports)?;
         let paced = sim.mode == Mode::Realtime || sim.pace == Pace::Wall;
@@ -293,6 +317,7 @@ impl<C: MonotonicClock + Clone> SimLoop<C> {
         let stamp = Time::from_tick(k, self.out.step_ns);
         let msg = self.account.status(now, k, stamp, &health);
         self.out.status.publish(&msg)?;
+        self.out.statuses_sent += 1;
         if let Some(port) = &mut self.out.faults {
             port.publish(&self.inputs.faults().status(k, stamp, self.out.model.measured_counts()))?;
         }
@@ -300,15 +325,16 @@ impl<C: MonotonicClock + Clone> SimLoop<C> {
     }
 
     /// Ends the run: the final status (FINISHED at the last tick, STOPPED before it, DIVERGED or
-    /// FAILED after `outcome`'s error), announced first through `on_final` (the binary prints
-    /// it, so the launcher knows the final status is out before the other nodes stop on it),
+    /// FAILED after `outcome`'s error), announced first through `on_final` with what the
+    /// publishers did (the binary prints both, so the launcher knows the final status is out
+    /// before the other nodes stop on it),
     /// then `linger`, then the summary. `stop_signal` is the signal that stopped the run early.
     pub fn finish(
         mut self,
         outcome: Result<(), NodeError>,
         stop_signal: Option<i32>,
         linger: Duration,
-        on_final: impl FnOnce(&FinalStatus),
+        on_final: impl FnOnce(&FinalStatus, &NodeReport),
     ) -> Result<Summary, NodeError> {
         let (k, n) = (self.k, self.n);
         let (flag, fin) = match &outcome {
@@ -318,7 +344,14 @@ impl<C: MonotonicClock + Clone> SimLoop<C> {
             Ok(()) if k == n => (STATUS_FLAG_FINISHED, FinalStatus::Finished { tick: k }),
             Ok(()) => (STATUS_FLAG_STOPPED, FinalStatus::Stopped { tick: k, of: n, signal: stop_signal }),
         };
-        on_final(&fin);
+        // What the publishers did, the final status about to go out included.
+        let mut report = self.out.report(k);
+        for t in
+            report.topics.iter_mut().filter(|t| t.topic == SimStatus::TOPIC || t.topic == FaultStatus::TOPIC)
+        {
+            t.published += 1;
+        }
+        on_final(&fin, &report);
         let published = self.publish_status(flag);
         // The run's wall time ends with its final status, not with the linger after it.
         let now = self.clock.now();
@@ -349,6 +382,7 @@ impl<C: MonotonicClock + Clone> SimLoop<C> {
             inputs: self.inputs.summaries(),
             dropped: self.out.drops().total(),
             dropped_by_topic: self.out.dropped_by_topic(),
+            report: self.out.report(k),
             faults: self.inputs.faults().totals(self.out.model.measured_counts()),
             breach: self.budget.first_breach().cloned(),
         })

@@ -203,7 +203,21 @@ pub struct Ros2Config {
     /// read it over ROS 2 to match (ms); then the node fails naming the topic. DDS topics are
     /// volatile: what is sent before a subscriber matched never reaches it.
     pub match_timeout_ms: u64,
+    /// When ROS 2 only mirrors the run for outside tools (the nodes read each other over
+    /// iceoryx2), per-tick topics go out on it at most this often, in Hz of simulation time:
+    /// the sample of every [`Ros2Config::mirror_every_ticks`]-th tick; the rest is decimated
+    /// and counted. `/clock`, the status and events go out whole; the recording has every
+    /// sample. ROS 2 between the nodes is never decimated.
+    pub mirror_rate_hz: u32,
+    /// Every how many ticks a per-tick mirror sample goes out: set by the scenario loader from
+    /// `mirror_rate_hz` and the tick rate (1: every tick). Not a setting of its own.
+    #[serde(skip)]
+    pub mirror_every_ticks: u64,
 }
+
+/// Default [`Ros2Config::mirror_rate_hz`] (Hz): every tick of a 1 kHz run; one in ten at
+/// 10 kHz, where writing every sample through RustDDS would take the CPU the tick needs.
+pub const DEFAULT_MIRROR_RATE_HZ: u32 = 1000;
 
 impl Default for Ros2Config {
     fn default() -> Self {
@@ -213,6 +227,8 @@ impl Default for Ros2Config {
             history_depth: DEFAULT_ROS2_HISTORY_DEPTH,
             stream_delivery: None,
             match_timeout_ms: DEFAULT_MATCH_TIMEOUT_MS,
+            mirror_rate_hz: DEFAULT_MIRROR_RATE_HZ,
+            mirror_every_ticks: 1,
         }
     }
 }
@@ -346,6 +362,9 @@ impl TransportConfig {
                 m,
                 format!("must be in 1..={MAX_MATCH_TIMEOUT_MS}"),
             ));
+        }
+        if self.ros2.mirror_rate_hz == 0 {
+            return Err(invalid("transport.ros2.mirror_rate_hz", 0, "must be at least 1 Hz"));
         }
         if self.ros2.domain_id.is_some_and(|d| d > 232) {
             return Err(invalid("transport.ros2.domain_id", format!("{:?}", self.ros2.domain_id), "0..=232"));

@@ -18,6 +18,7 @@ pub mod port_message;
 pub mod ports;
 pub mod preflight;
 pub mod realtime_knobs;
+pub mod report;
 pub mod ros2;
 mod seq_gap;
 pub mod shutdown;
@@ -81,6 +82,11 @@ pub trait Publisher<M: Message>: Send {
     fn publish(&mut self, msg: &M) -> Result<(), TransportError>;
     /// Samples dropped by this publisher since it was created.
     fn dropped(&self) -> u64 {
+        0
+    }
+    /// Samples not sent to keep a mirror to its rate (ROS 2 mirrors:
+    /// `[transport.ros2] mirror_rate_hz`); never a loss of the recording.
+    fn decimated(&self) -> u64 {
         0
     }
     /// Subscriptions matched by DDS discovery (ROS 2 ports); `None` for transports without
@@ -181,6 +187,9 @@ impl<M: Message> Publisher<M> for Box<dyn Publisher<M>> {
     }
     fn dropped(&self) -> u64 {
         (**self).dropped()
+    }
+    fn decimated(&self) -> u64 {
+        (**self).decimated()
     }
     fn matched_subscribers(&self) -> Option<usize> {
         (**self).matched_subscribers()

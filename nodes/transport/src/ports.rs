@@ -314,6 +314,10 @@ impl<M: Message> Publisher<M> for FanoutPublisher<M> {
         self.ports.iter().map(|(_, p)| p.dropped()).sum()
     }
 
+    fn decimated(&self) -> u64 {
+        self.ports.iter().map(|(_, p)| p.decimated()).sum()
+    }
+
     /// The count of the first port that has one (the ROS 2 port).
     fn matched_subscribers(&self) -> Option<usize> {
         self.ports.iter().find_map(|(_, p)| p.matched_subscribers())

@@ -84,7 +84,13 @@ fn free_running_vdp_prints_ready_and_exits_0() {
     let path = scenario_file("ok", VDP);
     let (code, stdout, stderr) = sim(&["--scenario", path.to_str().unwrap()]);
     assert_eq!(code, Some(0), "{stderr}");
-    assert_eq!(stdout, "fracsim-sim ready\nfracsim-sim final: finished at tick 200\n");
+    // For the supervisor: ready, what the publishers did, then the final status.
+    let lines: Vec<&str> = stdout.lines().collect();
+    assert_eq!((lines.len(), lines[0], lines[2]), (3, "fracsim-sim ready", "fracsim-sim final: finished at tick 200"));
+    let json = lines[1].strip_prefix("fracsim-sim report: ").expect(lines[1]);
+    let report = fracsim_transport::report::NodeReport::parse(json).unwrap();
+    let state = report.topic("/fracsim/vdp/state").unwrap();
+    assert_eq!((state.published, state.dropped, state.decimated), (201, 0, 0), "{report:?}");
 }
 
 #[test]

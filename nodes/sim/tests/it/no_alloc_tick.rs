@@ -109,7 +109,7 @@ fn the_realtime_quarter_car_tick_with_road_and_command_allocates_nothing() {
         }
         road.publish(&sample(k + 33)).unwrap();
     }
-    let summary = sim.finish(Ok(()), None, std::time::Duration::ZERO, |_| {}).unwrap();
+    let summary = sim.finish(Ok(()), None, std::time::Duration::ZERO, |_, _| {}).unwrap();
     assert_eq!(summary.inputs.command.lost, 1, "{summary:?}");
     assert_eq!(summary.inputs.command.resumed, 1, "{summary:?}");
     assert_eq!(counted, 0, "{counted} allocations in {COUNTED} realtime ticks");

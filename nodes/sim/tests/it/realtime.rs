@@ -15,8 +15,9 @@ const FORCE_N: f64 = 5.0;
 fn silent_controller_gives_zero_force_and_timeout_flag() {
     let sc = scenario(
         // The controller is silent for 80 % of the run: past the default held budget (50 %),
-        // which would end the run at tick 250; this test is about what happens meanwhile.
-        "[sim]\nmodel = \"msd\"\nmode = \"realtime\"\ncommand_timeout_ms = 50\nmax_held_fraction = 1.0\n\
+        // which would end the run at tick 250; this test is about what happens meanwhile, on a
+        // machine shared with other tests (`count`: missed deadlines do not end it either).
+        "[sim]\nmodel = \"msd\"\nmode = \"realtime\"\ncommand_timeout_ms = 50\noverload = \"count\"\n\
          [controller]\nmode = \"open_loop\"\n",
     );
     let mut sc = sc;

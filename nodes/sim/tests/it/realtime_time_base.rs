@@ -103,7 +103,7 @@ impl Rig {
     fn finish(self) -> (fracsim_sim::Summary, SimStatus, Option<FinalStatus>) {
         let Rig { sim, mut status, .. } = self;
         let mut fin = None;
-        let summary = sim.finish(Ok(()), None, Duration::ZERO, |f| fin = Some(*f)).unwrap();
+        let summary = sim.finish(Ok(()), None, Duration::ZERO, |f, _| fin = Some(*f)).unwrap();
         let mut last = None;
         while let Ok(Some(s)) = status.try_recv() {
             last = Some(s);
@@ -257,7 +257,7 @@ fn the_start_waits_for_tick_0s_inputs_and_fails_naming_those_that_never_came() {
     assert_eq!(e.exit_code(), 1);
     let Rig { sim, mut status, .. } = rig;
     let mut fin = None;
-    let failed = sim.finish(Err(e), None, Duration::ZERO, |f| fin = Some(*f));
+    let failed = sim.finish(Err(e), None, Duration::ZERO, |f, _| fin = Some(*f));
     assert!(matches!(failed, Err(NodeError::StartTimeout { .. })), "{failed:?}");
     assert_eq!(fin, Some(FinalStatus::Failed { tick: 0 }));
     let last = std::iter::from_fn(|| status.try_recv().ok().flatten()).last().unwrap();
@@ -272,7 +272,7 @@ fn a_signal_during_the_start_ends_the_run_stopped_at_tick_0() {
     assert!(!rig.sim.start(&rig.shutdown).unwrap(), "the start gives way to the signal");
     let Rig { sim, mut status, .. } = rig;
     let mut fin = None;
-    let summary = sim.finish(Ok(()), Some(15), Duration::ZERO, |f| fin = Some(*f)).unwrap();
+    let summary = sim.finish(Ok(()), Some(15), Duration::ZERO, |f, _| fin = Some(*f)).unwrap();
     assert_eq!(fin, Some(FinalStatus::Stopped { tick: 0, of: 1000, signal: Some(15) }));
     assert_eq!(summary.final_status.exit_code(), 143);
     let last = std::iter::from_fn(|| status.try_recv().ok().flatten()).last().unwrap();
@@ -293,7 +293,7 @@ fn a_stop_right_after_a_periodic_status_sends_the_final_one_with_the_same_tick()
     }
     rig.shutdown.request();
     let Rig { sim, mut status, .. } = rig;
-    sim.finish(Ok(()), Some(15), Duration::ZERO, |_| {}).unwrap();
+    sim.finish(Ok(()), Some(15), Duration::ZERO, |_, _| {}).unwrap();
     let sent: Vec<(u64, u32)> = std::iter::from_fn(|| status.try_recv().ok().flatten())
         .map(|s| (s.seq, s.flags & (STATUS_FLAG_STOPPED | STATUS_FLAG_FINISHED)))
         .collect();

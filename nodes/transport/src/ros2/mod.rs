@@ -97,6 +97,9 @@ pub struct Ros2Node {
     /// transport): the publishers' DDS threads write in batches at pace max
     /// ([`MIRROR_BATCH_US`]).
     mirror_only: bool,
+    /// With `mirror_only`: per-tick samples go out every this many ticks
+    /// (`[transport.ros2] mirror_rate_hz`); the others are decimated and counted.
+    mirror_every_ticks: u64,
     /// The run's namespace (`transport.namespace`): every topic is opened as
     /// `/<namespace><topic>`; empty for none.
     namespace: String,
@@ -170,6 +173,7 @@ impl Ros2Node {
             history_depth: DEFAULT_ROS2_HISTORY_DEPTH,
             stream_delivery: Delivery::BestEffort,
             mirror_only: false,
+            mirror_every_ticks: 1,
             namespace: namespace.to_string(),
             topic_types: Mutex::default(),
         })
@@ -214,6 +218,7 @@ impl Ros2Node {
         ros2.queue_capacity = config.queue;
         ros2.history_depth = config.history_depth;
         ros2.stream_delivery = config.effective_stream_delivery();
+        ros2.mirror_every_ticks = config.mirror_every_ticks.max(1);
         Ok(ros2)
     }
 
@@ -275,7 +280,8 @@ impl Ros2Node {
             .lock(topic)?
             .create_publisher::<M>(&dds_topic, Some(writer_qos.profile()))
             .map_err(|e| open_failed(topic, "ROS 2 publisher", e.to_string()))?;
-        Ros2Publisher::start(topic, writer, Arc::clone(&self.node), capacity, self.mirror_only)
+        let every = if self.mirror_only { self.mirror_every_ticks } else { 1 };
+        Ros2Publisher::start(topic, writer, Arc::clone(&self.node), capacity, self.mirror_only, every)
     }
 
     /// A subscriber on `topic` (absolute ROS 2 name) with `qos`; `capacity` samples may wait for

@@ -64,6 +64,8 @@ pub(crate) struct PublisherStats {
     pub(crate) unmatched_taken: AtomicU64,
     /// Samples of a batched mirror not queued because no subscription was matched.
     pub(crate) unmatched_offered: AtomicU64,
+    /// Samples of a mirror not sent to keep to its rate (`mirror_rate_hz`).
+    pub(crate) decimated: AtomicU64,
     /// Subscriptions currently matched to the DDS writer.
     pub(crate) matched: AtomicUsize,
     /// The DDS thread has ended.
@@ -85,6 +87,8 @@ pub struct PublisherCounts {
     /// Samples of a batched mirror not written because no subscription was matched (most of
     /// them never queued: see [`Ros2Publisher::offer`]).
     pub unmatched: u64,
+    /// Samples of a mirror not sent to keep to `[transport.ros2] mirror_rate_hz`.
+    pub decimated: u64,
 }
 
 /// Publishes messages of type `M` on one ROS 2 topic without ever blocking the caller.
@@ -101,6 +105,9 @@ pub struct Ros2Publisher<M> {
     stats: Arc<PublisherStats>,
     /// Whether this is a batched mirror (see [`MIRROR_BATCH_US`]) while fast lockstep is on.
     mirror_only: bool,
+    /// Per-tick samples go out every this many ticks (1: all; a mirror's
+    /// `mirror_rate_hz`).
+    every_ticks: u64,
 }
 
 impl<M: Serialize + Copy + Send + 'static> Ros2Publisher<M> {
@@ -114,6 +121,7 @@ impl<M: Serialize + Copy + Send + 'static> Ros2Publisher<M> {
         node: Arc<Mutex<ros2_client::Node>>,
         capacity: usize,
         mirror_only: bool,
+        every_ticks: u64,
     ) -> Result<Self, TransportError> {
         let (tx, rx) = crossbeam_channel::bounded::<M>(capacity);
         let evict = rx.clone();
@@ -176,7 +184,14 @@ impl<M: Serialize + Copy + Send + 'static> Ros2Publisher<M> {
                 what: "ROS 2 publishing thread",
                 detail: e.to_string(),
             })?;
-        Ok(Self { topic: topic.to_string(), tx: Some(tx), evict, stats, mirror_only })
+        Ok(Self {
+            topic: topic.to_string(),
+            tx: Some(tx),
+            evict,
+            stats,
+            mirror_only,
+            every_ticks: every_ticks.max(1),
+        })
     }
 
     /// Queues one sample for DDS; never blocks. A full queue discards its oldest sample to take
@@ -232,6 +247,7 @@ impl<M> Ros2Publisher<M> {
             write_failures: self.stats.write_failures.load(Ordering::Relaxed),
             unmatched: self.stats.unmatched_taken.load(Ordering::Relaxed)
                 + self.stats.unmatched_offered.load(Ordering::Relaxed),
+            decimated: self.stats.decimated.load(Ordering::Relaxed),
         }
     }
 
@@ -272,8 +288,22 @@ impl<M> Drop for Ros2Publisher<M> {
 }
 
 impl<M: Message> Publisher<M> for Ros2Publisher<M> {
+    /// Offers the sample ([`Ros2Publisher::offer`]), but for a mirror's per-tick sample whose
+    /// seq is not a multiple of its stride: decimated and counted. Samples sent once per
+    /// status period keep to the stride anyway; events (their seq says when) go out whole.
     fn publish(&mut self, msg: &M) -> Result<(), TransportError> {
+        if self.every_ticks > 1
+            && !msg.seq().is_multiple_of(self.every_ticks)
+            && !fracsim_msgs::EVENT_TOPICS.contains(&M::TOPIC)
+        {
+            self.stats.decimated.fetch_add(1, Ordering::Relaxed);
+            return Ok(());
+        }
         self.offer(msg)
+    }
+
+    fn decimated(&self) -> u64 {
+        self.stats.decimated.load(Ordering::Relaxed)
     }
 
     fn dropped(&self) -> u64 {

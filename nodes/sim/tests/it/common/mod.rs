@@ -58,7 +58,7 @@ pub fn start_sim(scenario: &Scenario, bus: &LocalBus) -> SimThread {
             move || {
                 let _ = ready_tx.send(());
             },
-            |_| {},
+            |_, _| {},
         )
     });
     // A run that fails before it is ready drops the sender: join and show the error.
