@@ -19,6 +19,8 @@
 use fracsim_dynamics::control::{
     ackermann, eigenvalues, lqr, reference_scaling, ControlError, Pid, StateSpace,
 };
+use fracsim_dynamics::error::number_text;
+use fracsim_dynamics::ranges;
 use fracsim_scenario::{ControllerMode, GainDesign, ModelKind, ReferenceGain, Scenario, ScenarioError};
 use nalgebra::{Complex, DMatrix};
 
@@ -115,6 +117,59 @@ impl ControlLaw {
 
 fn bad(field: &str, value: impl std::fmt::Display, reason: impl std::fmt::Display) -> NodeError {
     NodeError::Config(ScenarioError::invalid("controller", field, value, reason))
+}
+
+/// The model's parameters that make up its plant (A, B), by name, with their values.
+fn plant_parameters(scenario: &Scenario) -> Vec<(&'static str, f64)> {
+    let s = &scenario.sim;
+    match scenario.sim.model {
+        ModelKind::Msd => vec![("m", s.msd.m), ("k", s.msd.k), ("d", s.msd.d)],
+        ModelKind::QuarterCar => {
+            let q = &s.quarter_car;
+            vec![
+                ("m_s", q.m_s),
+                ("m_u", q.m_u),
+                ("k_s", q.k_s),
+                ("c_s", q.c_s),
+                ("k_t", q.k_t),
+                ("c_t", q.c_t),
+            ]
+        }
+        ModelKind::HalfCar => {
+            let h = &s.half_car;
+            vec![
+                ("m", h.m),
+                ("j", h.j),
+                ("m1", h.m1),
+                ("m2", h.m2),
+                ("k1", h.k1),
+                ("c1", h.c1),
+                ("k2", h.k2),
+                ("c2", h.c2),
+                ("k3", h.k3),
+                ("c3", h.c3),
+                ("k4", h.k4),
+                ("c4", h.c4),
+                ("a1", h.a1),
+                ("a2", h.a2),
+            ]
+        }
+        _ => Vec::new(),
+    }
+}
+
+/// A design failure that is the plant's alone — (A, B) not controllable or not stabilisable —
+/// named by the model's section and its parameters: no poles or weights can fix it.
+fn plant_error(scenario: &Scenario, e: ControlError) -> NodeError {
+    let params = plant_parameters(scenario);
+    let names: Vec<&str> = params.iter().map(|(n, _)| *n).collect();
+    let values: Vec<String> = params.iter().map(|(_, v)| number_text(v)).collect();
+    NodeError::Config(ScenarioError::invalid(
+        &format!("sim.{}", scenario.sim.model.name()),
+        &format!("({})", names.join(", ")),
+        format!("({})", values.join(", ")),
+        format!("no gains can be designed for this plant: {e}"),
+    ))
 }
 
 /// The plant the state feedback is designed on.
@@ -214,8 +269,16 @@ pub fn design(scenario: &Scenario) -> Result<ControlLaw, NodeError> {
                 let (xmax, umax) = bryson_maxima(model);
                 let q = weights("lqr_q", &c.lqr_q, &xmax)?;
                 let r = weights("lqr_r", &c.lqr_r, &umax)?;
-                let sol = lqr(&sys.a, &sys.b, &q, &r)
-                    .map_err(|e| bad("lqr_q", format!("{:?}", c.lqr_q), format!("LQR design failed: {e}")))?;
+                // A plant that is not stabilisable is the plant's fault; any other failure (the
+                // Riccati solve not converging) is the weights' and the plant's together.
+                let sol = lqr(&sys.a, &sys.b, &q, &r).map_err(|e| match e {
+                    ControlError::NotStabilisable { .. } => plant_error(scenario, e),
+                    e => bad(
+                        "(lqr_q, lqr_r)",
+                        format!("({:?}, {:?})", c.lqr_q, c.lqr_r),
+                        format!("LQR design failed: {e}"),
+                    ),
+                })?;
                 (sol.k, "lqr")
             };
             let n_bar = if model == ModelKind::Msd && c.reference_gain == ReferenceGain::Unity {
@@ -257,8 +320,15 @@ fn place_poles(scenario: &Scenario, sys: &StateSpace, n: usize, m: usize) -> Res
             format!("{} needs {n} poles (one per state)", scenario.sim.model.name()),
         ));
     }
-    if let Some(p) = re.iter().find(|p| **p >= 0.0) {
-        return Err(bad("poles", p, "closed-loop poles must have a negative real part"));
+    // Loading checked |p| ≤ MAX_POLE_RAD_S; the loop must also decay, at MIN_POLE_DECAY_RAD_S
+    // at least (a pole at −1e-300 is marginal, and the gains of one at 0 hold no stabilisation).
+    let stable = ranges::STABLE_POLE_RAD_S;
+    if let Some(p) = re.iter().find(|p| !stable.contains(**p)) {
+        return Err(bad(
+            "poles",
+            number_text(p),
+            format!("closed-loop poles must have a negative real part, in {}", stable.interval()),
+        ));
     }
     let poles: Vec<Complex<f64>> = re
         .iter()
@@ -269,6 +339,8 @@ fn place_poles(scenario: &Scenario, sys: &StateSpace, n: usize, m: usize) -> Res
         // The field named is the one whose value is shown.
         if matches!(e, ControlError::PolesNotConjugateClosed { .. }) {
             bad("poles_im", format!("{:?}", c.poles_im), e)
+        } else if matches!(e, ControlError::Uncontrollable { .. }) {
+            plant_error(scenario, e)
         } else {
             bad("poles", format!("{re:?}"), e)
         }

@@ -10,6 +10,7 @@ pub mod error;
 pub mod fractional;
 pub mod integrators;
 pub mod models;
+pub mod ranges;
 pub mod road;
 pub mod special;
 

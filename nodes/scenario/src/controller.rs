@@ -2,6 +2,7 @@
 
 use fracsim_dynamics::control::PidParams;
 use fracsim_dynamics::error::number_text;
+use fracsim_dynamics::ranges;
 use serde::{Deserialize, Serialize};
 
 use crate::{ModelKind, ScenarioError, MAX_TIME_S};
@@ -66,9 +67,10 @@ pub enum ReferenceKind {
 pub struct ReferenceSection {
     /// The shape.
     pub kind: ReferenceKind,
-    /// Step height or square-wave half peak-to-peak (m).
+    /// Step height or square-wave half peak-to-peak (m), |amplitude| ≤ 1e6
+    /// ([`ranges::POSITION_M`]).
     pub amplitude: f64,
-    /// Square-wave centre (m).
+    /// Square-wave centre (m), |offset| ≤ 1e6.
     pub offset: f64,
     /// When the step or the wave starts (s).
     pub start_s: f64,
@@ -92,13 +94,17 @@ pub struct ControllerSection {
     pub design: GainDesign,
     /// How the reference enters `state_feedback` (the MSD; the vehicles have no reference).
     pub reference_gain: ReferenceGain,
-    /// Desired closed-loop poles, real parts (Ackermann).
+    /// Desired closed-loop poles, real parts (Ackermann, rad/s): each in [−1e6, −1e-6]
+    /// ([`ranges::STABLE_POLE_RAD_S`]; loading checks |p| ≤ 1e6, the design the sign).
     pub poles: Vec<f64>,
-    /// Imaginary parts of `poles` (same length, conjugate pairs); empty means all real.
+    /// Imaginary parts of `poles` (rad/s, same length, conjugate pairs), each |·| ≤ 1e6
+    /// ([`ranges::POLE_RAD_S`]); empty means all real.
     pub poles_im: Vec<f64>,
-    /// LQR state weights (diagonal of Q), one per state.
+    /// LQR state weights (diagonal of Q), one per state, each in [0, 1e12]
+    /// ([`ranges::LQR_STATE_WEIGHT`]).
     pub lqr_q: Vec<f64>,
-    /// LQR input weights (diagonal of R), one per input.
+    /// LQR input weights (diagonal of R), one per input, each in [1e-12, 1e12]
+    /// ([`ranges::LQR_INPUT_WEIGHT`]).
     pub lqr_r: Vec<f64>,
     /// PID gains and limits.
     pub pid: PidParams,
@@ -130,17 +136,15 @@ impl ControllerSection {
         if !self.poles_im.is_empty() && self.poles_im.len() != self.poles.len() {
             return Err(bad("poles_im", format!("{:?}", self.poles_im), "must be empty or as long as poles"));
         }
-        for (field, values) in [("poles", &self.poles), ("poles_im", &self.poles_im), ("lqr_q", &self.lqr_q)]
-        {
-            if let Some(v) = values.iter().find(|v| !v.is_finite()) {
-                return Err(bad(field, v.to_string(), "must be finite"));
+        for (field, values, range) in [
+            ("poles", &self.poles, &ranges::POLE_RAD_S),
+            ("poles_im", &self.poles_im, &ranges::POLE_RAD_S),
+            ("lqr_q", &self.lqr_q, &ranges::LQR_STATE_WEIGHT),
+            ("lqr_r", &self.lqr_r, &ranges::LQR_INPUT_WEIGHT),
+        ] {
+            for v in values {
+                ScenarioError::check_range("controller", field, *v, range)?;
             }
-        }
-        if let Some(v) = self.lqr_q.iter().find(|v| **v < 0.0) {
-            return Err(bad("lqr_q", v.to_string(), "weights must be >= 0"));
-        }
-        if let Some(v) = self.lqr_r.iter().find(|v| !(v.is_finite() && **v > 0.0)) {
-            return Err(bad("lqr_r", v.to_string(), "weights must be finite and > 0"));
         }
         if self.mode == ControllerMode::Pid {
             self.pid.validate().map_err(|e| ScenarioError::from_param("controller.pid", e))?;
@@ -148,9 +152,7 @@ impl ControllerSection {
         let r = &self.reference;
         let section = "controller.reference";
         for (field, v) in [("amplitude", r.amplitude), ("offset", r.offset)] {
-            if !v.is_finite() {
-                return Err(ScenarioError::invalid(section, field, number_text(&v), "must be finite"));
-            }
+            ScenarioError::check_range(section, field, v, &ranges::POSITION_M)?;
         }
         if !(r.start_s.is_finite() && r.start_s.abs() <= MAX_TIME_S) {
             return Err(ScenarioError::invalid(

@@ -4,6 +4,7 @@ use std::fmt::Display;
 use std::path::PathBuf;
 
 use fracsim_dynamics::error::number_text;
+use fracsim_dynamics::ranges::Range;
 use fracsim_dynamics::ParamError;
 
 /// What can be wrong with a scenario.
@@ -66,6 +67,16 @@ impl ScenarioError {
             field: field.to_string(),
             value: value.to_string(),
             reason: reason.to_string(),
+        }
+    }
+
+    /// `Ok` if `value` is in `range`, else the error for `[section] field = value` with the
+    /// range's requirement.
+    pub fn check_range(section: &str, field: &str, value: f64, range: &Range) -> Result<(), Self> {
+        if range.contains(value) {
+            Ok(())
+        } else {
+            Err(Self::invalid(section, field, number_text(&value), range.reason()))
         }
     }
 

@@ -1,6 +1,7 @@
 //! The `[road]` section: the road profile under the wheels and the vehicle speed.
 
 use fracsim_dynamics::error::number_text;
+use fracsim_dynamics::ranges;
 use fracsim_dynamics::road::RoadClass;
 use serde::{Deserialize, Serialize};
 
@@ -34,9 +35,9 @@ pub enum RoadProfileKind {
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct HarmonicSection {
-    /// Amplitude A (m).
+    /// Amplitude A (m), in [0, 1e3] ([`ranges::ROAD_AMPLITUDE_M`]).
     pub amplitude_m: f64,
-    /// Wavelength L (m).
+    /// Wavelength L (m), in [1e-6, 1e3] ([`ranges::LENGTH_M`]).
     pub wavelength_m: f64,
 }
 
@@ -68,11 +69,12 @@ impl Default for Iso8608Section {
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct BumpSection {
-    /// Height (m).
+    /// Height (m), |height| ≤ 1e3 ([`ranges::ROAD_HEIGHT_M`]; negative: a pothole).
     pub height_m: f64,
-    /// Length along the road (m).
+    /// Length along the road (m), in [1e-6, 1e3] ([`ranges::LENGTH_M`]).
     pub length_m: f64,
-    /// Where the front wheel meets it (m from the start).
+    /// Where the front wheel meets it (m from the start), in [0, 1e10]
+    /// ([`ranges::ROAD_DISTANCE_M`]).
     pub start_m: f64,
 }
 
@@ -86,7 +88,7 @@ impl Default for BumpSection {
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct StepSection {
-    /// Height (m).
+    /// Height (m), |height| ≤ 1e3 ([`ranges::ROAD_HEIGHT_M`]).
     pub height_m: f64,
     /// When the front wheel meets it (s).
     pub start_s: f64,
@@ -106,7 +108,7 @@ impl Default for StepSection {
 pub struct RoadSection {
     /// The profile.
     pub profile: RoadProfileKind,
-    /// Vehicle speed (km/h).
+    /// Vehicle speed (km/h), in [1e-3, 1e3] ([`ranges::SPEED_KMH`]).
     pub speed_kmh: f64,
     /// How many ticks ahead of the newest state the road node publishes (both modes: the road
     /// follows the sim's state stream, so sample j is sent once state j − lookahead_ticks is
@@ -145,14 +147,7 @@ impl RoadSection {
     /// Checks the speed and the selected profile's settings that do not need the model (the
     /// road node validates the rest when it builds the profile).
     pub fn validate(&self) -> Result<(), ScenarioError> {
-        if !(self.speed_kmh.is_finite() && self.speed_kmh > 0.0) {
-            return Err(ScenarioError::invalid(
-                "road",
-                "speed_kmh",
-                self.speed_kmh,
-                "must be finite and > 0",
-            ));
-        }
+        ScenarioError::check_range("road", "speed_kmh", self.speed_kmh, &ranges::SPEED_KMH)?;
         if !(1..=MAX_LOOKAHEAD_TICKS).contains(&self.lookahead_ticks) {
             return Err(ScenarioError::invalid(
                 "road",
@@ -161,24 +156,12 @@ impl RoadSection {
                 format!("must be in 1..={MAX_LOOKAHEAD_TICKS} (the sim keeps that many future road samples)"),
             ));
         }
-        let positive = |section: &str, field: &str, v: f64| {
-            if v.is_finite() && v > 0.0 {
-                Ok(())
-            } else {
-                Err(ScenarioError::invalid(section, field, number_text(&v), "must be finite and > 0"))
-            }
-        };
-        let finite = |section: &str, field: &str, v: f64| {
-            if v.is_finite() {
-                Ok(())
-            } else {
-                Err(ScenarioError::invalid(section, field, number_text(&v), "must be finite"))
-            }
-        };
+        let check = ScenarioError::check_range;
         match self.profile {
             RoadProfileKind::Harmonic => {
-                finite("road.harmonic", "amplitude_m", self.harmonic.amplitude_m)?;
-                positive("road.harmonic", "wavelength_m", self.harmonic.wavelength_m)?;
+                let h = &self.harmonic;
+                check("road.harmonic", "amplitude_m", h.amplitude_m, &ranges::ROAD_AMPLITUDE_M)?;
+                check("road.harmonic", "wavelength_m", h.wavelength_m, &ranges::LENGTH_M)?;
             }
             RoadProfileKind::Iso8608 => {
                 if self.iso8608.harmonics == 0 {
@@ -186,12 +169,12 @@ impl RoadSection {
                 }
             }
             RoadProfileKind::Bump => {
-                finite("road.bump", "height_m", self.bump.height_m)?;
-                positive("road.bump", "length_m", self.bump.length_m)?;
-                finite("road.bump", "start_m", self.bump.start_m)?;
+                check("road.bump", "height_m", self.bump.height_m, &ranges::ROAD_HEIGHT_M)?;
+                check("road.bump", "length_m", self.bump.length_m, &ranges::LENGTH_M)?;
+                check("road.bump", "start_m", self.bump.start_m, &ranges::ROAD_DISTANCE_M)?;
             }
             RoadProfileKind::Step => {
-                finite("road.step", "height_m", self.step.height_m)?;
+                check("road.step", "height_m", self.step.height_m, &ranges::ROAD_HEIGHT_M)?;
                 let (start, rise) = (self.step.start_s, self.step.rise_s);
                 if !(start.is_finite() && start.abs() <= MAX_TIME_S) {
                     return Err(ScenarioError::invalid(

@@ -113,7 +113,8 @@ fn verdict(path: &Path, extra: &[String], field: &str, literal: &str) -> Option<
 }
 
 /// Fields whose kind must be bounded above (sizes, queues, timeouts, durations, rates, the
-/// kernel tolerance); physical parameters may be large.
+/// kernel tolerance). Physical parameters are bounded too, by their ranges
+/// (`fracsim_dynamics::ranges`); scenario_extremes checks that ±1e300 is refused there.
 fn must_be_bounded(field: &str) -> bool {
     let leaf = field.rsplit('.').next().unwrap_or(field);
     let suffix = ["_ms", "_us", "_s", "_hz", "_bytes", "_ticks"].iter().any(|k| leaf.ends_with(k));
@@ -144,9 +145,9 @@ fn generate() -> (String, Vec<String>) {
          - **default**: what a file that leaves the field out gets.\n\
          - **far too large / far too small**: what loading and every node's `--check` answer (exit 2,\n  \
          before anything starts) for 1e300 / −1e300 (floats) or 2⁶³−1 / −1 (integers), tried on a\n  \
-         scenario that uses the field: the range in the validator's own words. \"accepted\" means\n  \
-         the value passes (a physical parameter may be large); the divergence guard still stops a\n  \
-         run whose state leaves its bound.\n\
+         scenario that uses the field: the range in the validator's own words. Every physical\n  \
+         parameter and design input has a documented range (`fracsim_dynamics::ranges`);\n  \
+         \"accepted\" is left for what is not one (a seed, the divergence guard's bound).\n\
          - Sections of a model, road profile or controller law the scenario does not use are carried\n  \
          with their defaults and not validated.\n",
     );

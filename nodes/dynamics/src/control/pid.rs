@@ -19,7 +19,8 @@
 
 use serde::{Deserialize, Serialize};
 
-use crate::error::{require_finite, require_positive, ParamError};
+use crate::error::ParamError;
+use crate::ranges;
 
 use super::error::ControlError;
 
@@ -54,17 +55,18 @@ pub enum AntiWindup {
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct PidParams {
-    /// Proportional gain Kp.
+    /// Proportional gain Kp, |Kp| ≤ 1e12 ([`ranges::PID_KP`]).
     pub kp: f64,
-    /// Integral gain Ki (1/s).
+    /// Integral gain Ki (1/s), |Ki| ≤ 1e12 ([`ranges::PID_KI`]).
     pub ki: f64,
-    /// Derivative gain Kd (s).
+    /// Derivative gain Kd (s), |Kd| ≤ 1e12 ([`ranges::PID_KD`]).
     pub kd: f64,
-    /// Derivative filter coefficient N (1/s), > 0; the filter pole is at s = −N.
+    /// Derivative filter coefficient N (1/s), in [1e-6, 1e6] ([`ranges::RATE_PER_S`]); the
+    /// filter pole is at s = −N.
     pub filter_n: f64,
-    /// Lower output limit, or `None` for no limit.
+    /// Lower output limit, |u_min| ≤ 1e12 ([`ranges::FORCE_N`]), or `None` for no limit.
     pub u_min: Option<f64>,
-    /// Upper output limit, or `None` for no limit.
+    /// Upper output limit, |u_max| ≤ 1e12, or `None` for no limit.
     pub u_max: Option<f64>,
     /// What the derivative acts on.
     pub derivative_on: DerivativeOn,
@@ -92,18 +94,19 @@ impl Default for PidParams {
 }
 
 impl PidParams {
-    /// Checks every field (owner `pid`): gains finite, N > 0, limits finite with u_min < u_max,
-    /// back-calculation gain > 0.
+    /// Checks every field against its range (owner `pid`, [`crate::ranges`]): gains
+    /// |K| ≤ 1e12, N in [1e-6, 1e6] 1/s, limits |u| ≤ 1e12 with u_min < u_max, back-calculation
+    /// gain in [1e-6, 1e6] 1/s.
     pub fn validate(&self) -> Result<(), ParamError> {
-        require_finite("pid", "kp", self.kp)?;
-        require_finite("pid", "ki", self.ki)?;
-        require_finite("pid", "kd", self.kd)?;
-        require_positive("pid", "filter_n", self.filter_n)?;
+        ranges::PID_KP.check("pid", "kp", self.kp)?;
+        ranges::PID_KI.check("pid", "ki", self.ki)?;
+        ranges::PID_KD.check("pid", "kd", self.kd)?;
+        ranges::RATE_PER_S.check("pid", "filter_n", self.filter_n)?;
         if let Some(lo) = self.u_min {
-            require_finite("pid", "u_min", lo)?;
+            ranges::FORCE_N.check("pid", "u_min", lo)?;
         }
         if let Some(hi) = self.u_max {
-            require_finite("pid", "u_max", hi)?;
+            ranges::FORCE_N.check("pid", "u_max", hi)?;
         }
         if let (Some(lo), Some(hi)) = (self.u_min, self.u_max) {
             if lo >= hi {
@@ -111,7 +114,7 @@ impl PidParams {
             }
         }
         if let AntiWindup::BackCalculation { kb } = self.anti_windup {
-            require_positive("pid", "anti_windup.kb", kb)?;
+            ranges::RATE_PER_S.check("pid", "anti_windup.kb", kb)?;
         }
         Ok(())
     }

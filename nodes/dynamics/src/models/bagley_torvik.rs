@@ -10,9 +10,10 @@ use nalgebra::Complex;
 
 use super::model::{operator_memory, BuildContext, FractionalMemory, Model, TickInputs};
 use super::staged_operator::StagedOperator;
-use crate::error::{require_finite, require_non_negative, require_positive, ParamError};
+use crate::error::ParamError;
 use crate::fractional::{OperatorParams, Sample};
 use crate::integrators::rk4_step;
+use crate::ranges;
 
 /// Configuration section / error owner name.
 const OWNER: &str = "bagley_torvik";
@@ -24,21 +25,23 @@ pub const MAX_OMEGA_TIMES_STEP: f64 = core::f64::consts::PI / 10.0;
 #[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct BagleyTorvikParams {
-    /// Mass m (kg), > 0.
+    /// Mass m (kg), in [1e-9, 1e9] ([`ranges::MASS_KG`]).
     pub m: f64,
-    /// Fractional damping c (N·s^β/m), ≥ 0.
+    /// Fractional damping c (N·s^β/m), in [0, 1e12] ([`ranges::FRACTIONAL_DAMPING`]).
     pub c: f64,
-    /// Stiffness k (N/m), ≥ 0.
+    /// Stiffness k (N/m), in [0, 1e12] ([`ranges::STIFFNESS_N_PER_M`]).
     pub k: f64,
-    /// Order β of the damping derivative, in (1, 2).
+    /// Order β of the damping derivative, in [1.000001, 1.999999]
+    /// ([`ranges::BAGLEY_TORVIK_ORDER`] ⊂ (1, 2)).
     pub order: f64,
-    /// Forcing amplitude F₀ (N), finite.
+    /// Forcing amplitude F₀ (N), |F₀| ≤ 1e12 ([`ranges::FORCE_N`]).
     pub force_n: f64,
-    /// Forcing angular frequency ω (rad/s), ≥ 0.
+    /// Forcing angular frequency ω (rad/s), in [0, 1e6] ([`ranges::FORCING_FREQUENCY_RAD_S`];
+    /// a scenario's also at most [`MAX_OMEGA_TIMES_STEP`]/h).
     pub omega_rad_s: f64,
-    /// Initial position y(0) (m), finite.
+    /// Initial position y(0) (m), |y0| ≤ 1e6 ([`ranges::POSITION_M`]).
     pub y0: f64,
-    /// Initial velocity ẏ(0) (m/s), finite.
+    /// Initial velocity ẏ(0) (m/s), |dy0| ≤ 1e6 ([`ranges::VELOCITY_M_PER_S`]).
     pub dy0: f64,
 }
 
@@ -49,18 +52,17 @@ impl Default for BagleyTorvikParams {
 }
 
 impl BagleyTorvikParams {
-    /// m > 0; c, k, ω ≥ 0; β ∈ (1, 2); F₀, y0, dy0 finite.
+    /// Every field in its range ([`crate::ranges`]; NaN and ±∞ never), naming the first
+    /// offending one.
     pub fn validate(&self) -> Result<(), ParamError> {
-        require_positive(OWNER, "m", self.m)?;
-        require_non_negative(OWNER, "c", self.c)?;
-        require_non_negative(OWNER, "k", self.k)?;
-        require_non_negative(OWNER, "omega_rad_s", self.omega_rad_s)?;
-        require_finite(OWNER, "force_n", self.force_n)?;
-        require_finite(OWNER, "y0", self.y0)?;
-        require_finite(OWNER, "dy0", self.dy0)?;
-        if !(self.order > 1.0 && self.order < 2.0) {
-            return Err(ParamError::new(OWNER, "order", self.order, "must be in (1, 2)"));
-        }
+        ranges::MASS_KG.check(OWNER, "m", self.m)?;
+        ranges::FRACTIONAL_DAMPING.check(OWNER, "c", self.c)?;
+        ranges::STIFFNESS_N_PER_M.check(OWNER, "k", self.k)?;
+        ranges::FORCING_FREQUENCY_RAD_S.check(OWNER, "omega_rad_s", self.omega_rad_s)?;
+        ranges::FORCE_N.check(OWNER, "force_n", self.force_n)?;
+        ranges::POSITION_M.check(OWNER, "y0", self.y0)?;
+        ranges::VELOCITY_M_PER_S.check(OWNER, "dy0", self.dy0)?;
+        ranges::BAGLEY_TORVIK_ORDER.check(OWNER, "order", self.order)?;
         Ok(())
     }
 

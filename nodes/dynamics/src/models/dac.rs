@@ -11,7 +11,8 @@
 //! are counted as clipped (non-finite ones output code 0).
 //! (The real DUE DAC spans ~0.55–2.75 V; DESIGN models the nominal 0–3.3 V.)
 
-use crate::error::{require_finite, require_positive, ParamError};
+use crate::error::ParamError;
+use crate::ranges;
 
 /// Owner name of the DAC parameters in errors and configuration.
 pub const DAC_OWNER: &str = "dac";
@@ -75,16 +76,17 @@ impl DacParams {
         Self { y: ChannelScaling::Y_LARGE, ..Self::default() }
     }
 
-    /// Checks full scale > 0, 1 ≤ bits ≤ 16, finite offsets and positive divisors.
+    /// Checks full scale in [1e-3, 1e3] V, 1 ≤ bits ≤ 16, offsets in [−1e3, 1e3] V and
+    /// divisors in [1e-6, 1e6] ([`crate::ranges`]).
     pub fn validate(&self) -> Result<(), ParamError> {
-        require_positive(DAC_OWNER, "full_scale_v", self.full_scale_v)?;
+        ranges::DAC_FULL_SCALE_V.check(DAC_OWNER, "full_scale_v", self.full_scale_v)?;
         if !(1..=16).contains(&self.bits) {
             return Err(ParamError::new(DAC_OWNER, "bits", f64::from(self.bits), "must be in 1..=16"));
         }
-        require_finite(DAC_OWNER, "x.offset_v", self.x.offset_v)?;
-        require_positive(DAC_OWNER, "x.divisor", self.x.divisor)?;
-        require_finite(DAC_OWNER, "y.offset_v", self.y.offset_v)?;
-        require_positive(DAC_OWNER, "y.divisor", self.y.divisor)?;
+        ranges::DAC_OFFSET_V.check(DAC_OWNER, "x.offset_v", self.x.offset_v)?;
+        ranges::DAC_DIVISOR.check(DAC_OWNER, "x.divisor", self.x.divisor)?;
+        ranges::DAC_OFFSET_V.check(DAC_OWNER, "y.offset_v", self.y.offset_v)?;
+        ranges::DAC_DIVISOR.check(DAC_OWNER, "y.divisor", self.y.divisor)?;
         Ok(())
     }
 }

@@ -7,9 +7,10 @@ use nalgebra::SMatrix;
 use super::model::{operator_memory, BuildContext, FractionalMemory, Model, TickInputs};
 use super::road::{hermite, hermite_accel_at_end, RoadPoint};
 use super::staged_operator::StagedOperator;
-use crate::error::{require_fractional_order, require_non_negative, require_positive, ParamError};
+use crate::error::ParamError;
 use crate::fractional::{FractionalOperator, L1Caputo, OperatorParams, Sample};
 use crate::integrators::rk4_step;
+use crate::ranges;
 
 /// Configuration section name used in parameter errors.
 const OWNER: &str = "half_car";
@@ -18,35 +19,35 @@ const OWNER: &str = "half_car";
 #[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct HalfCarParams {
-    /// Body mass m (kg).
+    /// Body mass m (kg), in [`ranges::MASS_KG`].
     pub m: f64,
-    /// Body pitch inertia J about C (kg·m²).
+    /// Body pitch inertia J about C (kg·m²), in [`ranges::INERTIA_KG_M2`].
     pub j: f64,
-    /// Front wheel mass m₁ (kg).
+    /// Front wheel mass m₁ (kg), in [`ranges::MASS_KG`].
     pub m1: f64,
-    /// Rear wheel mass m₂ (kg).
+    /// Rear wheel mass m₂ (kg), in [`ranges::MASS_KG`].
     pub m2: f64,
-    /// Front suspension damping c₁ (N·s/m).
+    /// Front suspension damping c₁ (N·s/m), in [`ranges::DAMPING_N_S_PER_M`].
     pub c1: f64,
-    /// Front tyre fractional damping c₂ (N·s^α/m).
+    /// Front tyre fractional damping c₂ (N·s^α/m), in [`ranges::FRACTIONAL_DAMPING`].
     pub c2: f64,
-    /// Rear suspension damping c₃ (N·s/m).
+    /// Rear suspension damping c₃ (N·s/m), in [`ranges::DAMPING_N_S_PER_M`].
     pub c3: f64,
-    /// Rear tyre fractional damping c₄ (N·s^α/m).
+    /// Rear tyre fractional damping c₄ (N·s^α/m), in [`ranges::FRACTIONAL_DAMPING`].
     pub c4: f64,
-    /// Front suspension stiffness k₁ (N/m).
+    /// Front suspension stiffness k₁ (N/m), in [`ranges::STIFFNESS_N_PER_M`].
     pub k1: f64,
-    /// Front tyre stiffness k₂ (N/m).
+    /// Front tyre stiffness k₂ (N/m), in [`ranges::TYRE_STIFFNESS_N_PER_M`].
     pub k2: f64,
-    /// Rear suspension stiffness k₃ (N/m).
+    /// Rear suspension stiffness k₃ (N/m), in [`ranges::STIFFNESS_N_PER_M`].
     pub k3: f64,
-    /// Rear tyre stiffness k₄ (N/m).
+    /// Rear tyre stiffness k₄ (N/m), in [`ranges::TYRE_STIFFNESS_N_PER_M`].
     pub k4: f64,
-    /// Distance from C to the front axle a₁ (m).
+    /// Distance from C to the front axle a₁ (m), in [`ranges::LENGTH_M`].
     pub a1: f64,
-    /// Distance from C to the rear axle a₂ (m).
+    /// Distance from C to the rear axle a₂ (m), in [`ranges::LENGTH_M`].
     pub a2: f64,
-    /// Fractional order α of the tyre damping, in (0, 1).
+    /// Fractional order α of the tyre damping, in [`ranges::FRACTIONAL_ORDER`] ⊂ (0, 1).
     pub alpha: f64,
 }
 
@@ -73,27 +74,29 @@ impl Default for HalfCarParams {
 }
 
 impl HalfCarParams {
-    /// Masses, inertia and axle distances > 0; stiffnesses and dampings ≥ 0; α ∈ (0, 1); all
-    /// finite. The error names the first offending field.
+    /// Every field in its range ([`crate::ranges`]; NaN and ±∞ never): masses in
+    /// [1e-9, 1e9] kg, J in [1e-9, 1e9] kg·m², suspension stiffnesses in [0, 1e12] N/m, tyre
+    /// stiffnesses in [1e3, 1e12] N/m, dampings in
+    /// [0, 1e12] N·s/m (N·s^α/m for the tyres), axle distances in [1e-6, 1e3] m, α in
+    /// [1e-6, 0.999999]. The error names the first offending field.
     pub fn validate(&self) -> Result<(), ParamError> {
-        for (field, v) in [("m", self.m), ("j", self.j), ("m1", self.m1), ("m2", self.m2)] {
-            require_positive(OWNER, field, v)?;
+        for (field, v) in [("m", self.m), ("m1", self.m1), ("m2", self.m2)] {
+            ranges::MASS_KG.check(OWNER, field, v)?;
         }
-        for (field, v) in [
-            ("c1", self.c1),
-            ("c2", self.c2),
-            ("c3", self.c3),
-            ("c4", self.c4),
-            ("k1", self.k1),
-            ("k2", self.k2),
-            ("k3", self.k3),
-            ("k4", self.k4),
-        ] {
-            require_non_negative(OWNER, field, v)?;
+        ranges::INERTIA_KG_M2.check(OWNER, "j", self.j)?;
+        for (field, v) in [("c1", self.c1), ("c3", self.c3)] {
+            ranges::DAMPING_N_S_PER_M.check(OWNER, field, v)?;
         }
-        require_positive(OWNER, "a1", self.a1)?;
-        require_positive(OWNER, "a2", self.a2)?;
-        require_fractional_order(OWNER, "alpha", self.alpha)?;
+        for (field, v) in [("c2", self.c2), ("c4", self.c4)] {
+            ranges::FRACTIONAL_DAMPING.check(OWNER, field, v)?;
+        }
+        ranges::STIFFNESS_N_PER_M.check(OWNER, "k1", self.k1)?;
+        ranges::TYRE_STIFFNESS_N_PER_M.check(OWNER, "k2", self.k2)?;
+        ranges::STIFFNESS_N_PER_M.check(OWNER, "k3", self.k3)?;
+        ranges::TYRE_STIFFNESS_N_PER_M.check(OWNER, "k4", self.k4)?;
+        ranges::LENGTH_M.check(OWNER, "a1", self.a1)?;
+        ranges::LENGTH_M.check(OWNER, "a2", self.a2)?;
+        ranges::FRACTIONAL_ORDER.check(OWNER, "alpha", self.alpha)?;
         Ok(())
     }
 

@@ -10,24 +10,27 @@ use serde::{Deserialize, Serialize};
 
 use super::model::{BuildContext, FractionalMemory, Model, TickInputs};
 use crate::control::StateSpace;
-use crate::error::{require_finite, require_non_negative, require_positive, ParamError};
+use crate::error::{require_finite, require_positive, ParamError};
+use crate::ranges;
 
 /// Configuration section / error owner name.
 const OWNER: &str = "msd";
+pub use crate::ranges::{MAX_MASS_KG, MIN_MASS_KG};
 
 /// Physical parameters (SI units).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct MsdParams {
-    /// Mass m (kg), > 0.
+    /// Mass m (kg), in [[`MIN_MASS_KG`], [`MAX_MASS_KG`]] = [1e-9, 1e9].
     pub m: f64,
-    /// Spring stiffness k (N/m), ≥ 0.
+    /// Spring stiffness k (N/m), in [0, [`crate::ranges::MAX_STIFFNESS_N_PER_M`]] = [0, 1e12].
     pub k: f64,
-    /// Viscous damping d (N·s/m), ≥ 0.
+    /// Viscous damping d (N·s/m), in [0, [`crate::ranges::MAX_DAMPING_N_S_PER_M`]] = [0, 1e12].
     pub d: f64,
-    /// Initial position y(0) (m), finite (seed 001's Fig. 5 starts at 1).
+    /// Initial position y(0) (m), |y0| ≤ [`crate::ranges::MAX_POSITION_M`] = 1e6 (seed 001's
+    /// Fig. 5 starts at 1).
     pub y0: f64,
-    /// Initial velocity ẏ(0) (m/s), finite.
+    /// Initial velocity ẏ(0) (m/s), |dy0| ≤ [`crate::ranges::MAX_VELOCITY_M_PER_S`] = 1e6.
     pub dy0: f64,
 }
 
@@ -39,14 +42,14 @@ impl Default for MsdParams {
 }
 
 impl MsdParams {
-    /// Rejects m ≤ 0, k < 0, d < 0 and any NaN or ±∞ (y0, dy0 included), naming the field
-    /// (owner `msd`).
+    /// Rejects any field outside its range ([`crate::ranges`]; NaN and ±∞ included), naming
+    /// the field (owner `msd`).
     pub fn validate(&self) -> Result<(), ParamError> {
-        require_positive(OWNER, "m", self.m)?;
-        require_non_negative(OWNER, "k", self.k)?;
-        require_non_negative(OWNER, "d", self.d)?;
-        require_finite(OWNER, "y0", self.y0)?;
-        require_finite(OWNER, "dy0", self.dy0)?;
+        ranges::MASS_KG.check(OWNER, "m", self.m)?;
+        ranges::STIFFNESS_N_PER_M.check(OWNER, "k", self.k)?;
+        ranges::DAMPING_N_S_PER_M.check(OWNER, "d", self.d)?;
+        ranges::POSITION_M.check(OWNER, "y0", self.y0)?;
+        ranges::VELOCITY_M_PER_S.check(OWNER, "dy0", self.dy0)?;
         Ok(())
     }
 

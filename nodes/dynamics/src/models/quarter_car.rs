@@ -8,9 +8,10 @@ use super::half_car::HalfCarParams;
 use super::model::{operator_memory, BuildContext, FractionalMemory, Model, TickInputs};
 use super::road::{hermite, hermite_accel_at_end, RoadPoint};
 use super::staged_operator::StagedOperator;
-use crate::error::{require_fractional_order, require_non_negative, require_positive, ParamError};
+use crate::error::ParamError;
 use crate::fractional::{FractionalOperator, L1Caputo, OperatorParams, Sample};
 use crate::integrators::rk4_step;
+use crate::ranges;
 
 /// Configuration section name used in parameter errors.
 const OWNER: &str = "quarter_car";
@@ -19,19 +20,19 @@ const OWNER: &str = "quarter_car";
 #[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct QuarterCarParams {
-    /// Sprung mass m_s (kg).
+    /// Sprung mass m_s (kg), in [`ranges::MASS_KG`].
     pub m_s: f64,
-    /// Unsprung mass m_u (kg).
+    /// Unsprung mass m_u (kg), in [`ranges::MASS_KG`].
     pub m_u: f64,
-    /// Suspension stiffness k_s (N/m).
+    /// Suspension stiffness k_s (N/m), in [`ranges::STIFFNESS_N_PER_M`].
     pub k_s: f64,
-    /// Suspension damping c_s (N·s/m).
+    /// Suspension damping c_s (N·s/m), in [`ranges::DAMPING_N_S_PER_M`].
     pub c_s: f64,
-    /// Tyre stiffness k_t (N/m).
+    /// Tyre stiffness k_t (N/m), in [`ranges::TYRE_STIFFNESS_N_PER_M`].
     pub k_t: f64,
-    /// Tyre fractional damping c_t (N·s^α/m).
+    /// Tyre fractional damping c_t (N·s^α/m), in [`ranges::FRACTIONAL_DAMPING`].
     pub c_t: f64,
-    /// Fractional order α of the tyre damping, in (0, 1).
+    /// Fractional order α of the tyre damping, in [`ranges::FRACTIONAL_ORDER`] ⊂ (0, 1).
     pub alpha: f64,
 }
 
@@ -57,14 +58,17 @@ impl QuarterCarParams {
         }
     }
 
-    /// Masses > 0, stiffnesses and dampings ≥ 0, α ∈ (0, 1), all finite.
+    /// Every field in its range ([`crate::ranges`]; NaN and ±∞ never): masses in
+    /// [1e-9, 1e9] kg, k_s in [0, 1e12] N/m, k_t in [1e3, 1e12] N/m, dampings in [0, 1e12] N·s/m (N·s^α/m for
+    /// the tyre), α in [1e-6, 0.999999]. The error names the first offending field.
     pub fn validate(&self) -> Result<(), ParamError> {
-        require_positive(OWNER, "m_s", self.m_s)?;
-        require_positive(OWNER, "m_u", self.m_u)?;
-        for (field, v) in [("k_s", self.k_s), ("c_s", self.c_s), ("k_t", self.k_t), ("c_t", self.c_t)] {
-            require_non_negative(OWNER, field, v)?;
-        }
-        require_fractional_order(OWNER, "alpha", self.alpha)?;
+        ranges::MASS_KG.check(OWNER, "m_s", self.m_s)?;
+        ranges::MASS_KG.check(OWNER, "m_u", self.m_u)?;
+        ranges::STIFFNESS_N_PER_M.check(OWNER, "k_s", self.k_s)?;
+        ranges::DAMPING_N_S_PER_M.check(OWNER, "c_s", self.c_s)?;
+        ranges::TYRE_STIFFNESS_N_PER_M.check(OWNER, "k_t", self.k_t)?;
+        ranges::FRACTIONAL_DAMPING.check(OWNER, "c_t", self.c_t)?;
+        ranges::FRACTIONAL_ORDER.check(OWNER, "alpha", self.alpha)?;
         Ok(())
     }
 

@@ -11,11 +11,10 @@ use std::f64::consts::PI;
 
 use super::model::{operator_memory, BuildContext, FractionalMemory, Model, TickInputs};
 use super::staged_operator::StagedOperator;
-use crate::error::{
-    require_finite, require_fractional_order, require_non_negative, require_positive, ParamError,
-};
+use crate::error::ParamError;
 use crate::fractional::{FractionalOperator, L1Caputo, OperatorParams, Sample};
 use crate::integrators::rk4_step;
+use crate::ranges;
 
 /// Configuration section name used in parameter errors.
 const OWNER: &str = "third_order";
@@ -25,28 +24,30 @@ const OWNER: &str = "third_order";
 #[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct ThirdOrderParams {
-    /// Natural frequency ω (rad/s).
+    /// Natural frequency ω (rad/s), in [1e-6, 1e6] ([`ranges::FREQUENCY_RAD_S`]).
     pub omega: f64,
-    /// Coefficient α of x'' (and of αω²x) (1/s). Not the fractional order, which is `p`.
+    /// Coefficient α of x'' (and of αω²x) (1/s), |α| ≤ 1e6. Not the fractional order, which
+    /// is `p`.
     pub alpha: f64,
-    /// Small parameter ε.
+    /// Small parameter ε, in [1e-9, 1e6] ([`ranges::POSITIVE_COEFFICIENT`]).
     pub epsilon: f64,
-    /// Fractional damping coefficient δ_p.
+    /// Fractional damping coefficient δ_p, |δ_p| ≤ 1e6.
     pub delta_p: f64,
-    /// Fractional order p, in (0, 1).
+    /// Fractional order p, in [`ranges::FRACTIONAL_ORDER`] ⊂ (0, 1).
     pub p: f64,
-    /// Cubic stiffness k.
+    /// Cubic stiffness k, |k| ≤ 1e6.
     pub k: f64,
-    /// Cubic velocity damping h.
+    /// Cubic velocity damping h, |h| ≤ 1e6.
     pub h: f64,
-    /// Dynamic friction h₂ ≥ 0 (the h₂ x'² sign x' term).
+    /// Dynamic friction h₂ in [0, 1e6] (the h₂ x'² sign x' term).
     pub h2: f64,
-    /// Parametric excitation amplitude c.
+    /// Parametric excitation amplitude c, |c| ≤ 1e6.
     pub c: f64,
-    /// Frequency ratio η = Ω/(2ω).
+    /// Frequency ratio η = Ω/(2ω), in [1e-9, 1e6].
     pub eta: f64,
-    /// Initial state [x, x', x''] of a scenario run (the trivial solution x = 0 never leaves
-    /// rest, so the default starts on a small oscillation x' = 0.1 = a·ω with a = 0.1).
+    /// Initial state [x, x', x''] of a scenario run, each |·| ≤ 1e6
+    /// ([`ranges::OSCILLATOR_STATE`]; the trivial solution x = 0 never leaves rest, so the
+    /// default starts on a small oscillation x' = 0.1 = a·ω with a = 0.1).
     pub x0: [f64; 3],
 }
 
@@ -69,18 +70,21 @@ impl Default for ThirdOrderParams {
 }
 
 impl ThirdOrderParams {
-    /// ω, ε, η > 0; p ∈ (0, 1); h₂ ≥ 0; α, δ_p, k, h, c finite.
+    /// Every coefficient in its range ([`crate::ranges`]): ω in [1e-6, 1e6] rad/s; ε, η in
+    /// [1e-9, 1e6]; p in [1e-6, 0.999999]; h₂ in [0, 1e6]; |α|, |δ_p|, |k|, |h|, |c| ≤ 1e6.
+    /// (The initial state is checked where it is given: [`ThirdOrder::new`], the scenario's
+    /// [`Model::validate`].)
     pub fn validate(&self) -> Result<(), ParamError> {
-        require_positive(OWNER, "omega", self.omega)?;
-        require_finite(OWNER, "alpha", self.alpha)?;
-        require_positive(OWNER, "epsilon", self.epsilon)?;
-        require_finite(OWNER, "delta_p", self.delta_p)?;
-        require_fractional_order(OWNER, "p", self.p)?;
-        require_finite(OWNER, "k", self.k)?;
-        require_finite(OWNER, "h", self.h)?;
-        require_non_negative(OWNER, "h2", self.h2)?;
-        require_finite(OWNER, "c", self.c)?;
-        require_positive(OWNER, "eta", self.eta)?;
+        ranges::FREQUENCY_RAD_S.check(OWNER, "omega", self.omega)?;
+        ranges::OSCILLATOR_RATE_PER_S.check(OWNER, "alpha", self.alpha)?;
+        ranges::POSITIVE_COEFFICIENT.check(OWNER, "epsilon", self.epsilon)?;
+        ranges::OSCILLATOR_COEFFICIENT.check(OWNER, "delta_p", self.delta_p)?;
+        ranges::FRACTIONAL_ORDER.check(OWNER, "p", self.p)?;
+        ranges::OSCILLATOR_COEFFICIENT.check(OWNER, "k", self.k)?;
+        ranges::OSCILLATOR_COEFFICIENT.check(OWNER, "h", self.h)?;
+        ranges::NON_NEGATIVE_COEFFICIENT.check(OWNER, "h2", self.h2)?;
+        ranges::OSCILLATOR_COEFFICIENT.check(OWNER, "c", self.c)?;
+        ranges::POSITIVE_COEFFICIENT.check(OWNER, "eta", self.eta)?;
         Ok(())
     }
 
@@ -129,7 +133,7 @@ impl ThirdOrder {
     ) -> Result<Self, ParamError> {
         params.validate()?;
         for (field, v) in [("x0", x0[0]), ("dx0", x0[1]), ("ddx0", x0[2])] {
-            require_finite(OWNER, field, v)?;
+            ranges::OSCILLATOR_STATE.check(OWNER, field, v)?;
         }
         let op_params = OperatorParams::new(OWNER, params.p, h)?;
         let mut frac = StagedOperator::new(make_operator(op_params)?, h, OWNER, "operator")?;
@@ -192,7 +196,7 @@ impl Model for ThirdOrder {
     fn validate(params: &ThirdOrderParams, _step_s: f64) -> Result<(), ParamError> {
         params.validate()?;
         for (field, v) in [("x0", params.x0[0]), ("dx0", params.x0[1]), ("ddx0", params.x0[2])] {
-            require_finite(OWNER, field, v)?;
+            ranges::OSCILLATOR_STATE.check(OWNER, field, v)?;
         }
         Ok(())
     }

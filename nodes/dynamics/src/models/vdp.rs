@@ -12,13 +12,14 @@
 //! [`VdpSolverKind::paper_step_s`]).
 
 use super::model::{BuildContext, FractionalMemory, Model, TickInputs};
-use crate::error::{require_finite, require_fractional_order, require_non_negative, require_positive};
+use crate::error::require_positive;
 use crate::fractional::soe::SoeConfig;
 use crate::fractional::{CfeCoefficientSet, OperatorParams};
 use crate::integrators::{
     CfeSolver, CommensurateSolver, FastL1Solver, FullL1Solver, GlInitialCondition, GlSweep,
     GrunwaldLetnikovSolver, PredictorCorrector, VdpCubicStage,
 };
+use crate::ranges;
 use crate::ParamError;
 
 /// Owner name of the VdP parameters in errors and configuration.
@@ -63,13 +64,14 @@ impl VdpSolverKind {
 #[derive(Debug, Clone, Copy, PartialEq, serde::Deserialize, serde::Serialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct VdpParams {
-    /// Damping μ ≥ 0 (paper: μ > 0; μ = 0 is the linear fractional oscillator).
+    /// Damping μ in [0, 1e6] ([`ranges::NON_NEGATIVE_COEFFICIENT`]; paper: μ > 0; μ = 0 is
+    /// the linear fractional oscillator).
     pub mu: f64,
-    /// Commensurate order γ ∈ (0, 1).
+    /// Commensurate order γ in [`ranges::FRACTIONAL_ORDER`] ⊂ (0, 1).
     pub gamma: f64,
-    /// Initial x(0).
+    /// Initial x(0), |x0| ≤ 1e6 ([`ranges::OSCILLATOR_STATE`]).
     pub x0: f64,
-    /// Initial y(0).
+    /// Initial y(0), |y0| ≤ 1e6.
     pub y0: f64,
     /// The solver.
     pub solver: VdpSolverKind,
@@ -89,12 +91,13 @@ impl VdpParams {
         Self { solver, h: solver.paper_step_s(), ..Self::default() }
     }
 
-    /// Checks every field: μ finite ≥ 0, γ ∈ (0, 1), x0 and y0 finite, h finite > 0.
+    /// Checks every field against its range ([`crate::ranges`]): μ in [0, 1e6], γ in
+    /// [1e-6, 0.999999], |x0|, |y0| ≤ 1e6; h finite > 0 (a scenario's must equal the tick).
     pub fn validate(&self) -> Result<(), ParamError> {
-        require_non_negative(VDP_OWNER, "mu", self.mu)?;
-        require_fractional_order(VDP_OWNER, "gamma", self.gamma)?;
-        require_finite(VDP_OWNER, "x0", self.x0)?;
-        require_finite(VDP_OWNER, "y0", self.y0)?;
+        ranges::NON_NEGATIVE_COEFFICIENT.check(VDP_OWNER, "mu", self.mu)?;
+        ranges::FRACTIONAL_ORDER.check(VDP_OWNER, "gamma", self.gamma)?;
+        ranges::OSCILLATOR_STATE.check(VDP_OWNER, "x0", self.x0)?;
+        ranges::OSCILLATOR_STATE.check(VDP_OWNER, "y0", self.y0)?;
         require_positive(VDP_OWNER, "h", self.h)?;
         Ok(())
     }

@@ -127,3 +127,29 @@ fn design_errors_name_what_failed() {
     let bad = StateSpace::new(sys.a.clone(), sys.b.clone(), DMatrix::zeros(1, 3), sys.d.clone());
     assert!(matches!(bad, Err(ControlError::DimensionMismatch { what: "C", .. })));
 }
+
+/// A finite plant whose Krylov columns or φ(A) overflow (the MSD's matrices at m = 1e-300, built
+/// by hand past validation) is refused as non-finite: nalgebra's SVD, handed ±∞ or NaN, panics.
+#[test]
+fn overflowing_finite_plants_are_refused_not_panicked_on() {
+    let m = 1e-300;
+    // A = [[0, 1], [−k/m, −d/m]], B = [0, 1/m] with k = 1, d = 2: every entry finite, AB is not.
+    let a = DMatrix::from_row_slice(2, 2, &[0.0, 1.0, -1.0 / m, -2.0 / m]);
+    let b = DMatrix::from_row_slice(2, 1, &[0.0, 1.0 / m]);
+    let two = [c(-10.0, 0.0), c(-10.0, 0.0)];
+    let non_finite = |what| ControlError::NonFinite { what };
+    assert_eq!(controllability_matrix(&a, &b).unwrap_err(), non_finite("controllability matrix"));
+    assert_eq!(
+        controllability_rank(&a, &b, DEFAULT_RANK_RTOL).unwrap_err(),
+        non_finite("controllability matrix")
+    );
+    assert_eq!(ackermann(&a, &b, &two).unwrap_err(), non_finite("controllability matrix"));
+    // 𝒞 finite, φ(A) = A² + 20 A + 100 I not (A² holds 1e308²).
+    let a = DMatrix::from_row_slice(2, 2, &[0.0, 1.0, -1e308, 0.0]);
+    let b = DMatrix::from_row_slice(2, 1, &[0.0, 1.0]);
+    assert_eq!(ackermann(&a, &b, &two).unwrap_err(), non_finite("desired characteristic polynomial of A"));
+    // Columns of entries ~1e200 (their norm overflows a plain sum of squares) keep their rank.
+    let a = DMatrix::from_row_slice(2, 2, &[0.0, 1.0, 0.0, 0.0]);
+    let b = DMatrix::from_row_slice(2, 1, &[1e200, 1e200]);
+    assert_eq!(controllability_rank(&a, &b, DEFAULT_RANK_RTOL), Ok(2));
+}

@@ -31,20 +31,29 @@ fn with(field: &str, v: f64) -> HalfCarParams {
 #[test]
 fn validate_rejects_bad_values_naming_the_field() {
     assert!(HalfCarParams::default().validate().is_ok());
-    let positive = ["m", "j", "m1", "m2", "a1", "a2"];
-    let non_negative = ["c1", "c2", "c3", "c4", "k1", "k2", "k3", "k4"];
+    // Masses, inertia, axle distances and the tyres (k2, k4: the car stands on them) have a
+    // positive lower bound; the suspension and the dampers may be left out (0).
+    let positive = ["m", "j", "m1", "m2", "a1", "a2", "k2", "k4"];
+    let non_negative = ["c1", "c2", "c3", "c4", "k1", "k3"];
     for field in positive.iter().chain(&non_negative).chain(&["alpha"]) {
-        for bad in [f64::NAN, f64::INFINITY, f64::NEG_INFINITY, -1.0] {
+        // ±1e300 are outside every range ([`fracsim_dynamics::ranges`]).
+        for bad in [f64::NAN, f64::INFINITY, f64::NEG_INFINITY, -1.0, 1e300, -1e300] {
             let err = with(field, bad).validate().unwrap_err();
             assert_eq!((err.owner, err.field), ("half_car", *field), "{field} = {bad}");
         }
     }
     for field in positive {
-        assert_eq!(with(field, 0.0).validate().unwrap_err().field, field);
+        for bad in [0.0, 1e-300] {
+            assert_eq!(with(field, bad).validate().unwrap_err().field, field, "{field} = {bad}");
+        }
     }
     for field in non_negative {
         assert!(with(field, 0.0).validate().is_ok(), "{field} = 0 is allowed");
     }
+    assert_eq!(
+        with("k2", 1e-300).validate().unwrap_err().to_string(),
+        "half_car.k2 = 1e-300: must be finite and in [1e3, 1e12] N/m"
+    );
     for bad in [0.0, 1.0, 1.5] {
         assert_eq!(with("alpha", bad).validate().unwrap_err().field, "alpha");
     }

@@ -1,5 +1,6 @@
 //! MSD model: parameter validation, state-space accessor, RK4 accuracy against closed forms.
 
+use fracsim_dynamics::models::msd::{MAX_MASS_KG, MIN_MASS_KG};
 use fracsim_dynamics::models::{Msd, MsdParams};
 
 #[test]
@@ -8,11 +9,23 @@ fn validate_rejects_bad_fields_by_name() {
     assert_eq!((ok.m, ok.k, ok.d), (1.0, 1.0, 2.0));
     assert!(ok.validate().is_ok());
     assert!(MsdParams { k: 0.0, d: 0.0, ..ok }.validate().is_ok(), "a free mass is a valid plant");
+    for m in [MIN_MASS_KG, MAX_MASS_KG] {
+        assert!(MsdParams { m, ..ok }.validate().is_ok(), "m = {m} is in range");
+    }
+    assert_eq!(
+        MsdParams { m: 1e-300, ..ok }.validate().unwrap_err().to_string(),
+        "msd.m = 1e-300: must be finite and in [1e-9, 1e9] kg"
+    );
     for (p, field) in [
         (MsdParams { m: 0.0, ..ok }, "m"),
         (MsdParams { m: -1.0, ..ok }, "m"),
         (MsdParams { m: f64::NAN, ..ok }, "m"),
         (MsdParams { m: f64::INFINITY, ..ok }, "m"),
+        // Outside [1e-9, 1e9] kg: 1e-300 overflowed the controllability matrix of the design.
+        (MsdParams { m: 1e-300, ..ok }, "m"),
+        (MsdParams { m: 0.99e-9, ..ok }, "m"),
+        (MsdParams { m: 1.01e9, ..ok }, "m"),
+        (MsdParams { m: 1e300, ..ok }, "m"),
         (MsdParams { y0: f64::NAN, ..ok }, "y0"),
         (MsdParams { dy0: f64::INFINITY, ..ok }, "dy0"),
         (MsdParams { k: -1e-9, ..ok }, "k"),

@@ -64,8 +64,17 @@ fn steady_state_matches_frequency_response() {
 fn validate_rejects_bad_values_naming_the_field() {
     let base = QuarterCarParams::default();
     assert!(base.validate().is_ok());
-    let cases: [(&str, QuarterCarParams); 9] = [
+    let cases: [(&str, QuarterCarParams); 16] = [
         ("m_s", QuarterCarParams { m_s: 0.0, ..base }),
+        // Outside the ranges of fracsim_dynamics::ranges: an LQR on these plants failed naming
+        // the weights ("not stabilisable", "did not converge").
+        ("m_s", QuarterCarParams { m_s: 1e300, ..base }),
+        ("m_u", QuarterCarParams { m_u: 1e-300, ..base }),
+        ("k_s", QuarterCarParams { k_s: 1e300, ..base }),
+        ("c_s", QuarterCarParams { c_s: 1e300, ..base }),
+        ("k_t", QuarterCarParams { k_t: 1e-300, ..base }),
+        ("c_t", QuarterCarParams { c_t: 1e300, ..base }),
+        ("alpha", QuarterCarParams { alpha: 1e-300, ..base }),
         ("m_u", QuarterCarParams { m_u: -80.0, ..base }),
         ("m_s", QuarterCarParams { m_s: f64::NAN, ..base }),
         ("k_s", QuarterCarParams { k_s: -1.0, ..base }),
