@@ -49,13 +49,13 @@ if [ -f "$lock" ]; then
     fi
 fi
 
-# One build of everything the tests run: the test executables and the fracsim-* node binaries
-# the graph tests (tests/tests/it/graph_*.rs) start, which they look for next to the test
-# executables in target/debug/. Built in one command so both use one feature resolution (with
+# One build of everything the tests run: the test executables, the fracsim-* node binaries the
+# graph tests (tests/tests/it/graph_*.rs) start, which they look for next to the test
+# executables in target/debug/, and the HIL examples (msgs/examples/, hil_examples.rs). Built in one command so both use one feature resolution (with
 # the dev-dependencies): a separate `cargo build --bins` resolves features without them and
 # nextest's build would then compile rustdds, tracing-subscriber and every fracsim crate again.
-echo "test.sh: cargo build --workspace --bins --tests --profile test" >&2
-cargo build --workspace --bins --tests --profile test
+echo "test.sh: cargo build --workspace --bins --tests --examples --profile test" >&2
+cargo build --workspace --bins --tests --examples --profile test
 
 # The runner: cargo-nextest (each test in a process of its own, a slow-test report, JUnit XML in
 # target/nextest/ci/junit.xml), installed from crates.io where it is missing.

@@ -13,6 +13,7 @@
 pub mod bare;
 pub mod graph;
 pub mod report;
+pub mod soak;
 
 use std::path::PathBuf;
 use std::time::Duration;

@@ -86,7 +86,10 @@ fn free_running_vdp_prints_ready_and_exits_0() {
     assert_eq!(code, Some(0), "{stderr}");
     // For the supervisor: ready, what the publishers did, then the final status.
     let lines: Vec<&str> = stdout.lines().collect();
-    assert_eq!((lines.len(), lines[0], lines[2]), (3, "fracsim-sim ready", "fracsim-sim final: finished at tick 200"));
+    assert_eq!(
+        (lines.len(), lines[0], lines[2]),
+        (3, "fracsim-sim ready", "fracsim-sim final: finished at tick 200")
+    );
     let json = lines[1].strip_prefix("fracsim-sim report: ").expect(lines[1]);
     let report = fracsim_transport::report::NodeReport::parse(json).unwrap();
     let state = report.topic("/fracsim/vdp/state").unwrap();
