@@ -146,6 +146,7 @@ pub fn summary_row(stdout: &[String], topic: &str) -> Option<(u64, u64, u64)> {
             return None;
         }
         let n: Vec<u64> = cols.filter_map(|c| c.parse().ok()).collect();
-        (n.len() == 3).then(|| (n[0], n[1], n[2]))
+        // received, served, lost before (then decimated).
+        (n.len() >= 3).then(|| (n[0], n[1], n[2]))
     })
 }
