@@ -286,6 +286,25 @@ impl Loop<'_> {
         }
         let last_tick = self.scenario.ticks();
         let grace = Duration::from_millis(self.scenario.sim.input_timeout_ms);
+        // Real time: a state comes every tick, and the answer is due before the next; the
+        // wait spins a tenth of a tick and sleeps a quarter tick at most between polls, with
+        // the timer slack of a loop (at 10 kHz: 10 µs, 25 µs).
+        let realtime = self.scenario.sim.mode == fracsim_scenario::Mode::Realtime;
+        let tick = Duration::from_secs_f64(self.scenario.step_s());
+        let spin = (tick / 10).min(Duration::from_micros(fracsim_transport::RECV_SPIN_US));
+        let max_sleep = (tick / 4).min(Duration::from_micros(fracsim_transport::RECV_MAX_SLEEP_US));
+        if realtime {
+            if let Err(e) = realtime_knobs::tight_timer_slack() {
+                tracing::warn!("controller loop keeps the default timer slack: {e}");
+            }
+            let priority = self.scenario.controller.priority;
+            if priority > 0 {
+                match realtime_knobs::fifo_knob("controller.priority", priority) {
+                    Ok(applied) => tracing::info!("real-time knob: {applied}"),
+                    Err(warning) => tracing::warn!("{warning}"),
+                }
+            }
+        }
         let mut finished_at: Option<Instant> = None;
         let stop = loop {
             if shutdown.requested() {
@@ -306,7 +325,13 @@ impl Loop<'_> {
             if finished_at.is_some_and(|t| t.elapsed() >= grace) {
                 break StopReason::Completed;
             }
-            let Some(state) = states.recv_timeout(Duration::from_millis(POLL_MS))? else { continue };
+            let wait = Duration::from_millis(POLL_MS);
+            let next = if realtime {
+                fracsim_transport::poll_paced(wait, spin, max_sleep, || states.try_recv())?
+            } else {
+                states.recv_timeout(wait)?
+            };
+            let Some(state) = next else { continue };
             if self.answer(&state, &mut references, &mut commands)? && state.seq() >= last_tick {
                 finished_at.get_or_insert_with(Instant::now);
             }

@@ -86,7 +86,7 @@ impl LiveView {
         let decimate = section.every_ticks(scenario.sim.rate_hz);
         for topic in live_topics(scenario) {
             let mut tap = open_tap(transports, &context, topic)?;
-            let stride = seq_stride(topic, status_every, scenario.sim.clock_every_ticks());
+            let stride = seq_stride(topic, status_every, scenario.clock_every_ticks());
             tap.set_seq_stride(stride);
             // Per-tick topics only: the status and the events are served whole.
             if stride == 1 {

@@ -78,7 +78,7 @@ impl SinkOptions {
             flush_interval: Duration::from_millis(section.flush_interval_ms),
             overwrite: section.overwrite,
             status_every_ticks: scenario.sim.status_every_ticks(),
-            clock_every_ticks: scenario.sim.clock_every_ticks(),
+            clock_every_ticks: scenario.clock_every_ticks(),
             stream_delivery: scenario.transport.ros2.effective_stream_delivery(),
             history_depth: scenario.transport.ros2.history_depth,
         }

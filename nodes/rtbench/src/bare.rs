@@ -5,6 +5,7 @@
 use std::time::{Duration, Instant};
 
 use fracsim_transport::clock::LatenessStats;
+use fracsim_transport::realtime_knobs;
 use serde::Serialize;
 
 /// Lateness of a fixed-rate loop (µs) and its overruns.
@@ -23,8 +24,22 @@ pub struct LoopStats {
 }
 
 /// Runs the bare loop at `rate_hz` for `duration`, spinning the last `margin` before each
-/// deadline.
-pub fn run(rate_hz: f64, duration: Duration, margin: Duration) -> anyhow::Result<LoopStats> {
+/// deadline, on a thread of its own with the timer slack of the sim's tick thread
+/// ([`realtime_knobs::tight_timer_slack`]) and, when `priority` > 0, on SCHED_FIFO at it (as
+/// `sim.priority` puts the tick thread).
+pub fn run(rate_hz: f64, duration: Duration, margin: Duration, priority: u8) -> anyhow::Result<LoopStats> {
+    std::thread::spawn(move || {
+        realtime_knobs::tight_timer_slack().map_err(anyhow::Error::msg)?;
+        if priority > 0 {
+            realtime_knobs::fifo_knob("--control-priority", priority).map_err(anyhow::Error::msg)?;
+        }
+        run_here(rate_hz, duration, margin)
+    })
+    .join()
+    .map_err(|_| anyhow::anyhow!("the bare loop's thread panicked"))?
+}
+
+fn run_here(rate_hz: f64, duration: Duration, margin: Duration) -> anyhow::Result<LoopStats> {
     let ticks = (duration.as_secs_f64() * rate_hz).round() as u64;
     let period = Duration::from_secs_f64(1.0 / rate_hz);
     let mut stats = LatenessStats::new()?;
@@ -62,7 +77,7 @@ mod tests {
 
     #[test]
     fn a_short_loop_runs_every_tick() {
-        let s = run(1000.0, Duration::from_millis(50), Duration::from_micros(200)).unwrap();
+        let s = run(1000.0, Duration::from_millis(50), Duration::from_micros(200), 0).unwrap();
         assert_eq!(s.ticks, 50);
         assert!(s.lateness_p50_us <= s.lateness_p99_us && s.lateness_p99_us <= s.lateness_max_us, "{s:?}");
     }

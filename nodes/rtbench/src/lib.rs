@@ -33,6 +33,8 @@ pub struct Options {
     pub rate_hz: f64,
     /// Spin margin of both loops (µs).
     pub spin_margin_us: u64,
+    /// SCHED_FIFO priority of the bare loop (0: none); the graph's knobs come in `sets`.
+    pub control_priority: u8,
     /// Extra overrides for the graph runs.
     pub sets: Vec<String>,
     /// The repository (for launch-scripts/run.sh).
@@ -61,7 +63,7 @@ pub fn run(opts: &Options) -> Result<Report> {
         };
         let margin = Duration::from_micros(opts.spin_margin_us);
         step("bare absolute-deadline loop (control, before)");
-        let before = bare::run(opts.rate_hz, duration, margin)?;
+        let before = bare::run(opts.rate_hz, duration, margin, opts.control_priority)?;
         step("whole graph in real time over iceoryx2 + ROS 2");
         let tag = format!("rtbench{}x{i}", std::process::id());
         let recording = opts.out_dir.join(format!("{}-{scenario}.mcap", opts.label));
@@ -84,12 +86,13 @@ pub fn run(opts: &Options) -> Result<Report> {
         };
         let graph = graph::run(&opts.repo, &opts.bin_dir, &run)?;
         step("bare absolute-deadline loop (control, after)");
-        let after = bare::run(opts.rate_hz, duration, margin)?;
+        let after = bare::run(opts.rate_hz, duration, margin, opts.control_priority)?;
         cases.push(Case::new(scenario, before, after, graph));
     }
     Ok(Report {
         machine: Machine::this(),
         spin_margin_us: opts.spin_margin_us,
+        control_priority: opts.control_priority,
         sets: opts.sets.clone(),
         rate_hz: opts.rate_hz,
         duration_s: opts.duration_s,

@@ -31,6 +31,10 @@ struct Cli {
     /// spins (the sim's `sim.spin_margin_us`).
     #[arg(long, default_value_t = DEFAULT_SPIN_MARGIN_US, value_name = "MICROSECONDS")]
     spin_margin_us: u64,
+    /// SCHED_FIFO priority of the bare loop (0: none): the control of a graph run with
+    /// `--set sim.priority=N`.
+    #[arg(long, default_value_t = 0, value_name = "PRIORITY")]
+    control_priority: u8,
     /// Extra `--set section.key=value` for the graph runs (e.g. `sim.priority=80`; repeatable).
     #[arg(long = "set", value_name = "SECTION.KEY=VALUE")]
     sets: Vec<String>,
@@ -61,6 +65,7 @@ fn main() -> ExitCode {
         duration_s: cli.duration,
         rate_hz: cli.rate_hz,
         spin_margin_us: cli.spin_margin_us,
+        control_priority: cli.control_priority,
         sets: cli.sets,
         repo,
         bin_dir,

@@ -134,6 +134,8 @@ pub struct Report {
     pub duration_s: f64,
     /// Spin margin of both loops (µs).
     pub spin_margin_us: u64,
+    /// SCHED_FIFO priority of the bare loop (0: none).
+    pub control_priority: u8,
     /// Extra overrides of the graph runs.
     pub sets: Vec<String>,
     /// [`TARGET_P99_RATIO`].
@@ -160,7 +162,7 @@ impl Report {
     pub fn markdown(&self) -> String {
         let m = &self.machine;
         let mut s = format!(
-            "{} logical CPUs ({}), {:.1} GiB, Linux {}, {}; {} Hz for {} s per loop, spin margin {} µs{}.\n\n",
+            "{} logical CPUs ({}), {:.1} GiB, Linux {}, {}; {} Hz for {} s per loop, spin margin {} µs{}{}.\n\n",
             m.cpus,
             m.cpu,
             m.memory_kb as f64 / 1024.0 / 1024.0,
@@ -169,6 +171,7 @@ impl Report {
             self.rate_hz,
             self.duration_s,
             self.spin_margin_us,
+            if self.control_priority > 0 { format!(", bare loop on SCHED_FIFO {}", self.control_priority) } else { String::new() },
             if self.sets.is_empty() { String::new() } else { format!(", graph with --set {}", self.sets.join(" --set ")) }
         );
         s.push_str(
@@ -261,6 +264,7 @@ mod tests {
             rate_hz: 1000.0,
             duration_s: 60.0,
             spin_margin_us: 200,
+            control_priority: 0,
             sets: Vec::new(),
             target_p99_ratio: TARGET_P99_RATIO,
             target_age_p99_ticks: TARGET_AGE_P99_TICKS,

@@ -110,6 +110,11 @@ pub struct ControllerSection {
     pub pid: PidParams,
     /// The reference generator.
     pub reference: ReferenceSection,
+    /// Real-time knob (off when 0): in real time, the controller's loop thread on SCHED_FIFO
+    /// at this priority (1..=99), as `sim.priority` does for the sim's tick thread. At 10 kHz
+    /// a state comes every 100 µs and the answer is due before the next. Without CAP_SYS_NICE
+    /// or a high enough RLIMIT_RTPRIO the controller warns and runs on.
+    pub priority: u8,
 }
 
 impl ControllerSection {
@@ -119,6 +124,13 @@ impl ControllerSection {
         let bad = |field: &str, value: String, reason: &str| {
             ScenarioError::invalid("controller", field, value, reason)
         };
+        if self.priority > 99 {
+            return Err(bad(
+                "priority",
+                self.priority.to_string(),
+                "must be 0 (off) or a SCHED_FIFO priority 1..=99",
+            ));
+        }
         if self.mode != ControllerMode::None && model.inputs() == 0 {
             return Err(bad(
                 "mode",

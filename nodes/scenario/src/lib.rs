@@ -220,6 +220,18 @@ impl Scenario {
         self.sim.mode == Mode::Lockstep && self.sim.pace == Pace::Max
     }
 
+    /// Ticks between two `/clock` samples: in a lockstep run at pace max every
+    /// [`SimSection::clock_every_ticks`] (`sim.max_pace_clock_rate_hz`); otherwise at most
+    /// `transport.ros2.mirror_rate_hz` (every tick at 1 kHz, every 10th at 10 kHz: a DDS
+    /// writer at 10 kHz took a quarter of the CPU time of a real-time run on two cores).
+    pub fn clock_every_ticks(&self) -> u64 {
+        if self.runs_at_max_pace() {
+            self.sim.clock_every_ticks()
+        } else {
+            self.transport.ros2.mirror_every_ticks.max(1)
+        }
+    }
+
     /// Step h = 1/rate (s).
     pub fn step_s(&self) -> f64 {
         1.0 / self.sim.rate_hz

@@ -5,10 +5,18 @@ use std::path::Path;
 use serde::Deserialize;
 use toml::{Table, Value};
 
-use fracsim_transport_config::{Delivery, IoxDelivery, TransportConfig, DEFAULT_MAX_PACE_ROS2_QUEUE};
+use fracsim_transport_config::{
+    Delivery, IoxDelivery, TransportConfig, DEFAULT_MAX_PACE_ROS2_QUEUE, DEFAULT_SUBSCRIBER_BUFFER,
+};
 
 use crate::sim::Mode;
 use crate::{Scenario, ScenarioError};
+
+/// How long the iceoryx2 subscriber queues hold at the run's tick rate unless
+/// `transport.iceoryx2.subscriber_buffer` is set (s): the default 64 samples at 1 kHz.
+pub const SUBSCRIBER_BUFFER_S: f64 = 0.064;
+/// The most samples that scaling gives a queue (64 ms at 64 kHz).
+pub const MAX_SCALED_SUBSCRIBER_BUFFER: usize = 4096;
 
 pub(crate) fn load(path: &Path, overrides: &[String]) -> Result<Scenario, ScenarioError> {
     let text = std::fs::read_to_string(path)
@@ -25,6 +33,7 @@ pub(crate) fn from_str(text: &str, path: &Path, overrides: &[String]) -> Result<
     // Whether the file or an override sets these (before overrides seed sections).
     let vdp_step_given = given(&table, overrides, "sim.vdp.h");
     let ros2_queue_given = given(&table, overrides, "transport.ros2.queue");
+    let iox_buffer_given = given(&table, overrides, "transport.iceoryx2.subscriber_buffer");
     let defaults = section_defaults();
     for spec in overrides {
         apply_override(&mut table, &defaults, spec).map_err(in_file)?;
@@ -40,6 +49,14 @@ pub(crate) fn from_str(text: &str, path: &Path, overrides: &[String]) -> Result<
     if !ros2_queue_given && scenario.runs_at_max_pace() {
         // A DDS thread that falls behind a pace-max stream for a moment must not drop it.
         scenario.transport.ros2.queue = DEFAULT_MAX_PACE_ROS2_QUEUE;
+    }
+    if !iox_buffer_given && scenario.sim.rate_hz > 0.0 {
+        // The same time of buffering at any rate: 64 samples is 64 ms at 1 kHz; at 10 kHz a
+        // real-time recorder that the CPU left for 6.4 ms lost its oldest states (11 670 of
+        // 200 001 in one run), none with 640.
+        let ticks = (scenario.sim.rate_hz * SUBSCRIBER_BUFFER_S).ceil() as usize;
+        scenario.transport.iceoryx2.subscriber_buffer =
+            ticks.clamp(DEFAULT_SUBSCRIBER_BUFFER, MAX_SCALED_SUBSCRIBER_BUFFER);
     }
     if scenario.transport.iceoryx2.delivery.is_none() {
         // Lockstep is lossless (no publisher at pace max may outrun the recorder); real time

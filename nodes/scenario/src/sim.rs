@@ -150,7 +150,8 @@ macro_rules! sim_section {
             /// `/clock` rate (Hz of simulation time) of a lockstep run at pace max: `/clock`
             /// goes out every [`SimSection::clock_every_ticks`] ticks (and at the last), not
             /// every tick, so the DDS writer keeps up with a graph running at a hundred times
-            /// real time and more. Realtime and pace-wall runs publish it every tick.
+            /// real time and more. Realtime and pace-wall runs publish it at most
+            /// `transport.ros2.mirror_rate_hz` (every tick at 1 kHz).
             pub max_pace_clock_rate_hz: f64,
             /// After its final status the sim keeps its ports open this long (ms) before exiting: an
             /// iceoryx2 subscriber connects to a publisher on its next receive, so one that had not yet
@@ -217,8 +218,9 @@ impl SimSection {
         ((self.rate_hz / self.status_rate_hz).round() as u64).max(1)
     }
 
-    /// Ticks between two `/clock` samples: `rate_hz / max_pace_clock_rate_hz`, rounded, at
-    /// least 1, in a lockstep run at pace max; 1 otherwise.
+    /// Ticks between two `/clock` samples of a lockstep run at pace max: `rate_hz /
+    /// max_pace_clock_rate_hz`, rounded, at least 1 (1 in the other modes; the run's stride
+    /// is [`crate::Scenario::clock_every_ticks`]).
     pub fn clock_every_ticks(&self) -> u64 {
         if self.mode == Mode::Lockstep && self.pace == Pace::Max {
             ((self.rate_hz / self.max_pace_clock_rate_hz).round() as u64).max(1)

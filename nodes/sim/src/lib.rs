@@ -317,6 +317,14 @@ pub fn run<R: PortOpener + ClockOpener>(
     for line in &report.warnings {
         tracing::warn!("{line}");
     }
+    // A paced loop sleeps until shortly before each deadline: its sleeps must end on time.
+    if scenario.sim.mode == fracsim_scenario::Mode::Realtime
+        || scenario.sim.pace == fracsim_scenario::Pace::Wall
+    {
+        if let Err(e) = realtime_knobs::tight_timer_slack() {
+            tracing::warn!("tick thread keeps the default timer slack: {e}");
+        }
+    }
     on_ready();
     // Subscribers that opened before our publishers existed (the recorder) attach on their next
     // receive; until then a full queue cannot block us and drops. Give them that receive.

@@ -148,7 +148,7 @@ impl<C: MonotonicClock + Clone> SimLoop<C> {
             faults,
             clock: ros_clock,
             step_ns: scenario.step_ns(),
-            clock_every: sim.clock_every_ticks(),
+            clock_every: scenario.clock_every_ticks(),
             last_tick: scenario.ticks(),
             statuses_sent: 0,
             clocks_sent: 0,

@@ -156,11 +156,24 @@ pub trait Subscriber<M: Message>: Send {
 /// most [`RECV_MAX_SLEEP_US`] between calls.
 pub fn poll_until<M>(
     timeout: Duration,
+    try_recv: impl FnMut() -> Result<Option<M>, TransportError>,
+) -> Result<Option<M>, TransportError> {
+    let fast = fast_lockstep_wait();
+    let spin = Duration::from_micros(if fast { FAST_LOCKSTEP_POLL_US } else { RECV_SPIN_US });
+    poll_paced(timeout, spin, Duration::from_micros(RECV_MAX_SLEEP_US), try_recv)
+}
+
+/// [`poll_until`] with its own spin and longest sleep: for a real-time node whose samples come
+/// faster than [`RECV_MAX_SLEEP_US`] (a controller at 10 kHz spins 10 µs and sleeps a quarter
+/// tick at most, so it wakes in time for the next state without holding a CPU).
+pub fn poll_paced<M>(
+    timeout: Duration,
+    spin: Duration,
+    max_sleep: Duration,
     mut try_recv: impl FnMut() -> Result<Option<M>, TransportError>,
 ) -> Result<Option<M>, TransportError> {
     let start = Instant::now();
     let fast = fast_lockstep_wait();
-    let spin = Duration::from_micros(if fast { FAST_LOCKSTEP_POLL_US } else { RECV_SPIN_US });
     loop {
         if let Some(msg) = try_recv()? {
             return Ok(Some(msg));
@@ -176,7 +189,7 @@ pub fn poll_until<M>(
                 std::hint::spin_loop();
             }
         } else {
-            std::thread::sleep((timeout - waited).min(Duration::from_micros(RECV_MAX_SLEEP_US)));
+            std::thread::sleep((timeout - waited).min(max_sleep));
         }
     }
 }

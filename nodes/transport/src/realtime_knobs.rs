@@ -138,6 +138,29 @@ pub fn pin(cpus: &[usize]) -> Result<(), KnobError> {
         .map_err(|e| KnobError::Affinity { requested: cpus.to_vec(), detail: e.to_string() })
 }
 
+/// The timer slack of a real-time loop's thread (ns): how much later than asked the kernel
+/// may end its sleeps. Linux's default is 50 µs, half a tick at 10 kHz; a loop that sleeps
+/// until shortly before each deadline needs its sleeps to end on time.
+pub const LOOP_TIMER_SLACK_NS: u64 = 1_000;
+
+/// Sets the calling thread's timer slack to [`LOOP_TIMER_SLACK_NS`] (no privilege needed);
+/// the error says why the kernel refused.
+pub fn tight_timer_slack() -> Result<(), String> {
+    nix::sys::prctl::set_timerslack(LOOP_TIMER_SLACK_NS).map_err(|e| format!("PR_SET_TIMERSLACK: {e}"))
+}
+
+/// Puts the calling thread on SCHED_FIFO at `priority` (1..=99) for the knob `field` (e.g.
+/// `controller.priority`): what it applied, or a warning naming what it needs.
+pub fn fifo_knob(field: &str, priority: u8) -> Result<String, String> {
+    fifo(priority).map(|()| format!("{field} = {priority}: loop thread on SCHED_FIFO")).map_err(|why| {
+        format!(
+            "{field} = {priority}: SCHED_FIFO refused ({why}); it needs CAP_SYS_NICE or RLIMIT_RTPRIO >= \
+             {priority} (soft limit now {}): running on SCHED_OTHER",
+            limit_text(Resource::RLIMIT_RTPRIO)
+        )
+    })
+}
+
 fn fifo(priority: u8) -> Result<(), String> {
     let value = ThreadPriorityValue::try_from(priority).map_err(|e| e.to_string())?;
     set_thread_priority_and_policy(
