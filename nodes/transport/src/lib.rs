@@ -95,9 +95,11 @@ pub trait Publisher<M: Message>: Send {
         None
     }
     /// Hands the subscribers that opened since the last publish what the transport keeps for
-    /// late joiners ([`fracsim_msgs::Message::KEEPS_LAST`]: iceoryx2's history); transports
-    /// without it do nothing. For a publisher that has nothing new to send and must still reach
-    /// newcomers (the sim waiting for its first inputs).
+    /// late joiners ([`fracsim_msgs::Message::KEEPS_LAST`]: iceoryx2's history); ROS 2, which
+    /// keeps nothing for volatile readers, writes the newest sample again every
+    /// [`ros2::REPEAT_NEWEST_EVERY_MS`] (a subscriber delivers the repeat once). For a
+    /// publisher that has nothing new to send and must still reach newcomers, or a reader whose
+    /// best-effort copy was lost (the sim waiting for its first inputs).
     fn update_connections(&self) -> Result<(), TransportError> {
         Ok(())
     }

@@ -227,14 +227,14 @@ impl<R: PortOpener> Transports<R> {
     ) -> Result<MergedSubscriber<M>, TransportError> {
         let fastest = self.config.between_nodes();
         let ports = self.each(topic, |k| Some(k) == fastest, |o| o.subscriber::<M>(topic))?;
-        Ok(MergedSubscriber { ports, next: 0, last_seq: None, gaps: SeqGapCounter::new(), duplicates: 0 })
+        Ok(MergedSubscriber::from_ports(ports))
     }
 
     /// A subscriber of `M` on `topic` that merges every selected transport (duplicates of one
     /// sample arriving over several transports are delivered once).
     pub fn subscriber<M: PortMessage>(&self, topic: &str) -> Result<MergedSubscriber<M>, TransportError> {
         let ports = self.each(topic, |_| true, |o| o.subscriber::<M>(topic))?;
-        Ok(MergedSubscriber { ports, next: 0, last_seq: None, gaps: SeqGapCounter::new(), duplicates: 0 })
+        Ok(MergedSubscriber::from_ports(ports))
     }
 }
 
@@ -343,6 +343,8 @@ pub struct MergedSubscriber<M: Message> {
     ports: Vec<(TransportKind, Box<dyn Subscriber<M>>)>,
     next: usize,
     last_seq: Option<u64>,
+    /// The sample delivered last (one port: [`MergedSubscriber::is_repeat`]).
+    last: Option<M>,
     gaps: SeqGapCounter,
     duplicates: u64,
 }
@@ -350,7 +352,7 @@ pub struct MergedSubscriber<M: Message> {
 impl<M: Message> MergedSubscriber<M> {
     /// Builds a merge over ports opened elsewhere.
     pub fn from_ports(ports: Vec<(TransportKind, Box<dyn Subscriber<M>>)>) -> Self {
-        Self { ports, next: 0, last_seq: None, gaps: SeqGapCounter::new(), duplicates: 0 }
+        Self { ports, next: 0, last_seq: None, last: None, gaps: SeqGapCounter::new(), duplicates: 0 }
     }
 
     /// Samples discarded as duplicates of an already delivered `seq`.
@@ -361,12 +363,31 @@ impl<M: Message> MergedSubscriber<M> {
     fn is_duplicate(&self, seq: u64) -> bool {
         self.last_seq.is_some_and(|last| seq <= last && last - seq <= DEDUP_WINDOW_TICKS)
     }
+
+    /// One port: whether `msg` repeats the sample delivered last, whole (a publisher writing
+    /// its newest sample again for newcomers: `Publisher::update_connections`), counted as a
+    /// duplicate; otherwise it becomes the last. Two samples of one seq that differ (two
+    /// parameter changes of a tick, two graphs on one namespace) are both delivered.
+    fn is_repeat(&mut self, msg: &M) -> bool {
+        if self.last.as_ref() == Some(msg) {
+            self.duplicates += 1;
+            return true;
+        }
+        self.last = Some(*msg);
+        false
+    }
 }
 
 impl<M: Message> Subscriber<M> for MergedSubscriber<M> {
     fn try_recv(&mut self) -> Result<Option<M>, TransportError> {
         if self.ports.len() == 1 {
-            return self.ports[0].1.try_recv();
+            while let Some(msg) = self.ports[0].1.try_recv()? {
+                if self.is_repeat(&msg) {
+                    continue;
+                }
+                return Ok(Some(msg));
+            }
+            return Ok(None);
         }
         Ok(self.try_recv_timed()?.map(|timed| timed.msg))
     }
@@ -374,7 +395,13 @@ impl<M: Message> Subscriber<M> for MergedSubscriber<M> {
     fn try_recv_timed(&mut self) -> Result<Option<Timed<M>>, TransportError> {
         let n = self.ports.len();
         if n == 1 {
-            return self.ports[0].1.try_recv_timed();
+            while let Some(timed) = self.ports[0].1.try_recv_timed()? {
+                if self.is_repeat(&timed.msg) {
+                    continue;
+                }
+                return Ok(Some(timed));
+            }
+            return Ok(None);
         }
         for i in 0..n {
             let idx = (self.next + i) % n;
@@ -395,7 +422,17 @@ impl<M: Message> Subscriber<M> for MergedSubscriber<M> {
 
     fn recv_timeout(&mut self, timeout: Duration) -> Result<Option<M>, TransportError> {
         if self.ports.len() == 1 {
-            return self.ports[0].1.recv_timeout(timeout);
+            let start = std::time::Instant::now();
+            loop {
+                let left = timeout.saturating_sub(start.elapsed());
+                let Some(msg) = self.ports[0].1.recv_timeout(left)? else { return Ok(None) };
+                if !self.is_repeat(&msg) {
+                    return Ok(Some(msg));
+                }
+                if left.is_zero() {
+                    return Ok(None);
+                }
+            }
         }
         poll_until(timeout, || self.try_recv())
     }

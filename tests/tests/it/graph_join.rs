@@ -29,14 +29,26 @@ fn join_sets(stderr: &str) -> Vec<String> {
     line.split(" --set '").skip(1).map(|part| part.split('\'').next().unwrap().to_string()).collect()
 }
 
-/// Starts `node` from the printed join line alone (the scenario file, its `--set`s, the
-/// duration): nothing of the test's own isolation is added, so a line missing the namespace
-/// or the iceoryx2 prefix could not join.
+/// The `ROS_DOMAIN_ID=<d>` the join line starts with, if it does.
+fn join_domain(stderr: &str) -> Option<String> {
+    let line = stderr.lines().find(|l| l.contains("join this run with:"))?;
+    let rest = line.split("join this run with: ").nth(1)?;
+    rest.strip_prefix("ROS_DOMAIN_ID=").and_then(|r| r.split(' ').next()).map(str::to_string)
+}
+
+/// Starts `node` from the printed join line alone (the ROS 2 domain, the scenario file, its
+/// `--set`s, the duration): nothing of the test's own isolation is added, so a line missing
+/// the namespace, the iceoryx2 prefix or the domain could not join.
 fn join(run: &GraphRun, graph: &GraphProcess, node: &str) -> Child {
-    let sets = join_sets(&graph.output_so_far().1);
+    let printed = graph.output_so_far().1;
+    let sets = join_sets(&printed);
     let scenario =
         fracsim_tests::graph::repo_root().join(format!("launch-scripts/scenarios/{}.toml", run.scenario));
     let mut c = Command::new(node_binary(node).unwrap());
+    c.env_remove("ROS_DOMAIN_ID");
+    if let Some(d) = join_domain(&printed) {
+        c.env("ROS_DOMAIN_ID", d);
+    }
     c.arg("--scenario").arg(scenario).arg("--duration").arg(DURATION_S.to_string());
     for kv in sets {
         c.arg("--set").arg(kv);
@@ -50,14 +62,25 @@ fn join(run: &GraphRun, graph: &GraphProcess, node: &str) -> Child {
         .unwrap()
 }
 
-/// Runs `scenario` in real time with `node` external, started `after` the join line; returns
-/// the recording and the launcher's stderr.
-fn joined_run(tag: &str, scenario: &str, node: &str, after: Duration) -> (Recording, String) {
-    let run = GraphRun::new(tag, scenario)
+/// Runs `scenario` in real time with `node` external, started `after` the join line (over ROS 2
+/// alone with `ros2_only`); returns the recording and the launcher's stderr.
+fn joined_run(
+    tag: &str,
+    scenario: &str,
+    node: &str,
+    after: Duration,
+    ros2_only: bool,
+) -> (Recording, String) {
+    let mut run = GraphRun::new(tag, scenario)
         .unwrap()
         .set("sim.mode=\"realtime\"")
         .duration(DURATION_S)
         .external(node);
+    if ros2_only {
+        run = run
+            .set("transport.transports=[\"ros2\"]")
+            .env("ROS_DOMAIN_ID", &crate::graph_ros2_only::domain());
+    }
     let graph = run.spawn().unwrap();
     let printed =
         wait_until(Duration::from_secs(30), || graph.output_so_far().1.contains("join this run with:"));
@@ -81,7 +104,12 @@ fn sent_at(rec: &Recording, topic: &str, seq: u64) -> u64 {
 
 /// The run finished, counted nothing lost, and its first tick (state 1) went out within
 /// [`FIRST_TICK_LIMIT`] of the joiner's first sample (`topic` tick 0).
-fn started_at_once_and_lost_nothing(rec: &Recording, topic: &str, after: Duration) -> SimStatus {
+fn started_at_once_and_lost_nothing(
+    rec: &Recording,
+    topic: &str,
+    after: Duration,
+    ros2_only: bool,
+) -> SimStatus {
     let last = *by_tick::<SimStatus>(rec).unwrap().last().unwrap();
     assert_eq!((last.seq, last.flags & STATUS_FLAG_FINISHED), (TICKS, STATUS_FLAG_FINISHED), "{last:?}");
     assert_eq!((last.road_lost, last.command_lost, last.reference_lost), (0, 0, 0), "{last:?}");
@@ -92,8 +120,12 @@ fn started_at_once_and_lost_nothing(rec: &Recording, topic: &str, after: Duratio
         "joined {after:?} after the join line: first tick {first_tick:?} after the joiner's first sample"
     );
     assert!(first_tick < FIRST_TICK_LIMIT, "first tick {first_tick:?} after the joiner's first sample");
-    // State 0 went out before the joiner existed; the joiner saw it all the same.
-    assert!(sent_at(rec, fracsim_scenario_state(rec), 0) + after.as_nanos() as u64 / 2 < joined);
+    // State 0 went out before the joiner existed; the joiner saw it all the same. (Over ROS 2
+    // alone the sim writes state 0 only once the joiner's reader matched: volatile DDS keeps
+    // nothing for a reader matched later.)
+    if !ros2_only {
+        assert!(sent_at(rec, fracsim_scenario_state(rec), 0) + after.as_nanos() as u64 / 2 < joined);
+    }
     last
 }
 
@@ -108,8 +140,8 @@ fn harmonic_u1(k: u64) -> f64 {
 }
 
 fn road_joins_after(tag: &str, after: Duration) {
-    let (rec, _) = joined_run(tag, "half-car", "road", after);
-    let last = started_at_once_and_lost_nothing(&rec, RoadInput::TOPIC, after);
+    let (rec, _) = joined_run(tag, "half-car", "road", after, false);
+    let last = started_at_once_and_lost_nothing(&rec, RoadInput::TOPIC, after, false);
     // Every road sample 0..=N was published (the road started at tick 0) and recorded.
     let roads = by_tick::<RoadInput>(&rec).unwrap();
     assert_eq!(roads.len() as u64, TICKS + 1, "road samples");
@@ -126,9 +158,9 @@ fn road_joins_after(tag: &str, after: Duration) {
     assert_eq!(held, last.road_held, "every tick that held its road is counted: {last:?}");
 }
 
-fn controller_joins_after(tag: &str, after: Duration) {
-    let (rec, _) = joined_run(tag, "msd-state-feedback", "controller", after);
-    let last = started_at_once_and_lost_nothing(&rec, Cmd::TOPIC, after);
+fn controller_joins_after(tag: &str, after: Duration, ros2_only: bool) {
+    let (rec, _) = joined_run(tag, "msd-state-feedback", "controller", after, ros2_only);
+    let last = started_at_once_and_lost_nothing(&rec, Cmd::TOPIC, after, ros2_only);
     let commands: std::collections::BTreeMap<u64, f64> =
         by_tick::<Cmd>(&rec).unwrap().iter().map(|c| (c.seq, c.u1)).collect();
     assert_eq!(commands.len() as u64, TICKS + 1, "the joiner answered every state");
@@ -165,17 +197,27 @@ fn a_road_joining_four_seconds_after_the_join_line_starts_the_run_at_once() {
 
 #[test]
 fn a_controller_joining_half_a_second_after_the_join_line_starts_the_run_at_once() {
-    controller_joins_after("jctl05", Duration::from_millis(500));
+    controller_joins_after("jctl05", Duration::from_millis(500), false);
 }
 
 #[test]
 fn a_controller_joining_two_seconds_after_the_join_line_starts_the_run_at_once() {
-    controller_joins_after("jctl2", Duration::from_secs(2));
+    controller_joins_after("jctl2", Duration::from_secs(2), false);
 }
 
 #[test]
 fn a_controller_joining_four_seconds_after_the_join_line_starts_the_run_at_once() {
-    controller_joins_after("jctl4", Duration::from_secs(4));
+    controller_joins_after("jctl4", Duration::from_secs(4), false);
+}
+
+/// Over ROS 2 alone (what a HIL controller on another machine uses) the joiner is found by
+/// discovery and matched before the sim writes state 0; the run starts from the joiner's first
+/// command as over iceoryx2. (A state 0 lost on the way is written again while the sim waits:
+/// `conformance_ros2::update_connections_reaches_a_reader_matched_after_the_sample_was_written`,
+/// `graph_two_hosts`.)
+#[test]
+fn a_controller_joining_over_ros2_alone_two_seconds_after_the_join_line_starts_the_run_at_once() {
+    controller_joins_after("jctlros2", Duration::from_secs(2), true);
 }
 
 #[test]

@@ -29,7 +29,9 @@ pub use domain_claim::{claim_domain, domain_lock_path, CLAIM_FIRST_DOMAIN};
 pub use parameters::{
     parameters_with_changes, Accepted, NodeParameters, ParamFn, ParamValue, PENDING_CHANGES,
 };
-pub use publisher::{ClockPublisher, PublisherCounts, Ros2Publisher, MATCH_REFRESH_MS, MIRROR_BATCH_US};
+pub use publisher::{
+    ClockPublisher, PublisherCounts, Ros2Publisher, MATCH_REFRESH_MS, MIRROR_BATCH_US, REPEAT_NEWEST_EVERY_MS,
+};
 pub use qos::{Delivery, TopicQos, CLOCK_DEPTH, COMMAND_DEPTH, RELIABLE_WRITE_WAIT_MS, STATE_DEPTH};
 pub use subscriber::{Ros2Subscriber, SubscriberCounts};
 

@@ -45,6 +45,12 @@ fn batches(mirror_only: bool) -> bool {
     mirror_only && crate::fast_lockstep_wait()
 }
 
+/// How often a publisher that has nothing new to send writes its newest sample again for
+/// subscribers that may not have it ([`Publisher::update_connections`], ms): DDS volatile
+/// topics keep no history for a reader that matches late, and a best-effort sample lost on the
+/// way is gone. Subscribers deliver a repeated seq once ([`crate::ports::MergedSubscriber`]).
+pub const REPEAT_NEWEST_EVERY_MS: u64 = 100;
+
 /// How often `flush` and `wait_for_*` look at the counters (ms).
 const WAIT_POLL_MS: u64 = 2;
 
@@ -108,6 +114,10 @@ pub struct Ros2Publisher<M> {
     /// Per-tick samples go out every this many ticks (1: all; a mirror's
     /// `mirror_rate_hz`).
     every_ticks: u64,
+    /// The newest sample published, for [`Publisher::update_connections`].
+    newest: Option<M>,
+    /// When `update_connections` last wrote `newest` again (first called: when it began).
+    repeated_at: Mutex<Option<Instant>>,
 }
 
 impl<M: Serialize + Copy + Send + 'static> Ros2Publisher<M> {
@@ -191,6 +201,8 @@ impl<M: Serialize + Copy + Send + 'static> Ros2Publisher<M> {
             stats,
             mirror_only,
             every_ticks: every_ticks.max(1),
+            newest: None,
+            repeated_at: Mutex::new(None),
         })
     }
 
@@ -299,7 +311,25 @@ impl<M: Message> Publisher<M> for Ros2Publisher<M> {
             self.stats.decimated.fetch_add(1, Ordering::Relaxed);
             return Ok(());
         }
+        self.newest = Some(*msg);
         self.offer(msg)
+    }
+
+    /// Writes the newest sample again, at most every [`REPEAT_NEWEST_EVERY_MS`]: a reader
+    /// matched since, or one whose best-effort copy was lost, gets it.
+    fn update_connections(&self) -> Result<(), TransportError> {
+        let Some(newest) = &self.newest else { return Ok(()) };
+        let Ok(mut at) = self.repeated_at.lock() else { return Ok(()) };
+        // The first call starts the period: the sample was just written.
+        let Some(last) = *at else {
+            *at = Some(Instant::now());
+            return Ok(());
+        };
+        if last.elapsed() < Duration::from_millis(REPEAT_NEWEST_EVERY_MS) {
+            return Ok(());
+        }
+        *at = Some(Instant::now());
+        self.offer(newest)
     }
 
     fn decimated(&self) -> u64 {

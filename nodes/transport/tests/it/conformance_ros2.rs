@@ -211,3 +211,39 @@ fn a_batched_mirror_writes_only_once_a_subscription_matched() {
     let c = publ.counts();
     assert_eq!((c.unmatched, c.written), (100, 100), "{c:?}");
 }
+
+/// A volatile topic keeps nothing for a reader that matches after the sample was written: a
+/// publisher with nothing new to send reaches it with `update_connections` (the sim waiting for
+/// tick 0's inputs), which writes the newest sample again every `REPEAT_NEWEST_EVERY_MS`; the
+/// merged subscriber delivers it once however often it came.
+#[test]
+fn update_connections_reaches_a_reader_matched_after_the_sample_was_written() {
+    use fracsim_transport::ports::MergedSubscriber;
+    use fracsim_transport::{config::TransportKind, Publisher, Subscriber};
+    let h = Ros2::new(14);
+    let writer_node = h.opener("repeat_writer");
+    let topic = "/conf/repeat";
+    let mut publ = writer_node.create_publisher::<MsdState>(topic, TopicQos::STATE, 16).unwrap();
+    publ.publish(&MsdState { seq: 0, y: 0.25, ..MsdState::default() }).unwrap();
+    assert!(publ.flush(Duration::from_secs(2)), "{:?}", publ.counts());
+    let reader_node = h.opener("repeat_reader");
+    let sub = reader_node.create_subscriber::<MsdState>(topic, TopicQos::STATE, 16).unwrap();
+    assert!(publ.wait_for_subscriptions(1, Duration::from_millis(3 * SETTLE_MS)), "never matched");
+    let mut merged = MergedSubscriber::from_ports(vec![(TransportKind::Ros2, Box::new(sub))]);
+    thread::sleep(Duration::from_millis(200));
+    assert_eq!(merged.try_recv().unwrap(), None, "volatile: the reader matched late has nothing yet");
+    let mut got = Vec::new();
+    let began = Instant::now();
+    while began.elapsed() < Duration::from_millis(1000) {
+        publ.update_connections().unwrap();
+        while let Some(m) = merged.try_recv().unwrap() {
+            got.push((m.seq, m.y));
+        }
+        thread::sleep(Duration::from_millis(1));
+    }
+    assert_eq!(got, [(0, 0.25)], "the newest sample once");
+    // About one repeat every REPEAT_NEWEST_EVERY_MS (100 ms) over the second; the first call
+    // starts the period.
+    let repeats = merged.duplicates();
+    assert!((5..=10).contains(&repeats), "{repeats} repeats delivered as duplicates");
+}

@@ -52,6 +52,29 @@ fn fan_out_reaches_each_transport_and_merge_delivers_each_seq_once() {
 }
 
 #[test]
+fn one_transport_delivers_a_repeated_newest_sample_once() {
+    let one = config(&[TransportKind::Crossbeam], "repeat");
+    let bus = LocalBus::new(256);
+    let tx = Transports::open("fracsim_facade_rep_tx", &one, Some(bus.clone())).unwrap();
+    let rx = Transports::open("fracsim_facade_rep_rx", &one, Some(bus.clone())).unwrap();
+    let mut publ = tx.publisher::<MsdState>(MsdState::TOPIC).unwrap();
+    let mut sub = rx.subscriber::<MsdState>(MsdState::TOPIC).unwrap();
+    // State 0 written three times (a publisher repeating its newest for newcomers), then 1, 2;
+    // another sample of tick 2 (other contents: a second graph on the namespace) and a restarted
+    // publisher's 0 are not repeats.
+    let sent = [(0, 0.5), (0, 0.5), (0, 0.5), (1, 0.5), (2, 0.5), (2, 0.7), (0, 0.5)];
+    for (seq, y) in sent {
+        publ.publish(&MsdState { seq, y, ..MsdState::default() }).unwrap();
+    }
+    let mut got = Vec::new();
+    while let Some(m) = sub.recv_timeout(Duration::from_millis(20)).unwrap() {
+        got.push((m.seq, m.y));
+    }
+    assert_eq!(got, [(0, 0.5), (1, 0.5), (2, 0.5), (2, 0.7), (0, 0.5)]);
+    assert_eq!(sub.duplicates(), 2);
+}
+
+#[test]
 fn ros2_selected_without_a_ros2_context_is_a_clear_error() {
     let c = config(&[TransportKind::Crossbeam, TransportKind::Ros2], "noros2");
     let t = Transports::open("fracsim_facade_noros2", &c, None).unwrap();
