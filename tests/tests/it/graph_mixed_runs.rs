@@ -9,8 +9,10 @@ use fracsim_tests::graph::{wait_until, GraphRun};
 #[test]
 fn two_graphs_on_one_namespace_are_reported_as_mixed_streams_and_fail() {
     let a = GraphRun::new("mixed", "msd-open-loop").unwrap().set("sim.mode=\"realtime\"").duration(3.0);
-    // The same id: the same namespace and iceoryx2 file prefix; another recording.
-    let mut b = a.clone().set("sim.msd.k=2.0");
+    // The same id: the same namespace and iceoryx2 file prefix; another recording, another
+    // plant and step (so its samples of a tick differ from the first graph's: identical ones
+    // could be one sample written again, which subscribers deliver once).
+    let mut b = a.clone().set("sim.msd.k=2.0").set("controller.reference.amplitude=2.0");
     b.recording = a.dir.join("second.mcap");
     let first = a.spawn().unwrap();
     let started =
