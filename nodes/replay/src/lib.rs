@@ -86,18 +86,12 @@ impl ReplayOptions {
 }
 
 /// The transport configuration: the `[transport]` section of `scenario` (or the defaults)
-/// with `overrides` (`transport.key=value`, the scenario crate's override syntax) applied.
+/// with `overrides` (`section.key=value`, the scenario crate's override syntax: a run's join
+/// line) applied; the whole scenario is validated with them.
 pub fn transport_config(
     scenario: Option<&Path>,
     overrides: &[String],
 ) -> Result<TransportConfig, ReplayError> {
-    if let Some(bad) = overrides.iter().find(|o| !o.trim_start().starts_with("transport.")) {
-        return Err(ScenarioError::Override {
-            spec: bad.clone(),
-            reason: "replay only takes transport.* overrides".to_string(),
-        }
-        .into());
-    }
     let scenario = match scenario {
         Some(path) => Scenario::load(path, overrides)?,
         None => Scenario::from_toml_str(DEFAULT_SCENARIO_TOML, Path::new("(replay defaults)"), overrides)?,

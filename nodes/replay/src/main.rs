@@ -53,8 +53,10 @@ struct Cli {
     /// Scenario file whose [transport] section to use (the rest of it is only validated).
     #[arg(long, value_name = "FILE")]
     scenario: Option<PathBuf>,
-    /// Override a transport key, e.g. `--set transport.transports=["iceoryx2"]` (repeatable).
-    #[arg(long = "set", value_name = "transport.KEY=VALUE")]
+    /// Override a scenario key, e.g. `--set transport.transports=["iceoryx2"]` (repeatable). The
+    /// whole scenario is validated with them, so a run's join line passes as it is; only its
+    /// [transport] section is used.
+    #[arg(long = "set", value_name = "SECTION.KEY=VALUE")]
     overrides: Vec<String>,
 }
 

@@ -3,7 +3,10 @@
 //! from that line 0.5 s, 2 s or 4 s later sees state 0 (iceoryx2 keeps the newest state for
 //! subscribers that open), the sim's first tick starts as soon as that node's first samples are
 //! in, nothing is counted lost, and every tick applies the sample of its own tick (or holds an
-//! earlier one, counted). An outside iceoryx2 reader opened mid-run gets a state at once.
+//! earlier one, counted). A controller joins a ROS 2-only run the same way, and
+//! `fracsim-replay --follow-sim` joins as the road from the same line. An outside iceoryx2
+//! reader opened mid-run gets a state at once (~10 ms); an outside ROS 2 reader once DDS
+//! discovery has matched it (100-120 ms after its reader opened, measured).
 
 use std::os::unix::process::CommandExt;
 use std::process::{Child, Command, Stdio};
@@ -18,6 +21,9 @@ use fracsim_tests::graph::{node_binary, wait_until, GraphProcess, GraphRun};
 
 /// The joiner's first samples must start the run within this long (the bound).
 const FIRST_TICK_LIMIT: Duration = Duration::from_millis(100);
+/// An outside ROS 2 reader's first state must come within this long of creating its node:
+/// DDS discovery (SPDP then SEDP between the participants) comes first; measured below.
+const ROS2_FIRST_STATE_LIMIT: Duration = Duration::from_millis(1000);
 /// Simulated duration of each run (s).
 const DURATION_S: f64 = 1.0;
 const TICKS: u64 = 1000;
@@ -36,12 +42,11 @@ fn join_domain(stderr: &str) -> Option<String> {
     rest.strip_prefix("ROS_DOMAIN_ID=").and_then(|r| r.split(' ').next()).map(str::to_string)
 }
 
-/// Starts `node` from the printed join line alone (the ROS 2 domain, the scenario file, its
-/// `--set`s, the duration): nothing of the test's own isolation is added, so a line missing
-/// the namespace, the iceoryx2 prefix or the domain could not join.
-fn join(run: &GraphRun, graph: &GraphProcess, node: &str) -> Child {
+/// The command of `node` from the printed join line alone (the ROS 2 domain, the scenario file,
+/// its `--set`s): nothing of the test's own isolation is added, so a line missing the
+/// namespace, the iceoryx2 prefix or the domain could not join.
+fn join_command(run: &GraphRun, graph: &GraphProcess, node: &str) -> Command {
     let printed = graph.output_so_far().1;
-    let sets = join_sets(&printed);
     let scenario =
         fracsim_tests::graph::repo_root().join(format!("launch-scripts/scenarios/{}.toml", run.scenario));
     let mut c = Command::new(node_binary(node).unwrap());
@@ -49,17 +54,28 @@ fn join(run: &GraphRun, graph: &GraphProcess, node: &str) -> Child {
     if let Some(d) = join_domain(&printed) {
         c.env("ROS_DOMAIN_ID", d);
     }
-    c.arg("--scenario").arg(scenario).arg("--duration").arg(DURATION_S.to_string());
-    for kv in sets {
+    c.arg("--scenario").arg(scenario);
+    for kv in join_sets(&printed) {
         c.arg("--set").arg(kv);
     }
-    c.env_remove("FRACSIM_SUPERVISOR_PID")
-        .stdin(Stdio::null())
-        .stdout(Stdio::null())
-        .stderr(Stdio::null())
-        .process_group(0)
-        .spawn()
-        .unwrap()
+    c.env_remove("FRACSIM_SUPERVISOR_PID").stdin(Stdio::null()).process_group(0);
+    c
+}
+
+/// Starts `node` from the join line with the run's duration.
+fn join(run: &GraphRun, graph: &GraphProcess, node: &str) -> Child {
+    let mut c = join_command(run, graph, node);
+    c.arg("--duration").arg(DURATION_S.to_string());
+    c.stdout(Stdio::null()).stderr(Stdio::null()).spawn().unwrap()
+}
+
+/// Starts the real-time `scenario` with `node` external and waits for its join line.
+fn start_joinable(run: &GraphRun) -> GraphProcess {
+    let graph = run.spawn().unwrap();
+    let printed =
+        wait_until(Duration::from_secs(30), || graph.output_so_far().1.contains("join this run with:"));
+    assert!(printed, "no join line: {:?}", graph.output_so_far());
+    graph
 }
 
 /// Runs `scenario` in real time with `node` external, started `after` the join line (over ROS 2
@@ -81,10 +97,7 @@ fn joined_run(
             .set("transport.transports=[\"ros2\"]")
             .env("ROS_DOMAIN_ID", &crate::graph_ros2_only::domain());
     }
-    let graph = run.spawn().unwrap();
-    let printed =
-        wait_until(Duration::from_secs(30), || graph.output_so_far().1.contains("join this run with:"));
-    assert!(printed, "no join line: {:?}", graph.output_so_far());
+    let graph = start_joinable(&run);
     std::thread::sleep(after);
     let mut joiner = join(&run, &graph, node);
     let out = graph.wait_with_output().unwrap();
@@ -141,14 +154,20 @@ fn harmonic_u1(k: u64) -> f64 {
 
 fn road_joins_after(tag: &str, after: Duration) {
     let (rec, _) = joined_run(tag, "half-car", "road", after, false);
-    let last = started_at_once_and_lost_nothing(&rec, RoadInput::TOPIC, after, false);
+    applied_the_road_of_each_tick(&rec, after);
+}
+
+/// The run started at once from the road's first sample, and every tick applied the road of
+/// its own tick or held an earlier one, counted.
+fn applied_the_road_of_each_tick(rec: &Recording, after: Duration) {
+    let last = started_at_once_and_lost_nothing(rec, RoadInput::TOPIC, after, false);
     // Every road sample 0..=N was published (the road started at tick 0) and recorded.
-    let roads = by_tick::<RoadInput>(&rec).unwrap();
+    let roads = by_tick::<RoadInput>(rec).unwrap();
     assert_eq!(roads.len() as u64, TICKS + 1, "road samples");
     // State k + 1 applied road k + 1, or held an earlier sample and said so: never another
     // time's sample uncounted.
     let mut held = 0;
-    for s in by_tick::<HalfCarState>(&rec).unwrap().iter().filter(|s| s.seq > 0) {
+    for s in by_tick::<HalfCarState>(rec).unwrap().iter().filter(|s| s.seq > 0) {
         if (s.u1 - harmonic_u1(s.seq)).abs() > 1e-12 {
             let earlier = (0..s.seq).any(|j| (s.u1 - harmonic_u1(j)).abs() < 1e-12);
             assert!(earlier, "state {} applied u1 = {} of no earlier tick", s.seq, s.u1);
@@ -218,6 +237,65 @@ fn a_controller_joining_four_seconds_after_the_join_line_starts_the_run_at_once(
 #[test]
 fn a_controller_joining_over_ros2_alone_two_seconds_after_the_join_line_starts_the_run_at_once() {
     controller_joins_after("jctlros2", Duration::from_secs(2), true);
+}
+
+/// `fracsim-replay --follow-sim` feeding the road from a recording, started from the join line
+/// (as it is: replay takes every `--set` and uses the transport section) 2 s after it.
+#[test]
+fn a_replay_following_the_sim_joining_two_seconds_after_the_join_line_starts_the_run_at_once() {
+    // The road samples to play: a lockstep run of the same scenario (the road is a function of
+    // the tick).
+    let source = GraphRun::new("jrepsrc", "half-car").unwrap().duration(DURATION_S);
+    source.run().unwrap();
+    let run = GraphRun::new("jreplay", "half-car")
+        .unwrap()
+        .set("sim.mode=\"realtime\"")
+        .duration(DURATION_S)
+        .external("road");
+    let graph = start_joinable(&run);
+    let after = Duration::from_secs(2);
+    std::thread::sleep(after);
+    let mut replay = join_command(&run, &graph, "replay");
+    replay.arg(&source.recording).args(["--follow-sim", "--topics", RoadInput::TOPIC]);
+    let replay = replay.stdout(Stdio::piped()).stderr(Stdio::piped()).spawn().unwrap();
+    let out = graph.wait_with_output().unwrap();
+    let replayed = replay.wait_with_output().unwrap();
+    assert!(out.status.success(), "run.sh: {}", String::from_utf8_lossy(&out.stderr));
+    let replay_err = String::from_utf8_lossy(&replayed.stderr);
+    assert!(replayed.status.success(), "replay: {replay_err}");
+    applied_the_road_of_each_tick(&Recording::open(&run.recording).unwrap(), after);
+}
+
+/// An outside ROS 2 reader (ros2-client, as `ros2 topic echo` would be) opened mid-run: its
+/// first state comes once DDS discovery has matched it, measured here.
+#[test]
+fn an_outside_ros2_reader_opened_mid_run_gets_a_state_once_discovered() {
+    use fracsim_transport::ros2::{Ros2Node, TopicQos};
+    let domain = crate::graph_ros2_only::domain();
+    let run = GraphRun::new("jrostap", "half-car")
+        .unwrap()
+        .set("sim.mode=\"realtime\"")
+        .set("transport.transports=[\"iceoryx2\", \"ros2\"]")
+        .env("ROS_DOMAIN_ID", &domain)
+        .duration(4.0);
+    let graph = run.spawn().unwrap();
+    assert!(wait_until(Duration::from_secs(30), || graph.output_so_far().1.contains("fracsim-sim ready")));
+    std::thread::sleep(Duration::from_millis(1500));
+    let opened = Instant::now();
+    let node = Ros2Node::in_namespace("outside_ros2_tap", domain.parse().unwrap(), &run.id).unwrap();
+    let states = node.create_subscriber::<HalfCarState>(HalfCarState::TOPIC, TopicQos::STATE, 64).unwrap();
+    let ports_open = opened.elapsed();
+    let mut first = None;
+    while first.is_none() && opened.elapsed() < Duration::from_secs(5) {
+        first = states.recv_timeout(Duration::from_millis(5)).unwrap().map(|s| (s.seq, opened.elapsed()));
+    }
+    let (seq, waited) = first.expect("no state within 5 s");
+    eprintln!("outside ROS 2 reader: state {seq} {waited:?} after creating its node (its reader open after {ports_open:?})");
+    assert!(waited < ROS2_FIRST_STATE_LIMIT && seq > 500, "state {seq} after {waited:?}");
+    drop(states);
+    drop(node);
+    let out = graph.wait_with_output().unwrap();
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
 }
 
 #[test]
