@@ -48,7 +48,7 @@ fn batches(mirror_only: bool) -> bool {
 /// How often a publisher that has nothing new to send writes its newest sample again for
 /// subscribers that may not have it ([`Publisher::update_connections`], ms): DDS volatile
 /// topics keep no history for a reader that matches late, and a best-effort sample lost on the
-/// way is gone. Subscribers deliver a repeated seq once ([`crate::ports::MergedSubscriber`]).
+/// way is gone. Subscribers deliver an identical repeat once ([`crate::ports::MergedSubscriber`]).
 pub const REPEAT_NEWEST_EVERY_MS: u64 = 100;
 
 /// How often `flush` and `wait_for_*` look at the counters (ms).
