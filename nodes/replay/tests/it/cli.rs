@@ -47,9 +47,10 @@ fn bad_input_exits_2_naming_it() {
     assert_eq!(code, 2, "{text}");
     assert!(text.contains("fracsim/road") && text.contains("absolute"), "{text}");
 
-    let (code, text) = run(&[&m, "--set", "recorder.out=x.mcap"]);
+    // Any key of a scenario may be set (a join line passes as it is), and is validated.
+    let (code, text) = run(&[&m, "--set", "sim.rate_hz=-5"]);
     assert_eq!(code, 2, "{text}");
-    assert!(text.contains("recorder.out") && text.contains("transport.*"), "{text}");
+    assert!(text.contains("rate_hz") && text.contains("-5"), "{text}");
 
     // A good recording played over crossbeam alone would reach no other process.
     let msd = fracsim_msgs::MsdState::default();

@@ -70,14 +70,17 @@ fn topic_filters_are_absolute_names_each_once() {
 }
 
 #[test]
-fn transport_config_takes_the_scenario_section_and_transport_overrides_only() {
+fn transport_config_takes_the_scenario_section_with_every_override_validated() {
     let default = transport_config(None, &[]).unwrap();
     assert_eq!(default.transports, [TransportKind::Iceoryx2, TransportKind::Ros2]);
     let sets = ["transport.transports=[\"iceoryx2\"]".to_string(), "transport.namespace=\"t7\"".to_string()];
     let c = transport_config(None, &sets).unwrap();
     assert_eq!((c.transports.as_slice(), c.namespace.as_str()), ([TransportKind::Iceoryx2].as_slice(), "t7"));
-    let e = transport_config(None, &["sim.rate_hz=5".to_string()]).unwrap_err();
-    assert!(e.to_string().contains("sim.rate_hz=5") && e.exit_code() == EXIT_INPUT, "{e}");
+    // A join line's other settings are taken and validated; only [transport] is used.
+    let c = transport_config(None, &["sim.mode=\"realtime\"".to_string(), sets[1].clone()]).unwrap();
+    assert_eq!(c.namespace, "t7");
+    let e = transport_config(None, &["sim.rate_hz=-5".to_string()]).unwrap_err();
+    assert!(e.to_string().contains("rate_hz") && e.exit_code() == EXIT_INPUT, "{e}");
     let e = transport_config(None, &["transport.iceoryx2.subscriber_buffer=0".to_string()]).unwrap_err();
     assert!(e.to_string().contains("subscriber_buffer") && e.exit_code() == EXIT_INPUT, "{e}");
     let e = transport_config(None, &["transport.bogus=1".to_string()]).unwrap_err();
