@@ -322,6 +322,22 @@ pub fn run(opts: &SoakOptions, progress: &mut dyn FnMut(&str)) -> Result<SoakRep
         let _ = c.kill();
         let _ = c.wait();
     }
+    // A node killed with SIGKILL leaves its iceoryx2 files until a later node of the prefix
+    // cleans them up; the graph is gone now, so one last node does, and /dev/shm is left clean.
+    let settings = fracsim_transport::config::Iceoryx2Config {
+        file_prefix: Some(format!("{tag}_")),
+        ..fracsim_transport::config::Iceoryx2Config::default()
+    };
+    if let Ok(node) = fracsim_transport::iox::IoxNode::new("soak_cleanup", &tag, &settings) {
+        node.cleanup_dead_nodes();
+    }
+    // iceoryx2 keeps a management file per prefix after its last node; no node of it is left.
+    let prefix = format!("{tag}_");
+    for entry in std::fs::read_dir("/dev/shm").into_iter().flatten().flatten() {
+        if entry.file_name().to_string_lossy().starts_with(&prefix) {
+            let _ = std::fs::remove_file(entry.path());
+        }
+    }
     let files = fracsim_run::report::recording_files(&opts.out);
     let streams = analysis::streams(&files)?;
     let pickups = streams.pickups(&restarts);
