@@ -313,14 +313,7 @@ impl Drop for GraphRun {
         // in /dev/shm after its last node is gone; remove what the run's prefix left once none
         // of its processes is alive.
         if self.processes_left().is_empty() {
-            let prefix = format!("{}_", self.id);
-            if let Ok(entries) = std::fs::read_dir("/dev/shm") {
-                for entry in entries.flatten() {
-                    if entry.file_name().to_str().is_some_and(|n| n.starts_with(&prefix)) {
-                        let _ = std::fs::remove_file(entry.path());
-                    }
-                }
-            }
+            fracsim_transport::iox::remove_prefix_files(&format!("{}_", self.id));
         }
     }
 }

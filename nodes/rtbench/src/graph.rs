@@ -89,6 +89,8 @@ pub fn run(repo: &Path, bin_dir: &Path, r: &GraphRun<'_>) -> Result<GraphStats> 
         .env("ROS_DOMAIN_ID", domain.to_string())
         .output()
         .with_context(|| format!("starting {}", launcher(repo).display()))?;
+    // run.sh has stopped every node of the run; iceoryx2 keeps the prefix's management file.
+    fracsim_transport::iox::remove_prefix_files(&format!("{tag}_"));
     if !out.status.success() {
         bail!(
             "run.sh {scenario} failed ({}): not a measurement\n{}\n{}",

@@ -71,19 +71,8 @@ fn last_samples_after_publisher_left(tag: &str, connect: bool) -> Vec<u64> {
     got.extend(drain(&mut sub));
     drop(sub);
     drop(sub_node);
-    remove_prefix_files(cfg.file_prefix.as_deref().unwrap_or_default());
+    fracsim_transport::iox::remove_prefix_files(cfg.file_prefix.as_deref().unwrap_or_default());
     got
-}
-
-/// iceoryx2 leaves its 16-byte management file (`/dev/shm/<prefix>…global_mgmt`) once the last
-/// node of a file prefix is gone; a prefix per test run would leave one per run.
-fn remove_prefix_files(prefix: &str) {
-    let Ok(entries) = std::fs::read_dir("/dev/shm") else { return };
-    for entry in entries.flatten() {
-        if !prefix.is_empty() && entry.file_name().to_string_lossy().starts_with(prefix) {
-            let _ = std::fs::remove_file(entry.path());
-        }
-    }
 }
 
 #[test]

@@ -332,12 +332,7 @@ pub fn run(opts: &SoakOptions, progress: &mut dyn FnMut(&str)) -> Result<SoakRep
         node.cleanup_dead_nodes();
     }
     // iceoryx2 keeps a management file per prefix after its last node; no node of it is left.
-    let prefix = format!("{tag}_");
-    for entry in std::fs::read_dir("/dev/shm").into_iter().flatten().flatten() {
-        if entry.file_name().to_string_lossy().starts_with(&prefix) {
-            let _ = std::fs::remove_file(entry.path());
-        }
-    }
+    fracsim_transport::iox::remove_prefix_files(&format!("{tag}_"));
     let files = fracsim_run::report::recording_files(&opts.out);
     let streams = analysis::streams(&files)?;
     let pickups = streams.pickups(&restarts);

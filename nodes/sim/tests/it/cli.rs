@@ -109,8 +109,12 @@ fn a_cpu_this_machine_lacks_exits_2_before_anything_starts() {
     assert!(!stdout.contains("ready"), "{stdout}");
 }
 
-/// 1 s of the VdP in real time with every real-time knob on.
-const KNOBS: [&str; 8] = [
+/// The VdP in real time with every real-time knob on. Overruns are counted, not fatal: these
+/// tests are about the knobs, and a run refused SCHED_FIFO on a busy 2-CPU machine can miss a
+/// few of its 200 deadlines (the overload policy has its own tests in graph_overload).
+const KNOBS: [&str; 10] = [
+    "--set",
+    "sim.overload=\"count\"",
     "--set",
     "sim.mode=\"realtime\"",
     "--set",

@@ -55,6 +55,23 @@ pub const OPEN_RETRIES: u32 = 50;
 /// Pause between those attempts (ms); `OPEN_RETRIES × OPEN_RETRY_MS` = 0.5 s at most.
 pub const OPEN_RETRY_MS: u64 = 10;
 
+/// Removes every file in [`IOX_SHM_DIR`](crate::preflight::IOX_SHM_DIR) whose name starts with
+/// `prefix` and returns how many. iceoryx2 keeps a 16-byte management file per file prefix
+/// (`<prefix>…global_mgmt`) after the prefix's last node has gone; a run with a prefix of its own
+/// (a test, a benchmark) calls this once none of its nodes is alive. An empty prefix removes
+/// nothing: it would match every file there.
+pub fn remove_prefix_files(prefix: &str) -> usize {
+    if prefix.is_empty() {
+        return 0;
+    }
+    let Ok(entries) = std::fs::read_dir(crate::preflight::IOX_SHM_DIR) else { return 0 };
+    entries
+        .flatten()
+        .filter(|e| e.file_name().to_string_lossy().starts_with(prefix))
+        .filter(|e| std::fs::remove_file(e.path()).is_ok())
+        .count()
+}
+
 /// An iceoryx2 node: the entry point that owns this process's iceoryx2 resources.
 #[derive(Debug)]
 pub struct IoxNode {
