@@ -342,11 +342,5 @@ pub fn launch(launch: &Launch, log_dir: &Path, shutdown: &Shutdown) -> u8 {
 /// Sends this process's tracing (every node thread's) to `path` instead of the terminal.
 fn log_to(path: &Path) {
     let Ok(file) = std::fs::File::create(path) else { return };
-    let filter = tracing_subscriber::EnvFilter::try_from_default_env()
-        .unwrap_or_else(|_| tracing_subscriber::EnvFilter::new(fracsim_transport::cli::DEFAULT_LOG_FILTER));
-    let _ = tracing_subscriber::fmt()
-        .with_writer(std::sync::Mutex::new(file))
-        .with_ansi(false)
-        .with_env_filter(filter)
-        .try_init();
+    fracsim_transport::log::init_tracing_to(std::sync::Mutex::new(file), false);
 }

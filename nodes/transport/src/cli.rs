@@ -6,14 +6,12 @@ use std::fmt::Display;
 use std::io::Write;
 use std::process::ExitCode;
 
-use tracing_subscriber::EnvFilter;
+pub use crate::log::init_tracing;
 
 /// Exit code of a node for bad input (scenario, configuration, recording): nothing was started.
 pub const EXIT_BAD_INPUT: u8 = 2;
 /// Exit code of a node for a failure at run time (a port, a lost input, a divergence).
 pub const EXIT_RUNTIME: u8 = 1;
-/// The tracing filter when `RUST_LOG` is unset or invalid.
-pub const DEFAULT_LOG_FILTER: &str = "info";
 
 /// Parses a finite number > 0, for clap's `value_parser` (clap then reports a bad value and
 /// exits 2).
@@ -23,17 +21,6 @@ pub fn positive_finite(text: &str) -> Result<f64, String> {
         Ok(v) => Err(format!("must be a finite number > 0, got {v}")),
         Err(e) => Err(format!("not a number: {e}")),
     }
-}
-
-/// Logs to stderr, filtered by `RUST_LOG` (default [`DEFAULT_LOG_FILTER`]); stdout stays for
-/// the ready line and summaries. Call once, first thing in `main`.
-pub fn init_tracing() {
-    tracing_subscriber::fmt()
-        .with_writer(std::io::stderr)
-        .with_env_filter(
-            EnvFilter::try_from_default_env().unwrap_or_else(|_| EnvFilter::new(DEFAULT_LOG_FILTER)),
-        )
-        .init();
 }
 
 /// Prints `line` (e.g. `fracsim-road ready`) on stdout and flushes, for the launcher that waits

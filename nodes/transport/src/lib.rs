@@ -13,6 +13,7 @@ mod error;
 pub mod iox;
 pub mod local;
 pub mod lockstep;
+pub mod log;
 pub mod matching;
 pub mod port_message;
 pub mod ports;
