@@ -9,9 +9,16 @@
 //! its index and neighbours. Sequence continuity and gaps are counted over the whole run, across
 //! file boundaries, in the [`RecordingSummary`] (which lists the files). Without rotation the
 //! recording is exactly `recorder.out`.
+//!
+//! A file rotated out is finalised (summary, footer, `fsync`, then `metadata.yaml`) on a thread
+//! of its own ([`ClosingFile`]): the drain loop never waits for the disk. Closed inline, the
+//! `fsync` of a 600 s file held the loop long enough for its 64-sample iceoryx2 queues to
+//! overflow: the 1 h soak lost 22–66 states at the start of each of files 1–5 and none in
+//! file 0.
 
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
+use std::thread::JoinHandle;
 use std::time::{Duration, Instant};
 
 use fracsim_msgs::{Message, RosMessage};
@@ -91,8 +98,31 @@ impl RotationPolicy {
     }
 }
 
+/// (Re)writes the bag directory `dir`'s `metadata.yaml` listing `files`, the files closed so
+/// far.
+fn write_bag_metadata(dir: &Path, files: &[BagMetadata]) -> Result<(), NodeError> {
+    write_metadata_file(dir, files)
+        .map(drop)
+        .map_err(|source| NodeError::Io { path: dir.join(BAG_METADATA_FILE), source })
+}
+
 /// Registers topic `M` with a fresh file (`McapSink::add_topic_ticked::<M>`).
 type Register = fn(&mut McapSink, &str, TickSource) -> Result<TopicHandle, NodeError>;
+
+/// A rotated-out file being finalised on its own thread: its path, and the thread, which
+/// answers the file as closed and its timed flushes.
+struct ClosingFile {
+    path: PathBuf,
+    thread: JoinHandle<Result<(RecordedFile, u64), NodeError>>,
+}
+
+impl ClosingFile {
+    /// Waits for the file to be finalised.
+    fn join(self) -> Result<(RecordedFile, u64), NodeError> {
+        let panicked = std::io::Error::other("the thread finalising this file panicked");
+        self.thread.join().unwrap_or(Err(NodeError::Io { path: self.path, source: panicked }))
+    }
+}
 
 /// The recording: one [`McapSink`] at a time, rotated by [`RotationPolicy`].
 pub struct RotatingSink {
@@ -106,6 +136,8 @@ pub struct RotatingSink {
     files: Vec<RecordedFile>,
     /// The rosbag2 metadata of every closed file (rotation: the bag's `metadata.yaml`).
     bag_files: Vec<BagMetadata>,
+    /// The previous file, while its thread finalises it.
+    closing: Option<ClosingFile>,
     /// The current file is full: the next write starts a new one.
     rotation_due: bool,
     timed_flushes: u64,
@@ -127,6 +159,7 @@ impl RotatingSink {
             run_stats: Vec::new(),
             files: Vec::new(),
             bag_files: Vec::new(),
+            closing: None,
             rotation_due: false,
             timed_flushes: 0,
         })
@@ -142,9 +175,9 @@ impl RotatingSink {
         self.current.path()
     }
 
-    /// Files closed so far (the current one not included).
-    pub fn closed_files(&self) -> &[RecordedFile] {
-        &self.files
+    /// The index of the file being written now (0 for the first; rotations so far).
+    pub fn file_index(&self) -> usize {
+        self.bag_files.len()
     }
 
     /// Registers `topic` carrying `M` (ticks from its `seq`) in this and every later file.
@@ -223,7 +256,11 @@ impl RotatingSink {
     /// Closes the open chunk when the flush interval is due (see [`McapSink::flush_if_due`]);
     /// if the policy says the file is full, the next write starts a new one
     /// ([`RotatingSink::rotate_if_due`]). Returns whether it flushed.
+    /// A rotated-out file's finalising error surfaces here, once its thread is done.
     pub fn flush_if_due(&mut self, now: Instant) -> Result<bool, NodeError> {
+        if self.closing.as_ref().is_some_and(|c| c.thread.is_finished()) {
+            self.join_closing()?;
+        }
         let flushed = self.current.flush_if_due(now)?;
         // An idle recorder does not leave a trail of empty files.
         let has_messages = self.current.stats().iter().any(|s| s.count > 0);
@@ -271,8 +308,21 @@ impl RotatingSink {
         Ok(())
     }
 
-    /// Finishes the current file and opens the next with every topic re-registered.
+    /// Waits for the previous file's thread, if any, and lists the file as closed.
+    fn join_closing(&mut self) -> Result<(), NodeError> {
+        if let Some(closing) = self.closing.take() {
+            let (file, timed_flushes) = closing.join()?;
+            self.timed_flushes += timed_flushes;
+            self.files.push(file);
+        }
+        Ok(())
+    }
+
+    /// Opens the next file with every topic re-registered and hands the current one to a
+    /// thread that finalises it and then rewrites `metadata.yaml` ([`ClosingFile`]).
     fn rotate(&mut self) -> Result<(), NodeError> {
+        // Files are finalised in order, one at a time.
+        self.join_closing()?;
         let index = self.files.len() + 1;
         let mut next = McapSink::create(&self.policy.file_path(&self.base, index), &self.options)?;
         for (i, (topic, register, tick)) in self.topics.iter().enumerate() {
@@ -292,24 +342,32 @@ impl RotatingSink {
         let old = std::mem::replace(&mut self.current, next);
         let messages = old.stats().iter().map(|s| s.count).sum();
         self.bag_files.push(old.bag_metadata());
-        let summary = old.finish(StopReason::Rotated, &[])?;
-        self.timed_flushes += summary.timed_flushes;
-        self.files.push(RecordedFile { path: summary.path, bytes: summary.bytes, messages });
-        self.write_bag_metadata()?;
+        let path = old.path().to_path_buf();
+        let bag =
+            self.policy.enabled().then(|| (RotationPolicy::bag_dir(&self.base), self.bag_files.clone()));
+        let thread = std::thread::Builder::new()
+            .name("recorder-close".into())
+            .spawn(move || {
+                let started = Instant::now();
+                let summary = old.finish(StopReason::Rotated, &[])?;
+                if let Some((dir, files)) = bag {
+                    write_bag_metadata(&dir, &files)?;
+                }
+                tracing::info!(
+                    "recording: {} finalised ({} B) in {:.1} ms beside the drain loop",
+                    summary.path.display(),
+                    summary.bytes,
+                    started.elapsed().as_secs_f64() * 1e3
+                );
+                Ok((
+                    RecordedFile { path: summary.path, bytes: summary.bytes, messages },
+                    summary.timed_flushes,
+                ))
+            })
+            .map_err(|source| NodeError::Io { path: path.clone(), source })?;
+        self.closing = Some(ClosingFile { path, thread });
         self.opened = Instant::now();
         Ok(())
-    }
-
-    /// With rotation, (re)writes the bag directory's `metadata.yaml` for the files closed so
-    /// far.
-    fn write_bag_metadata(&self) -> Result<(), NodeError> {
-        if !self.policy.enabled() {
-            return Ok(());
-        }
-        let dir = RotationPolicy::bag_dir(&self.base);
-        write_metadata_file(&dir, &self.bag_files)
-            .map(drop)
-            .map_err(|source| NodeError::Io { path: dir.join(BAG_METADATA_FILE), source })
     }
 
     /// Finalises the last file and returns the summary of the whole run (counts and gaps over
@@ -320,10 +378,13 @@ impl RotatingSink {
         stop: StopReason,
         transport_missed: &[u64],
     ) -> Result<RecordingSummary, NodeError> {
+        self.join_closing()?;
         self.tag_current()?;
         let messages = self.current.stats().iter().map(|s| s.count).sum();
         self.bag_files.push(self.current.bag_metadata());
-        self.write_bag_metadata()?;
+        if self.policy.enabled() {
+            write_bag_metadata(&RotationPolicy::bag_dir(&self.base), &self.bag_files)?;
+        }
         let Self { current, mut files, timed_flushes, run_stats, .. } = self;
         let last = current.finish(stop, transport_missed)?;
         let timed_flushes = timed_flushes + last.timed_flushes;

@@ -57,8 +57,8 @@ fn size_rotation_splits_into_complete_files_and_counts_gaps_across_them() {
     for k in 0..N {
         // Skip the first tick of every new file (a gap spanning the boundary) and tick 77.
         sink.rotate_if_due().unwrap();
-        if sink.closed_files().len() > files_seen || k == 77 {
-            files_seen = sink.closed_files().len();
+        if sink.file_index() > files_seen || k == 77 {
+            files_seen = sink.file_index();
             skipped.push(k);
             continue;
         }

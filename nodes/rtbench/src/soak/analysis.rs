@@ -69,6 +69,24 @@ pub fn streams(files: &[std::path::PathBuf]) -> Result<Streams> {
     Ok(Streams { states, road, commands, last: last.context("no sim status recorded")? })
 }
 
+/// How many runs of missing states [`Accounting::missing_state_runs`] lists.
+pub const MISSING_RUNS_SHOWN: usize = 50;
+
+/// The runs of consecutive ticks in `0..=last` not in `present`, as (first, last), the first
+/// `most` of them.
+fn missing_runs<V>(present: &BTreeMap<u64, V>, last: u64, most: usize) -> Vec<(u64, u64)> {
+    let mut runs: Vec<(u64, u64)> = Vec::new();
+    for k in (0..=last).filter(|k| !present.contains_key(k)) {
+        let len = runs.len();
+        match runs.last_mut() {
+            Some(run) if run.1 + 1 == k => run.1 = k,
+            _ if len == most => break,
+            _ => runs.push((k, k)),
+        }
+    }
+    runs
+}
+
 /// What the recording says of the whole run.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct Accounting {
@@ -76,6 +94,9 @@ pub struct Accounting {
     pub ticks: u64,
     /// States recorded (of ticks + 1).
     pub states: u64,
+    /// The runs of ticks whose state is missing, as (first, last) — the first
+    /// [`MISSING_RUNS_SHOWN`] of them: where in the run (at a rotation? a restart?) they fell.
+    pub missing_state_runs: Vec<(u64, u64)>,
     /// Ticks whose state applied an earlier road sample than its own (from the recording).
     pub road_held_recorded: u64,
     /// The same, as the sim's status counted it.
@@ -135,6 +156,7 @@ impl Streams {
         Accounting {
             ticks: n,
             states: self.states.len() as u64,
+            missing_state_runs: missing_runs(&self.states, n, MISSING_RUNS_SHOWN),
             road_held_recorded: road_held,
             road_held_counted: s.road_held,
             command_held_recorded: command_held,
@@ -154,5 +176,18 @@ impl Accounting {
             && self.road_held_recorded == self.road_held_counted
             && self.command_held_recorded == self.command_held_counted
             && self.missing_outside_gaps == 0
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn missing_runs_are_the_consecutive_absent_ticks() {
+        let present: BTreeMap<u64, ()> = [0, 1, 4, 5, 7, 10].into_iter().map(|k| (k, ())).collect();
+        assert_eq!(missing_runs(&present, 12, 10), vec![(2, 3), (6, 6), (8, 9), (11, 12)]);
+        assert_eq!(missing_runs(&present, 12, 2), vec![(2, 3), (6, 6)]);
+        assert_eq!(missing_runs(&present, 10, 10), vec![(2, 3), (6, 6), (8, 9)]);
     }
 }

@@ -122,6 +122,10 @@ impl SoakReport {
             a.resumed,
             if a.holds() { "holds" } else { "DOES NOT HOLD" }
         );
+        if !a.missing_state_runs.is_empty() {
+            let runs: Vec<String> = a.missing_state_runs.iter().map(|(f, l)| format!("{f}..={l}")).collect();
+            let _ = writeln!(s, "missing states (ticks, first runs): {}", runs.join(", "));
+        }
         let _ = writeln!(s, "\n| restart | node | gap (ticks) | pick-up (ms) |\n|---:|---|---|---:|");
         for (i, p) in self.pickups.iter().enumerate() {
             let _ = writeln!(s, "| {} | {} | {}..{} | {:.0} |", i + 1, p.node, p.gap.0, p.gap.1, p.pickup_ms);
