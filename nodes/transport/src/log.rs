@@ -15,8 +15,12 @@ use tracing_subscriber::EnvFilter;
 /// entity) came to about 35 000 an hour in each node of the 1 h soak; `RUST_LOG=info` shows them.
 pub const DEFAULT_LOG_FILTER: &str = "info,rustdds=warn";
 
-/// Target of the ros2-client events [`QuietUnmatchedCounts`] looks at.
+/// Target of the ros2-client events [`QuietUnmatchedCounts`] looks at. ros2-client logs through
+/// the `log` crate, whose records reach tracing (tracing-log) with target `log` and their own
+/// target in the field [`LOG_TARGET_FIELD`].
 const ROS2_CLIENT_NODE_TARGET: &str = "ros2_client::node";
+/// The field of a `log` record's event that holds the record's target.
+const LOG_TARGET_FIELD: &str = "log.target";
 /// How those messages end: ros2-client 0.12's `get_subscription_count` (`get_publisher_count`)
 /// logs "… Publisher GUID {…} not known to node." at ERROR and answers 0 — rightly — whenever
 /// it is asked about a writer (reader) that no remote reader (writer) has matched yet.
@@ -28,28 +32,36 @@ const UNMATCHED_COUNT_SUFFIX: &str = "not known to node.";
 /// other event passes; the count it comes with (0) is what we use.
 struct QuietUnmatchedCounts;
 
-/// Whether an event's `message` field ends with [`UNMATCHED_COUNT_SUFFIX`].
+/// What [`QuietUnmatchedCounts`] reads of an event: a `log` record's target, and whether its
+/// message ends with [`UNMATCHED_COUNT_SUFFIX`].
 #[derive(Default)]
 struct UnmatchedCountMessage {
-    found: bool,
+    log_target: Option<String>,
+    unmatched: bool,
 }
 
 impl Visit for UnmatchedCountMessage {
+    fn record_str(&mut self, field: &Field, value: &str) {
+        if field.name() == LOG_TARGET_FIELD {
+            self.log_target = Some(value.to_string());
+        } else {
+            self.record_debug(field, &value);
+        }
+    }
+
     fn record_debug(&mut self, field: &Field, value: &dyn Debug) {
         if field.name() == "message" {
-            self.found = format!("{value:?}").ends_with(UNMATCHED_COUNT_SUFFIX);
+            self.unmatched = format!("{value:?}").ends_with(UNMATCHED_COUNT_SUFFIX);
         }
     }
 }
 
 impl<S: Subscriber> Layer<S> for QuietUnmatchedCounts {
     fn event_enabled(&self, event: &Event<'_>, _ctx: Context<'_, S>) -> bool {
-        if event.metadata().target() != ROS2_CLIENT_NODE_TARGET {
-            return true;
-        }
-        let mut message = UnmatchedCountMessage::default();
-        event.record(&mut message);
-        !message.found
+        let mut seen = UnmatchedCountMessage::default();
+        event.record(&mut seen);
+        let target = seen.log_target.as_deref().unwrap_or(event.metadata().target());
+        !(seen.unmatched && target == ROS2_CLIENT_NODE_TARGET)
     }
 }
 
@@ -107,17 +119,25 @@ mod tests {
     fn the_unmatched_count_error_is_dropped_and_every_other_event_passes() {
         let buffer = Buffer::default();
         let writer = buffer.clone();
+        // ros2-client logs through the `log` crate, as here (the bridge fmt's init installs).
+        let _ = tracing_log::LogTracer::init();
         tracing::subscriber::with_default(subscriber(move || writer.clone(), false), || {
-            tracing::error!(
+            log::error!(
                 target: "ros2_client::node",
                 "get_subscription_count: Publisher GUID GUID {{ 0102 }} not known to node."
             );
-            tracing::error!(target: "ros2_client::node", "a real ros2-client error");
+            tracing::error!(
+                target: "ros2_client::node",
+                "get_publisher_count: Subscription GUID GUID {{ 0304 }} not known to node."
+            );
+            log::error!(target: "ros2_client::node", "a real ros2-client error");
+            log::error!(target: "fracsim_sim", "ours via log, ending not known to node.");
             tracing::error!(target: "fracsim_sim", "ours, ending not known to node.");
         });
         let text = String::from_utf8(buffer.0.lock().expect("buffer lock").clone()).expect("utf-8");
-        assert!(!text.contains("Publisher GUID"), "{text}");
+        assert!(!text.contains("GUID"), "{text}");
         assert!(text.contains("a real ros2-client error"), "{text}");
+        assert!(text.contains("ours via log, ending not known to node."), "{text}");
         assert!(text.contains("ours, ending not known to node."), "{text}");
     }
 }
