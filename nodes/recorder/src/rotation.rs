@@ -378,7 +378,9 @@ impl RotatingSink {
         stop: StopReason,
         transport_missed: &[u64],
     ) -> Result<RecordingSummary, NodeError> {
-        self.join_closing()?;
+        // The previous file's error (if its thread had one) is returned, but only once this
+        // last file is finalised too.
+        let previous = self.join_closing();
         self.tag_current()?;
         let messages = self.current.stats().iter().map(|s| s.count).sum();
         self.bag_files.push(self.current.bag_metadata());
@@ -387,6 +389,7 @@ impl RotatingSink {
         }
         let Self { current, mut files, timed_flushes, run_stats, .. } = self;
         let last = current.finish(stop, transport_missed)?;
+        previous?;
         let timed_flushes = timed_flushes + last.timed_flushes;
         files.push(RecordedFile { path: last.path.clone(), bytes: last.bytes, messages });
         let topics = run_stats
