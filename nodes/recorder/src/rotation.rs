@@ -11,10 +11,9 @@
 //! recording is exactly `recorder.out`.
 //!
 //! A file rotated out is finalised (summary, footer, `fsync`, then `metadata.yaml`) on a thread
-//! of its own ([`ClosingFile`]): the drain loop never waits for the disk. Closed inline, the
-//! `fsync` of a 600 s file held the loop long enough for its 64-sample iceoryx2 queues to
-//! overflow: the 1 h soak lost 22–66 states at the start of each of files 1–5 and none in
-//! file 0.
+//! of its own ([`ClosingFile`]): the drain loop never waits for the disk. Finalising a 600 s
+//! file of the 1 h soak (146 MB) takes 89–163 ms, longer than a 1 kHz run's 64-sample iceoryx2
+//! queues hold: done inline, it lost 22–66 states at the start of each of files 1–5.
 
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
